@@ -1,0 +1,32 @@
+"""The map a robot builds from what its sensor saw: isolines, extrema, a reconstruction of the
+field, the topology of what has been discovered and how much is still unknown.
+
+``build_map(traj_or_batch)`` is the entry point; see ``docs/mapping.md``.
+"""
+
+from .extrema import Extremum, fit_circle
+from .isolines import MappedIsoline
+from .map import Map, build_map
+from .metrics import critical_points, isoline_hausdorff, match, persistence, swath_coverage, true_contours
+from .reconstruct import GridMap, Samples, reconstruct
+from .topology import Cell, Topology, build_topology
+
+__all__ = [
+    "build_map",
+    "Map",
+    "MappedIsoline",
+    "Extremum",
+    "fit_circle",
+    "Samples",
+    "GridMap",
+    "reconstruct",
+    "Topology",
+    "Cell",
+    "build_topology",
+    "true_contours",
+    "isoline_hausdorff",
+    "critical_points",
+    "persistence",
+    "match",
+    "swath_coverage",
+]

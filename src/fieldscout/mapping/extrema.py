@@ -1,0 +1,179 @@
+"""Extrema from the limit cycles of ascents and descents (Corollary 3).
+
+An ascent that reaches a maximum ends circling it at radius ``v/K1``; the maximum is the centre
+of that ring, not the last position (which is up to ``v/K1`` away). For each ``ascend``
+(``descend``) activation we take the *last lap* — the samples over which the heading turned
+the last ``2 pi`` — and fit a circle to it: the algebraic (Kasa) fit, refined by a few
+Gauss-Newton steps of the geometric fit.
+
+Uncertainty of the centre (``sigma``) combines
+
+- the fit's rms residual (noise, a ring that is not a circle);
+- the offset a ring's readings betray: on a quadratic extremum a ring of radius ``rho`` whose
+  centre is ``delta`` off the extremum reads a peak-to-peak variation ``dY = 2 lambda rho
+  delta``, and its depth below the extremum is ``D = lambda rho^2 / 2``; ``D`` is measured
+  from the readings the approach took at distance ``2 rho`` (depth ``4 D``, so the ring reads
+  ``3 D`` above them), hence ``delta = dY rho / (4 D)`` (anisotropy also makes ``dY`` non-zero,
+  so this errs on the safe side).
+
+``radius_bound = rho + 2 rms`` is a hard bound: a ring along which the reading is (nearly)
+constant encloses the extremum. An activation that never turned a full lap, or whose last lap does not look like a limit
+cycle (see `extremum_from_activation`), gives no extremum. (``converged=False`` marks inferred
+points, such as the saddles of `fieldscout.mapping.topology`.)
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+from ._source import Activation
+
+__all__ = ["Extremum", "fit_circle", "extremum_from_activation"]
+
+
+@dataclass(frozen=True)
+class Extremum:
+    """A located maximum or minimum (or saddle, from the topology)."""
+
+    x: float
+    y: float
+    kind: str  # max | min | saddle
+    value: float
+    """the reading on the ring (a max's true value is a little higher)"""
+    sigma: float
+    """1-sigma-like uncertainty of the position (see the module doc)"""
+    radius_bound: float
+    """the extremum lies within this distance of ``(x, y)`` (ring radius + 2 rms)"""
+    ring_radius: float = math.nan
+    residual: float = math.nan
+    converged: bool = True
+    t: float = math.nan
+    """time the ring was completed"""
+    run: int = 0
+    samples: tuple[int, int] = (0, 0)
+    prominence: float = math.nan
+    """rise of the reading (max) or fall (min) from the activation's start to the ring"""
+    label: str = ""
+
+    @property
+    def xy(self) -> np.ndarray:
+        return np.array([self.x, self.y])
+
+    def properties(self) -> dict:
+        def num(v):
+            v = float(v)
+            return v if math.isfinite(v) else None
+
+        return {"kind": self.kind, "value": num(self.value), "sigma": num(self.sigma),
+                "radius_bound": num(self.radius_bound), "ring_radius": num(self.ring_radius),
+                "residual": num(self.residual), "converged": bool(self.converged), "t": num(self.t),
+                "run": int(self.run), "prominence": num(self.prominence), "label": self.label}  # fmt: skip
+
+
+def fit_circle(points) -> tuple[float, float, float, float]:
+    """``(cx, cy, r, rms)``: algebraic circle fit refined geometrically (Gauss-Newton)."""
+    p = np.asarray(points, dtype=float)
+    if len(p) < 3:
+        c = p.mean(axis=0) if len(p) else np.zeros(2)
+        return float(c[0]), float(c[1]), 0.0, 0.0
+    m = p.mean(axis=0)
+    q = p - m
+    A = np.column_stack([q, np.ones(len(q))])
+    b = np.sum(q * q, axis=1)
+    sol, *_ = np.linalg.lstsq(A, b, rcond=None)
+    c = sol[:2] / 2.0
+    r = math.sqrt(max(sol[2] + c @ c, 0.0))
+    for _ in range(10):  # geometric refinement
+        d = q - c
+        rho = np.hypot(d[:, 0], d[:, 1])
+        ok = rho > 1e-15
+        if ok.sum() < 3:
+            break
+        J = np.column_stack([-d[ok, 0] / rho[ok], -d[ok, 1] / rho[ok], -np.ones(ok.sum())])
+        res = rho[ok] - r
+        step, *_ = np.linalg.lstsq(J, -res, rcond=None)
+        c = c + step[:2]
+        r = r + step[2]
+        if np.hypot(*step[:2]) < 1e-13 * max(r, 1e-300):
+            break
+    rho = np.hypot(*(q - c).T)
+    rms = float(np.sqrt(np.mean((rho - r) ** 2)))
+    return float(c[0] + m[0]), float(c[1] + m[1]), float(abs(r)), rms
+
+
+def _last_lap(theta: np.ndarray) -> int:
+    """Index where the last full turn of the (unwrapped) heading starts, or -1."""
+    dth = np.abs(theta - theta[-1])
+    idx = np.flatnonzero(dth >= 2.0 * math.pi)
+    return int(idx[-1]) if len(idx) else -1
+
+
+def _is_ring(r, rms, dY, rise, expected, noise) -> bool:
+    """Does the last lap look like the limit cycle around an extremum (not a turn in transit)?"""
+    if not (r > 0 and math.isfinite(r)):
+        return False
+    round_enough = rms <= 0.15 * r + 2.0 * noise
+    right_size = 0.4 * expected <= r <= 2.5 * expected
+    level = dY <= max(0.25 * abs(rise), 6.0 * noise) if math.isfinite(rise) else True
+    return round_enough and right_size and level
+
+
+def extremum_from_activation(traj, act: Activation, *, speed: float | None = None,
+                             noise: float = 0.0) -> Extremum | None:
+    """The extremum an ascent (max) or descent (min) activation ended around (see
+    `extremum_from_samples`)."""
+    if act.kind not in ("ascend", "descend"):
+        return None
+    sl = act.slice
+    kind = "max" if act.kind == "ascend" else "min"
+    e = extremum_from_samples(np.column_stack([traj.x[sl], traj.y[sl]]), traj.Y[sl], traj.theta[sl], traj.t[sl],
+                              kind, expected_radius=(speed / act.K1) if (speed and act.K1) else None, noise=noise)
+    if e is None:
+        return None
+    from dataclasses import replace
+
+    return replace(e, run=act.run, samples=(act.start + e.samples[0], act.start + e.samples[1]), label=act.label)
+
+
+def extremum_from_samples(P, Y, theta, t, kind: str, *, expected_radius: float | None = None,
+                          noise: float = 0.0, check: bool = True) -> Extremum | None:
+    """The extremum a climb (``kind="max"``) or descent (``"min"``) ended around: the circle fit
+    of its last lap, or None when it never turned a full lap or (``check``) the lap does not
+    look like a limit cycle (round to 15%, radius within [0.4, 2.5] x ``expected_radius``,
+    readings along the lap varying by less than a quarter of the climb's rise)."""
+    P = np.asarray(P, dtype=float)
+    Y = np.asarray(Y, dtype=float)
+    th = np.asarray(theta, dtype=float)
+    t = np.asarray(t, dtype=float)
+    if len(P) < 3:
+        return None
+    sign = 1.0 if kind == "max" else -1.0
+    a = _last_lap(th)
+    fin = np.isfinite(Y)
+    y_start = Y[fin][0] if fin.any() else math.nan
+    if a < 0:  # never turned a full lap: no ring, no extremum
+        return None
+    ring = P[a:]
+    cx, cy, r, rms = fit_circle(ring)
+    yr = Y[a:]
+    yr = yr[np.isfinite(yr)]
+    ymean = float(np.mean(yr)) if len(yr) else math.nan
+    dY = float(np.percentile(yr, 95) - np.percentile(yr, 5)) if len(yr) > 4 else 0.0
+    rise = sign * (ymean - y_start)
+    if check and not _is_ring(r, rms, dY, rise, expected_radius or r, noise):
+        return None
+    # depth of the ring below the extremum, from the approach's readings at about 2 rho
+    before = np.arange(len(P)) < a
+    dist = np.hypot(P[:, 0] - cx, P[:, 1] - cy)
+    band = before & (dist > 1.7 * r) & (dist < 2.3 * r) & fin
+    offset = r
+    if band.any() and r > 0:
+        rise2 = sign * (ymean - float(np.median(Y[band])))  # = 4D - D = 3D on a quadratic
+        if rise2 > 0:
+            offset = min(r, dY * r / (4.0 * rise2 / 3.0))
+    sigma = float(math.hypot(rms, offset))
+    return Extremum(cx, cy, kind, ymean, sigma, r + 2.0 * rms, ring_radius=r, residual=rms, converged=True,
+                    t=float(t[-1]), samples=(a, len(P)), prominence=rise)  # fmt: skip

@@ -1,0 +1,209 @@
+"""Mapped isolines: the path of the robot while an isoline (``follow``) atom held.
+
+From each ``follow`` activation we drop the *acquisition transient* and keep the path from the
+first sample where the reading has come close to the level the robot settles on (the
+Corollary 1 bias means that level is ``fd + v^2 kappa_f / K1``, not always the commanded
+``fd``): the first sample with ``|Y - Y_settled| <= tol``, where ``Y_settled`` is the median
+reading over the activation's second half and ``tol = max(acquire_tol, 3 x`` the robust spread
+of the readings there ``)``.
+
+The isoline is *closed* when the acquired path comes back within ``close_tol`` (default: 5
+sample steps or 2% of the path's extent) of its first point after having been at least
+``4 close_tol`` away — the isoline is then the first lap (later laps are counted in ``laps``);
+or when the activation ends back where it started (within ``close_tol`` or 10% of the
+path's extent; a `closed` interrupt measures from the
+atom's start, inside the transient: the gap the transient leaves is bridged); or when its end
+comes back onto an earlier acquired point; or when the heading turned once (more than 1.75 pi)
+and the gap left by the transient is under 10% of the path. Otherwise it is *open* (the atom
+ended first, or the robot left the domain).
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from ._source import Activation
+
+__all__ = ["MappedIsoline", "isoline_from_activation"]
+
+
+@dataclass(frozen=True)
+class MappedIsoline:
+    """One mapped isoline: a polyline (or ring) with its level."""
+
+    points: np.ndarray
+    """``(n, 2)`` positions along the isoline (a closed one does not repeat its first point)"""
+    level: float
+    """the commanded level ``fd`` (NaN when unknown)"""
+    level_read: float
+    """mean reading along the mapped points (where the robot actually was, Corollary 1)"""
+    level_std: float
+    """standard deviation of the readings along the mapped points"""
+    closed: bool
+    t0: float
+    t1: float
+    run: int = 0
+    samples: tuple[int, int] = (0, 0)
+    """sample range ``[a, b)`` of the source trajectory that the points come from"""
+    acquired_at: int = 0
+    """first sample of the activation kept (after the acquisition transient)"""
+    laps: float = 0.0
+    label: str = ""
+    values: np.ndarray = field(default=None, repr=False)  # type: ignore[assignment]
+    """the readings at ``points``"""
+
+    @property
+    def length(self) -> float:
+        p = self.points
+        d = float(np.sum(np.hypot(*np.diff(p, axis=0).T))) if len(p) > 1 else 0.0
+        if self.closed and len(p) > 2:
+            d += float(np.hypot(*(p[0] - p[-1])))
+        return d
+
+    @property
+    def diameter(self) -> float:
+        """Largest distance between two mapped points."""
+        from scipy.spatial import ConvexHull, QhullError
+
+        p = self.points
+        if len(p) < 2:
+            return 0.0
+        try:
+            h = p[ConvexHull(p).vertices]
+        except (QhullError, ValueError):
+            h = p
+        d = h[:, None, :] - h[None, :, :]
+        return float(np.sqrt(np.max(np.sum(d * d, axis=-1))))
+
+    @property
+    def area(self) -> float:
+        """Area enclosed (closed isolines; 0 for open ones)."""
+        if not self.closed or len(self.points) < 3:
+            return 0.0
+        x, y = self.points.T
+        return float(0.5 * abs(np.dot(x, np.roll(y, -1)) - np.dot(y, np.roll(x, -1))))
+
+    def geometry(self):
+        """A shapely ``Polygon`` (closed) or ``LineString`` (open)."""
+        from shapely.geometry import LineString, Polygon
+
+        if self.closed and len(self.points) >= 3:
+            poly = Polygon(self.points)
+            return poly if poly.is_valid else poly.buffer(0)
+        return LineString(self.points if len(self.points) > 1 else np.vstack([self.points, self.points]))
+
+    def ring(self):
+        """The isoline as a shapely line (closed ones as a closed ring)."""
+        from shapely.geometry import LineString
+
+        p = self.points
+        if self.closed and len(p) >= 3:
+            p = np.vstack([p, p[:1]])
+        return LineString(p if len(p) > 1 else np.vstack([p, p]))
+
+    def contains(self, pts) -> np.ndarray:
+        """Which points lie inside (closed isolines; all False for open ones)."""
+        pts = np.atleast_2d(np.asarray(pts, dtype=float))
+        if not self.closed or len(self.points) < 3:
+            return np.zeros(len(pts), dtype=bool)
+        from matplotlib.path import Path
+
+        return Path(self.points).contains_points(pts)
+
+    def properties(self) -> dict:
+        """JSON-ready description (GeoJSON feature properties)."""
+        return {
+            "kind": "isoline", "level": _num(self.level), "level_read": _num(self.level_read),
+            "level_std": _num(self.level_std), "closed": bool(self.closed), "length": _num(self.length),
+            "t0": _num(self.t0), "t1": _num(self.t1), "run": int(self.run), "laps": _num(self.laps),
+            "samples": [int(self.samples[0]), int(self.samples[1])], "label": self.label,
+        }  # fmt: skip
+
+
+def _num(v) -> float | None:
+    v = float(v)
+    return v if math.isfinite(v) else None
+
+
+def _robust_spread(v: np.ndarray) -> float:
+    v = v[np.isfinite(v)]
+    if len(v) < 2:
+        return 0.0
+    return float(1.4826 * np.median(np.abs(v - np.median(v))))
+
+
+def isoline_from_activation(traj, act: Activation, *, acquire_tol: float | None = None,
+                            close_tol: float | None = None, min_points: int = 10) -> MappedIsoline | None:
+    """The isoline mapped during one ``follow`` activation (None if too short to say)."""
+    sl = act.slice
+    P = np.column_stack([traj.x[sl], traj.y[sl]])
+    Y = np.asarray(traj.Y[sl], dtype=float)
+    t = np.asarray(traj.t[sl], dtype=float)
+    n = len(P)
+    if n < min_points or not np.isfinite(Y).any():
+        return None
+    half = Y[n // 2 :]
+    settled = float(np.nanmedian(half))
+    spread = _robust_spread(half)
+    yr = float(np.nanmax(Y) - np.nanmin(Y))
+    tol = max(3.0 * spread, 0.02 * yr if acquire_tol is None else acquire_tol, 1e-12)
+    near = np.flatnonzero(np.abs(Y - settled) <= tol)
+    if len(near) == 0:
+        return None
+    a = int(near[0])
+    Q, V, T = P[a:], Y[a:], t[a:]
+    theta = np.asarray(traj.theta[sl], dtype=float)[a:]
+    if len(Q) < min_points:
+        return None
+    step = np.hypot(*np.diff(Q, axis=0).T)
+    arc = np.r_[0.0, np.cumsum(step)]
+    extent = float(np.hypot(*(Q.max(axis=0) - Q.min(axis=0))))
+    ctol = close_tol if close_tol is not None else max(5.0 * float(np.median(step)) if len(step) else 0.0,
+                                                       0.02 * extent, 1e-12)
+    closed, start, end, laps = False, 0, len(Q), 0.0
+    d0 = np.hypot(Q[:, 0] - Q[0, 0], Q[:, 1] - Q[0, 1])
+    far = np.flatnonzero(d0 > 4.0 * ctol)
+    back = np.flatnonzero((d0 <= ctol) & (np.arange(len(Q)) > far[0])) if len(far) else far
+    if len(back):  # the path comes back to its first acquired point: the first lap
+        k = int(back[0])
+        while k + 1 < len(Q) and d0[k + 1] <= d0[k]:
+            k += 1
+        closed, end = True, k
+    elif len(P) > 1 and np.hypot(*(P[-1] - P[0])) <= max(ctol, 0.1 * extent) + 2.0 * float(np.max(step, initial=0.0)) \
+            and np.max(np.hypot(*(P - P[0]).T)) > 4.0 * ctol:
+        # the atom stopped where it started (a `closed` interrupt measures from the atom's
+        # start, inside the transient): one loop, the gap left by the transient bridged
+        closed = True
+    else:  # the loop closes on an early point of the acquired path
+        dl = np.hypot(Q[:, 0] - Q[-1, 0], Q[:, 1] - Q[-1, 1])
+        cand = np.flatnonzero((dl <= ctol) & (arc[-1] - arc > 8.0 * ctol))
+        if len(cand):
+            k = int(cand[0])
+            while k + 1 < len(Q) and dl[k + 1] <= dl[k] and arc[-1] - arc[k + 1] > 8.0 * ctol:
+                k += 1
+            closed, start = True, k
+        elif abs(theta[-1] - theta[0]) > 1.75 * math.pi and d0[-1] <= 0.1 * arc[-1]:
+            # one turn whose start was spent acquiring: close the small gap straight
+            closed = True
+    if closed:
+        lap = arc[end - 1] - arc[start]
+        laps = float(arc[-1] - arc[start]) / lap if lap > 0 else 1.0
+    a += start
+    Q, V, T = Q[start:end], V[start:end], T[start:end]
+    end -= start
+    pts = Q[:end]
+    vals = V[:end]
+    if len(pts) < min_points:
+        return None
+    fin = vals[np.isfinite(vals)]
+    return MappedIsoline(
+        points=pts, level=math.nan if act.level is None else float(act.level),
+        level_read=float(np.mean(fin)) if len(fin) else math.nan,
+        level_std=float(np.std(fin)) if len(fin) else math.nan,
+        closed=closed, t0=float(T[0]), t1=float(T[min(end, len(T)) - 1]), run=act.run,
+        samples=(act.start + a, act.start + a + end), acquired_at=act.start + a, laps=laps, label=act.label,
+        values=vals,
+    )  # fmt: skip

@@ -1,0 +1,331 @@
+"""Judging a map against a known field: contours, critical points, errors, coverage.
+
+- `true_contours`: the field's isolines at a level (contourpy on an ``n x n`` grid, then each
+  vertex moved onto the isoline by Newton steps along the gradient).
+- `isoline_hausdorff`: symmetric Hausdorff distance between a mapped isoline and the true
+  contour component nearest to it (both densified to ``step``); ``accuracy`` is the one-sided
+  distance from the mapped points to the contour.
+- `critical_points`: every critical point in a box (Newton on the gradient from an ``n x n``
+  seed grid, classified by the Hessian), with *persistence* (prominence) from a union-find
+  merge tree on a grid: a maximum's persistence is its value minus the level at which its
+  superlevel component merges with that of a higher maximum (the highest maximum gets its
+  height above the domain's lowest value), likewise for minima.
+- `match`: distance from each true point to the nearest found one.
+- `swath_coverage`: fraction of the box within ``swath / 2`` of the path (the *sensor swath*:
+  a point sensor sees nothing beside its track, so the swath is a modelling choice — we use the
+  raster spacing), measured on a grid.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numba as nb
+import numpy as np
+
+from ..fields import Box, Field
+
+__all__ = [
+    "true_contours",
+    "isoline_hausdorff",
+    "critical_points",
+    "match",
+    "swath_coverage",
+    "grid_extrema",
+    "persistence",
+]
+
+
+def _grid(field: Field, box: Box, n: int):
+    xs = np.linspace(box.xmin, box.xmax, n)
+    ys = np.linspace(box.ymin, box.ymax, n)
+    X, Y = np.meshgrid(xs, ys)
+    with np.errstate(invalid="ignore"):
+        Z = field.value(np.stack([X, Y], axis=-1))
+    return xs, ys, X, Y, Z
+
+
+def true_contours(field: Field, level: float, box=None, n: int = 401, polish: bool = True):
+    """``[(points (m, 2), closed)]``: the components of ``{f = level}`` inside ``box``."""
+    import contourpy
+
+    box = Box.of(box) or field.bounds
+    xs, ys, X, Y, Z = _grid(field, box, n)
+    gen = contourpy.contour_generator(X, Y, np.ma.masked_invalid(Z))
+    out = []
+    for line in gen.lines(level):
+        if len(line) < 2:
+            continue
+        closed = bool(np.allclose(line[0], line[-1]))
+        p = line[:-1] if closed else line
+        if polish:
+            p = _onto_level(field, p, level, box)
+        out.append((p, closed))
+    return out
+
+
+def _onto_level(field, p, level, box):
+    q = p.copy()
+    for _ in range(4):
+        with np.errstate(invalid="ignore", divide="ignore"):
+            g = field.gradient(q)
+            e = field.value(q) - level
+            g2 = np.sum(g * g, axis=-1)
+            step = np.where(g2 > 0, e / g2, 0.0)[:, None] * g
+        step = np.where(np.isfinite(step), step, 0.0)
+        q = q - step
+    inside = box.contains(q)
+    return np.where(inside[:, None], q, p)
+
+
+def _densify(p: np.ndarray, closed: bool, step: float) -> np.ndarray:
+    if closed:
+        p = np.vstack([p, p[:1]])
+    seg = np.hypot(*np.diff(p, axis=0).T)
+    out = [p[:1]]
+    for a, b, L in zip(p[:-1], p[1:], seg, strict=True):
+        k = max(1, int(math.ceil(L / step)))
+        s = np.linspace(0, 1, k + 1)[1:, None]
+        out.append(a + s * (b - a))
+    return np.vstack(out)
+
+
+def isoline_hausdorff(points, closed: bool, field: Field, level: float, *, box=None, n: int = 401,
+                      step: float | None = None) -> dict:
+    """Hausdorff distance of a mapped isoline to the nearest component of ``{f = level}``.
+
+    Returns ``{"hausdorff", "accuracy", "contour_length", "contour_diameter", "contour_closed"}``
+    (``accuracy``: largest distance from a mapped point to the contour).
+    """
+    from scipy.spatial import cKDTree
+
+    pts = np.asarray(points, dtype=float)
+    comps = true_contours(field, level, box, n)
+    nan = {"hausdorff": math.nan, "accuracy": math.nan, "contour_length": math.nan,
+           "contour_diameter": math.nan, "contour_closed": False}  # fmt: skip
+    if not comps or len(pts) < 2:
+        return nan
+    box = Box.of(box) or field.bounds
+    step = step or box.diagonal / 4000.0
+    A = _densify(pts, closed, step)
+    best = None
+    for c, cl in comps:
+        B = _densify(c, cl, step)
+        dA = cKDTree(B).query(A)[0]
+        score = float(np.mean(dA))
+        if best is None or score < best[0]:
+            best = (score, B, c, cl, dA)
+    _, B, c, cl, dA = best
+    dB = cKDTree(A).query(B)[0]
+    length = float(np.sum(np.hypot(*np.diff(np.vstack([c, c[:1]]) if cl else c, axis=0).T)))
+    diam = _diameter(c)
+    return {"hausdorff": float(max(dA.max(), dB.max())), "accuracy": float(dA.max()), "contour_length": length,
+            "contour_diameter": diam, "contour_closed": bool(cl)}  # fmt: skip
+
+
+def _diameter(p: np.ndarray) -> float:
+    from scipy.spatial import ConvexHull, QhullError
+
+    try:
+        h = p[ConvexHull(p).vertices]
+    except (QhullError, ValueError):
+        h = p
+    d = h[:, None, :] - h[None, :, :]
+    return float(np.sqrt(np.max(np.sum(d * d, axis=-1))))
+
+
+# --- critical points ------------------------------------------------------------------------
+
+
+def persistence(Z: np.ndarray, kind: str = "max") -> dict[int, float]:
+    """``{flat index: persistence}`` of the grid's local maxima (minima) by a union-find merge tree
+    over 8-neighbours (NaN nodes are left out)."""
+    z = np.asarray(Z, dtype=float)
+    z = np.where(np.isfinite(z), z if kind == "max" else -z, -np.inf)
+    order = np.argsort(-z, axis=None, kind="stable").astype(np.int64)
+    idx, val = _persistence_kernel(z.ravel(), order, z.shape[0], z.shape[1])
+    return {int(i): float(v) for i, v in zip(idx, val, strict=True)}
+
+
+@nb.njit(cache=True)
+def _find(parent, i):
+    root = i
+    while parent[root] != root:
+        root = parent[root]
+    while parent[i] != root:
+        nxt = parent[i]
+        parent[i] = root
+        i = nxt
+    return root
+
+
+@nb.njit(cache=True)
+def _persistence_kernel(flat, order, ny, nx):
+    n = flat.size
+    parent = np.full(n, -1, dtype=np.int64)
+    peak = np.full(n, -1, dtype=np.int64)
+    out_i = np.empty(n, dtype=np.int64)
+    out_v = np.empty(n)
+    m = 0
+    lowest = np.inf
+    for i in order:
+        if not np.isfinite(flat[i]):
+            break
+        lowest = flat[i]
+        parent[i] = i
+        peak[i] = i
+        r = i // nx
+        c = i % nx
+        for dr in (-1, 0, 1):
+            for dc in (-1, 0, 1):
+                rr = r + dr
+                cc = c + dc
+                if (dr != 0 or dc != 0) and 0 <= rr < ny and 0 <= cc < nx:
+                    j = rr * nx + cc
+                    if parent[j] < 0:
+                        continue
+                    a = _find(parent, i)
+                    b = _find(parent, j)
+                    if a == b:
+                        continue
+                    if flat[peak[a]] < flat[peak[b]]:
+                        lo, hi = a, b
+                    else:
+                        lo, hi = b, a
+                    if peak[lo] != i:  # a real component dies here (not the newcomer itself)
+                        out_i[m] = peak[lo]
+                        out_v[m] = flat[peak[lo]] - flat[i]
+                        m += 1
+                    parent[lo] = hi
+    seen = np.zeros(n, dtype=np.bool_)
+    for i in range(n):
+        if parent[i] >= 0:
+            rt = _find(parent, i)
+            if not seen[rt]:
+                seen[rt] = True
+                out_i[m] = peak[rt]
+                out_v[m] = flat[peak[rt]] - lowest
+                m += 1
+    return out_i[:m], out_v[:m]
+
+
+def critical_points(field: Field, box=None, *, n: int = 41, grid: int = 401, tol: float = 1e-9,
+                    min_persistence: float = 0.0) -> list[tuple[float, float, str, float, float]]:
+    """``[(x, y, kind, value, persistence)]`` of the critical points of ``field`` in ``box``.
+
+    Newton (scipy ``root``, Jacobian = Hessian) from every node of an ``n x n`` grid and from
+    every local minimum of ``|grad f|`` on the ``grid x grid`` grid. Saddles get NaN
+    persistence; ``min_persistence`` drops extrema below it (and keeps saddles).
+    """
+    from scipy.ndimage import minimum_filter
+    from scipy.optimize import root
+
+    box = Box.of(box) or field.bounds
+    sx = np.linspace(box.xmin, box.xmax, n)
+    sy = np.linspace(box.ymin, box.ymax, n)
+    seeds = np.stack(np.meshgrid(sx, sy), -1).reshape(-1, 2)
+    xs, ys, X, Y, Z = _grid(field, box, grid)
+    with np.errstate(invalid="ignore"):
+        G = np.linalg.norm(field.gradient(np.stack([X, Y], -1)), axis=-1)
+    G = np.where(np.isfinite(G), G, np.inf)
+    low = (G == minimum_filter(G, size=3, mode="nearest")) & np.isfinite(G)
+    seeds = np.vstack([np.column_stack([X[low], Y[low]]), seeds])
+    found: list[np.ndarray] = []
+    scale = box.diagonal
+    with np.errstate(invalid="ignore", divide="ignore"):
+        for s in seeds:
+            r = root(lambda p: field.gradient(p), s, jac=lambda p: field.hessian(p), method="hybr")
+            p = r.x
+            if not (np.all(np.isfinite(p)) and box.contains(p)):
+                continue
+            g = field.gradient(p)
+            gs = np.linalg.norm(field.gradient(s)) + 1e-300
+            if not (np.linalg.norm(g) <= max(tol, 1e-10 * gs)):
+                continue
+            if any(np.hypot(*(p - q)) < 1e-6 * scale for q in found):
+                continue
+            found.append(p)
+    xs, ys, X, Y, Z = _grid(field, box, grid)
+    pmax, pmin = persistence(Z, "max"), persistence(Z, "min")
+    out = []
+    for p in found:
+        H = field.hessian(p)
+        ev = np.linalg.eigvalsh(H)
+        if ev[0] < 0 and ev[1] < 0:
+            kind, table = "max", pmax
+        elif ev[0] > 0 and ev[1] > 0:
+            kind, table = "min", pmin
+        else:
+            kind, table = "saddle", None
+        pers = math.nan
+        if table:
+            i = int(np.argmin(np.abs(xs - p[0])))
+            j = int(np.argmin(np.abs(ys - p[1])))
+            # the grid extremum nearest the root (within a few cells)
+            cand = [(abs(k // len(xs) - j) + abs(k % len(xs) - i), v) for k, v in table.items()
+                    if abs(k // len(xs) - j) <= 3 and abs(k % len(xs) - i) <= 3]  # fmt: skip
+            pers = min(cand)[1] if cand else 0.0
+        if kind != "saddle" and pers < min_persistence:
+            continue
+        out.append((float(p[0]), float(p[1]), kind, float(field.value(p)), pers))
+    out.sort(key=lambda c: (c[2], -c[3]))
+    return out
+
+
+def match(true_pts, found_pts) -> np.ndarray:
+    """Distance from each true point to the nearest found point (inf when nothing was found)."""
+    t = np.atleast_2d(np.asarray(true_pts, dtype=float)).reshape(-1, 2)
+    f = np.atleast_2d(np.asarray(found_pts, dtype=float)).reshape(-1, 2)
+    if len(f) == 0:
+        return np.full(len(t), np.inf)
+    d = np.hypot(t[:, None, 0] - f[None, :, 0], t[:, None, 1] - f[None, :, 1])
+    return d.min(axis=1)
+
+
+def swath_coverage(points, box, swath: float, n: int = 400) -> float:
+    """Fraction of ``box`` within ``swath / 2`` of the path through ``points`` (grid of n x n)."""
+    from scipy.spatial import cKDTree
+
+    box = Box.of(box)
+    p = np.asarray(points, dtype=float)
+    if len(p) == 0:
+        return 0.0
+    p = _densify(p, False, swath / 4.0) if len(p) > 1 else p
+    xs = np.linspace(box.xmin, box.xmax, n)
+    ys = np.linspace(box.ymin, box.ymax, n)
+    Q = np.stack(np.meshgrid(xs, ys), -1).reshape(-1, 2)
+    d = cKDTree(p).query(Q, distance_upper_bound=swath / 2.0)[0]
+    return float(np.mean(np.isfinite(d)))
+
+
+def grid_extrema(xs, ys, Z, *, kind: str = "max", min_prominence: float = 0.0) -> np.ndarray:
+    """Local extrema of a gridded field (3 x 3 neighbourhood, persistence above
+    ``min_prominence``), refined by the vertex of a quadratic fitted to the 3 x 3 block."""
+    pers = persistence(Z, kind)
+    nx = len(xs)
+    out = []
+    sgn = 1.0 if kind == "max" else -1.0
+    for k, p in pers.items():
+        if p < min_prominence:
+            continue
+        j, i = divmod(k, nx)
+        if not (0 < i < nx - 1 and 0 < j < len(ys) - 1):
+            continue  # on the edge of the grid: not a local extremum inside
+        blk = sgn * Z[j - 1 : j + 2, i - 1 : i + 2]
+        if not np.all(np.isfinite(blk)) or blk[1, 1] < blk.max():
+            continue
+        hx, hy = xs[1] - xs[0], ys[1] - ys[0]
+        gx = (blk[1, 2] - blk[1, 0]) / (2 * hx)
+        gy = (blk[2, 1] - blk[0, 1]) / (2 * hy)
+        hxx = (blk[1, 2] - 2 * blk[1, 1] + blk[1, 0]) / hx**2
+        hyy = (blk[2, 1] - 2 * blk[1, 1] + blk[0, 1]) / hy**2
+        hxy = (blk[2, 2] - blk[2, 0] - blk[0, 2] + blk[0, 0]) / (4 * hx * hy)
+        H = np.array([[hxx, hxy], [hxy, hyy]])
+        try:
+            d = -np.linalg.solve(H, [gx, gy])
+        except np.linalg.LinAlgError:
+            d = np.zeros(2)
+        if not np.all(np.abs(d) <= [hx, hy]):
+            d = np.zeros(2)
+        out.append((xs[i] + d[0], ys[j] + d[1]))
+    return np.array(out).reshape(-1, 2)

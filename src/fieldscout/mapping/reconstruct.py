@@ -1,0 +1,182 @@
+"""Reconstructing the field on a grid from every reading the robot took.
+
+Samples are first *binned*: readings are averaged in square cells of side ``cell`` (default
+1/300 of the domain's diagonal), which keeps the problem small along dense tracks and averages
+the noise of the samples that share a cell. Then either
+
+- ``method="rbf"``: ``scipy.interpolate.RBFInterpolator`` (thin-plate spline with a linear
+  trend, ``neighbors`` nearest bins per evaluation), clipped to the range of the readings
+  (far from the data a spline's linear trend runs away). ``smoothing`` defaults to 0 for
+  noiseless readings and otherwise to ``sum over bins of (noise variance of the bin mean) /
+  var(values)``. No uncertainty (``std`` is None).
+- ``method="gp"``: a Gaussian process with a squared-exponential kernel, constant mean and
+  white noise, its three hyperparameters fitted by maximising the marginal likelihood on at
+  most 600 bins; prediction uses at most ``max_points`` bins (farthest-point subset). Gives
+  the posterior standard deviation per grid node (``std``).
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+from ..fields import Box
+
+__all__ = ["Samples", "GridMap", "reconstruct", "bin_samples"]
+
+
+@dataclass(frozen=True)
+class Samples:
+    """Readings and where they were taken (NaN readings removed)."""
+
+    points: np.ndarray
+    values: np.ndarray
+    t: np.ndarray
+    noise_std: float = 0.0
+
+    def until(self, t: float) -> Samples:
+        keep = self.t <= t
+        return Samples(self.points[keep], self.values[keep], self.t[keep], self.noise_std)
+
+    def __len__(self) -> int:
+        return len(self.values)
+
+
+@dataclass(frozen=True)
+class GridMap:
+    """A reconstructed field on a regular grid: ``Z[j, i]`` at ``(x[i], y[j])``."""
+
+    x: np.ndarray
+    y: np.ndarray
+    Z: np.ndarray
+    std: np.ndarray | None
+    method: str
+
+    @property
+    def points(self) -> np.ndarray:
+        X, Y = np.meshgrid(self.x, self.y)
+        return np.stack([X, Y], axis=-1)
+
+    def rmse(self, field) -> float:
+        """Root-mean-square error against ``field`` over the grid nodes (NaN nodes skipped)."""
+        with np.errstate(invalid="ignore"):
+            truth = field.value(self.points)
+        ok = np.isfinite(truth) & np.isfinite(self.Z)
+        return float(np.sqrt(np.mean((self.Z[ok] - truth[ok]) ** 2))) if ok.any() else math.nan
+
+    def extrema(self, kind: str = "max", *, min_prominence: float = 0.0):
+        """Local maxima (minima) of the grid, polished by a quadratic fit: ``(n, 2)`` array."""
+        from .metrics import grid_extrema
+
+        return grid_extrema(self.x, self.y, self.Z, kind=kind, min_prominence=min_prominence)
+
+
+def bin_samples(s: Samples, cell: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """``(centres, means, counts)``: readings averaged in square cells of side ``cell``."""
+    if len(s) == 0:
+        return np.zeros((0, 2)), np.zeros(0), np.zeros(0, dtype=int)
+    ij = np.floor(s.points / cell).astype(np.int64)
+    keys, inv, counts = np.unique(ij, axis=0, return_inverse=True, return_counts=True)
+    inv = inv.ravel()
+    sx = np.bincount(inv, weights=s.points[:, 0])
+    sy = np.bincount(inv, weights=s.points[:, 1])
+    sv = np.bincount(inv, weights=s.values)
+    return np.column_stack([sx / counts, sy / counts]), sv / counts, counts
+
+
+def _farthest(points: np.ndarray, m: int, seed: int = 0) -> np.ndarray:
+    """Indices of ``m`` points spread out by greedy farthest-point sampling."""
+    n = len(points)
+    if n <= m:
+        return np.arange(n)
+    rng = np.random.default_rng(seed)
+    idx = np.empty(m, dtype=np.int64)
+    idx[0] = rng.integers(n)
+    d = np.sum((points - points[idx[0]]) ** 2, axis=1)
+    for k in range(1, m):
+        idx[k] = int(np.argmax(d))
+        d = np.minimum(d, np.sum((points - points[idx[k]]) ** 2, axis=1))
+    return idx
+
+
+def reconstruct(samples: Samples, box: Box, n: int = 121, *, method: str = "rbf", cell: float | None = None,
+                smoothing: float | None = None, neighbors: int = 64, max_points: int = 2000) -> GridMap:
+    """The field on an ``n x n`` grid over ``box`` (see the module doc for the methods)."""
+    from ..errors import ConfigurationError
+
+    box = Box.of(box)
+    if method not in ("rbf", "gp"):
+        raise ConfigurationError(f"reconstruction method must be 'rbf' or 'gp', got {method!r}")
+    cell = cell if cell is not None else box.diagonal / 300.0
+    P, V, C = bin_samples(samples, cell)
+    xs = np.linspace(box.xmin, box.xmax, n)
+    ys = np.linspace(box.ymin, box.ymax, n)
+    X, Yg = np.meshgrid(xs, ys)
+    Q = np.column_stack([X.ravel(), Yg.ravel()])
+    if len(V) < 4:
+        Z = np.full(X.shape, float(np.mean(V)) if len(V) else math.nan)
+        return GridMap(xs, ys, Z, None, method)
+    if method == "rbf":
+        from scipy.interpolate import RBFInterpolator
+
+        if smoothing is None:
+            var = float(np.var(V)) or 1.0
+            smoothing = 0.0 if samples.noise_std == 0 else float(np.sum(samples.noise_std**2 / C) / var)
+        k = min(neighbors, len(V))
+        rbf = RBFInterpolator(P, V, kernel="thin_plate_spline", smoothing=smoothing, neighbors=k, degree=1)
+        Z = np.clip(rbf(Q).reshape(X.shape), V.min(), V.max())
+        return GridMap(xs, ys, Z, None, method)
+    sub = _farthest(P, max_points)
+    mean, std = _gp(P[sub], V[sub], samples.noise_std**2 / C[sub], Q, box.diagonal)
+    return GridMap(xs, ys, mean.reshape(X.shape), std.reshape(X.shape), method)
+
+
+# --- Gaussian process --------------------------------------------------------------------------
+
+
+def _sqdist(A: np.ndarray, B: np.ndarray) -> np.ndarray:
+    return np.maximum(np.sum(A * A, 1)[:, None] + np.sum(B * B, 1)[None, :] - 2.0 * A @ B.T, 0.0)
+
+
+def _nll(theta, D2, y, noise):
+    ell, sf, sn = np.exp(theta)
+    K = sf**2 * np.exp(-0.5 * D2 / ell**2) + np.diag(noise + sn**2 + 1e-10 * sf**2)
+    try:
+        L = np.linalg.cholesky(K)
+    except np.linalg.LinAlgError:
+        return 1e25
+    a = np.linalg.solve(L.T, np.linalg.solve(L, y))
+    return float(0.5 * y @ a + np.sum(np.log(np.diag(L))))
+
+
+def _gp(P, V, noise, Q, scale):
+    from scipy.linalg import cho_factor, cho_solve
+    from scipy.optimize import minimize
+
+    mu = float(np.mean(V))
+    sd = float(np.std(V)) or 1.0
+    y = (V - mu) / sd
+    nz = noise / sd**2
+    fit = _farthest(P, 600, seed=1)
+    D2 = _sqdist(P[fit], P[fit])
+    best = None
+    for ell0 in (0.03, 0.1):  # two starts: local detail or broad trends
+        x0 = np.log([ell0 * scale, 1.0, 0.01])
+        bounds = [(math.log(1e-3 * scale), math.log(scale)), (math.log(1e-2), math.log(1e2)), (math.log(1e-5), 0.0)]
+        r = minimize(_nll, x0, args=(D2, y[fit], nz[fit]), method="L-BFGS-B", bounds=bounds)
+        if best is None or r.fun < best.fun:
+            best = r
+    ell, sf, sn = np.exp(best.x)
+    K = sf**2 * np.exp(-0.5 * _sqdist(P, P) / ell**2) + np.diag(nz + sn**2 + 1e-10 * sf**2)
+    cf = cho_factor(K, lower=True)
+    alpha = cho_solve(cf, y)
+    mean = np.empty(len(Q))
+    var = np.empty(len(Q))
+    for a in range(0, len(Q), 4096):
+        Ks = sf**2 * np.exp(-0.5 * _sqdist(Q[a : a + 4096], P) / ell**2)
+        mean[a : a + 4096] = Ks @ alpha
+        w = cho_solve(cf, Ks.T)
+        var[a : a + 4096] = np.maximum(sf**2 - np.sum(Ks * w.T, axis=1), 0.0)
+    return mu + sd * mean, sd * np.sqrt(var)

@@ -1,0 +1,208 @@
+"""Driving one robot decision by decision, with one vehicle, one sensor and one clock.
+
+`Robot` runs a strategy's decisions one after another from where the last one ended:
+
+- ``run(mission_text, ...)``: a mission of the language, through `fieldscout.simulate` (so the
+  two primitives run exactly as everywhere else);
+- ``drive(controller, ...)``: a controller of our own (the baselines: extremum seeking,
+  run-and-tumble, sliding mode, the raster's turn schedule) in the same discrete time as
+  `simulate` (DESIGN.md): each period the sensor reads the field at the pose, the controller
+  turns the reading into a turn rate, the vehicle holds it (clipped to its limit) along the
+  exact arc.
+
+Every part gets its own sensor stream, spawned from the strategy's seed (same seed, same run).
+`Robot.trajectory()` joins the parts into one `Trajectory`: times and sample numbers continue,
+atom indices are renumbered (labels ``"#k <label>"``, k = the decision) and
+``meta["atoms"]`` records each atom's primitive and parameters for `fieldscout.mapping`.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from ..errors import ConfigurationError
+from ..fields import Box, Field
+from ..fields.geometry import heading_angle
+from ..mdl.executive import Event
+from ..sensor import PointSensor
+from ..sim import simulate
+from ..trajectory import Trajectory
+from ..vehicle import Unicycle, arc_step
+
+__all__ = ["Robot", "Controller"]
+
+
+class Controller:
+    """A reactive law of our own: ``step(t, reading, pose) -> omega`` (reading None: no sample)."""
+
+    label = "controller"
+    kind = "other"
+
+    def step(self, t: float, reading: float | None, pose) -> float:  # pragma: no cover - interface
+        raise NotImplementedError
+
+    def done(self) -> bool:
+        return False
+
+
+class Robot:
+    def __init__(self, field: Field, start, *, vehicle: Unicycle | None = None, sensor: PointSensor | None = None,
+                 domain=None, budget: float = math.inf, seed=None, estimator=None):
+        if not isinstance(field, Field):
+            raise ConfigurationError(f"field must be a fieldscout Field, got {type(field).__name__}")
+        self.field = field
+        self.vehicle = vehicle or Unicycle()
+        self.sensor = sensor or PointSensor()
+        self.domain = Box.of(domain) or field.bounds
+        self.budget = float(budget)
+        if not (self.budget > 0):
+            raise ConfigurationError(f"budget must be a positive path length, got {budget!r}")
+        self.estimator = estimator
+        base = np.random.SeedSequence(seed) if seed is not None else self.sensor.seed_sequence
+        self._seeds = base
+        self._n_parts = 0
+        x, y, th = (float(v) for v in start)
+        self.pose = (x, y, th)
+        self.parts: list[Trajectory] = []
+        self.log: list[dict] = []
+
+    # --- bookkeeping ----------------------------------------------------------------------
+    @property
+    def dt(self) -> float:
+        return self.sensor.dt
+
+    @property
+    def speed(self) -> float:
+        return self.vehicle.speed
+
+    @property
+    def t(self) -> float:
+        return sum(p.duration for p in self.parts)
+
+    @property
+    def path_length(self) -> float:
+        return self.t * self.speed
+
+    @property
+    def remaining(self) -> float:
+        """Path left in the budget."""
+        return max(self.budget - self.path_length, 0.0)
+
+    @property
+    def out_of_budget(self) -> bool:
+        return self.remaining < 2.0 * self.speed * self.dt
+
+    def _sensor(self) -> PointSensor:
+        child = np.random.SeedSequence(self._seeds.entropy, spawn_key=(*self._seeds.spawn_key, self._n_parts))
+        self._n_parts += 1
+        return self.sensor.with_seed(child)
+
+    def _duration(self, within: float | None) -> float | None:
+        left = self.remaining / self.speed
+        d = left if within is None else min(within, left)
+        return d if d >= 2.0 * self.dt else None
+
+    # --- running --------------------------------------------------------------------------
+    def run(self, mission: str, atoms: list[dict], *, within: float | None = None, note: str = "") -> Trajectory | None:
+        """Run ``mission`` (text) from the current pose; ``atoms`` gives, per atom in text order,
+        ``{"kind", "level", "K1", "K2"}``. Returns the part (None when the budget is spent)."""
+        d = self._duration(within)
+        if d is None:
+            return None
+        kw = {} if self.estimator is None else {"estimator": self.estimator}
+        part = simulate(self.field, mission, start=self.pose, vehicle=self.vehicle, sensor=self._sensor(),
+                        duration=d, domain=self.domain, on_exit="continue", **kw)  # fmt: skip
+        atom_nodes = [i for i, lab in enumerate(part.labels) if lab.split(" ", 1)[0] in ("follow", "ascend", "descend")]
+        part.meta["atoms"] = {n: a for n, a in zip(atom_nodes, atoms, strict=False)}
+        return self._add(part, note)
+
+    def drive(self, controller: Controller, *, within: float, info: dict | None = None, note: str = "",
+              stop=None) -> Trajectory | None:
+        """Run ``controller`` for ``within`` seconds (or until ``controller.done()`` or
+        ``stop(t, reading, pose)``) in the discrete time of `simulate`."""
+        d = self._duration(within)
+        if d is None:
+            return None
+        n = max(1, round(d * self.sensor.rate))
+        dt, v, wmax = self.dt, self.speed, self.vehicle.turn_limit
+        stream = self._sensor().stream()
+        x, y, th = self.pose
+        rec = np.full((n + 1, 6), np.nan)  # t x y theta Y f
+        om = np.full(n + 1, np.nan)
+        got = np.zeros(n + 1, dtype=bool)
+        last = n
+        for k in range(n + 1):
+            t = k * dt
+            f = self.field.value_at(x, y)
+            r = stream.read(f)
+            rec[k] = (t, x, y, th, np.nan if r is None else r, f)
+            got[k] = r is not None
+            if k == n or controller.done() or (stop is not None and stop(t, r, (x, y, th))):
+                last = k
+                break
+            w = max(-wmax, min(wmax, float(controller.step(t, r, (x, y, th)))))
+            om[k] = w
+            x, y, th = arc_step(x, y, th, w, v, dt)
+        rec, om, got = rec[: last + 1], om[: last + 1], got[: last + 1]
+        with np.errstate(invalid="ignore", divide="ignore"):
+            phi = heading_angle(self.field, rec[:, 1:3], rec[:, 3])
+        label = controller.label
+        ev = [Event(0.0, 0, "start", 0, label), Event(float(rec[-1, 0]), last, "end", 0, label, "complete")]
+        part = Trajectory(t=rec[:, 0], x=rec[:, 1], y=rec[:, 2], theta=rec[:, 3], Y=rec[:, 4], received=got,
+                          f=rec[:, 5], phi=phi, ydot=np.full(last + 1, np.nan), omega=om,
+                          atom=np.zeros(last + 1, dtype=np.int64), reason="done", events=ev, labels=[label],
+                          meta={"atoms": {0: {"kind": controller.kind, **(info or {})}}})  # fmt: skip
+        return self._add(part, note)
+
+    def _add(self, part: Trajectory, note: str) -> Trajectory:
+        self.parts.append(part)
+        self.pose = part.final
+        self.log.append({"part": len(self.parts) - 1, "note": note, "t_end": self.t, "path": self.path_length,
+                         "reason": part.reason, "labels": list(part.labels)})  # fmt: skip
+        return part
+
+    # --- the whole run --------------------------------------------------------------------
+    def trajectory(self) -> Trajectory:
+        """All parts as one `Trajectory` (see the module doc)."""
+        if not self.parts:
+            x, y, th = self.pose
+            one = np.array([0.0])
+            return Trajectory(t=one, x=np.array([x]), y=np.array([y]), theta=np.array([th]), Y=np.array([np.nan]),
+                              received=np.array([False]), f=np.array([self.field.value_at(x, y)]),
+                              phi=np.array([np.nan]), ydot=np.array([np.nan]), omega=np.array([np.nan]),
+                              atom=np.array([-1]), reason="done", meta=self._meta())  # fmt: skip
+        cols = {k: [] for k in ("t", "x", "y", "theta", "Y", "received", "f", "phi", "ydot", "omega", "atom")}
+        events, labels, atoms = [], [], {}
+        t0, s0, n0 = 0.0, 0, 0
+        for j, p in enumerate(self.parts):
+            keep = len(p) if j == len(self.parts) - 1 else len(p) - 1  # the next part starts at this pose
+            for k in cols:
+                a = np.asarray(getattr(p, k))[:keep]
+                if k == "t":
+                    a = a + t0
+                elif k == "atom":
+                    a = np.where(a >= 0, a + n0, -1)
+                cols[k].append(a)
+            for e in p.events:
+                s = min(e.sample, keep) + s0
+                events.append(Event(e.t + t0, s, e.kind, e.node + n0, f"#{j} {e.label}", e.reason))
+            labels += [f"#{j} {lab}" for lab in p.labels]
+            for node, a in (p.meta.get("atoms") or {}).items():
+                atoms[int(node) + n0] = a
+            t0 += p.duration
+            s0 += keep
+            n0 += len(p.labels)
+        out = {k: np.concatenate(v) for k, v in cols.items()}
+        out["received"] = out["received"].astype(bool)
+        out["atom"] = out["atom"].astype(np.int64)
+        meta = self._meta()
+        meta["atoms"] = atoms
+        return Trajectory(**out, reason=self.parts[-1].reason, events=events, labels=labels, meta=meta)
+
+    def _meta(self) -> dict:
+        return {"field": getattr(self.field, "name", type(self.field).__name__), "speed": self.speed,
+                "max_turn_rate": self.vehicle.max_turn_rate, "rate": self.sensor.rate,
+                "noise_std": self.sensor.noise_std, "dropout": self.sensor.dropout,
+                "domain": list(self.domain.as_tuple()), "budget": self.budget}  # fmt: skip

@@ -1,0 +1,414 @@
+"""The moves a reconnaissance is made of, each one or two atoms of the language.
+
+`Scout` wraps a `Robot` with what the strategy knows (extrema found, isolines mapped, the range
+of readings, a gradient scale) and offers:
+
+- ``climb(up)``: ascend (descend) until ``stalled`` or near a known extremum, then judge the
+  last lap: a ring whose readings vary less than ``rho M_bar`` is an extremum (Corollary 3);
+  otherwise the slope was gentler than the ``M_bar`` the gain ``K2 = 1/(v M_bar)`` was made for,
+  so ``M_bar`` is re-estimated from the lap (``dY / 2 rho``) and the climb goes on (until the
+  slope is below ``M_floor``: a flat);
+- ``cross(level, up)``: ascend/descend until the reading crosses ``level``;
+- ``trace(level, ...)``: follow the isoline until it closes (or an extra condition fires);
+- ``follow_to(level, point)``: follow the isoline until near ``point``.
+
+Gains need no knowledge of the field: ``rho`` (the ring radius ``v/K1`` of the ascent law) is a
+length the user picks (default 1/150 of the domain's diagonal), ``M_bar`` comes from the
+readings (first from one calibration lap), and the isoline gains come from the lateral
+dynamics of the law near its isoline, ``e'' + K2 M e' + K1 M e = 0`` (``e`` the offset from the
+isoline): ``K1 = wn^2 / M``, ``K2 = 2 zeta wn / M`` with ``wn = isoline_bandwidth x v / rho``
+(default 0.8 v / rho, ``zeta = 1.2``): the Corollary 1 offset ``v^2 kappa / wn^2`` is then about
+``1.6 rho^2 kappa``, a few percent of rho on isolines of radius ``>> rho``.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, replace
+
+import numpy as np
+
+from ..mapping._source import activations
+from ..mapping.extrema import Extremum, extremum_from_samples, fit_circle
+from ..mapping.isolines import MappedIsoline, isoline_from_activation
+from ._driver import Robot
+
+__all__ = ["Scout", "Found"]
+
+
+def gradient_fit(P, Y, at=None) -> tuple[np.ndarray, float]:
+    """Least-squares gradient of readings ``Y`` taken at ``P``: ``(gradient, spread)``.
+
+    ``spread`` is the ratio of the positions' smaller to larger principal extent (0:
+    collinear). A plane is fitted; when the positions spread well in 2-D (``spread > 0.3``,
+    e.g. a loop around an extremum, over which a plane would average the turning gradient out)
+    a quadratic is fitted and its gradient taken at ``at`` (default: the last position)."""
+    P = np.asarray(P, dtype=float)
+    Y = np.asarray(Y, dtype=float)
+    ok = np.isfinite(Y)
+    P, Y = P[ok], Y[ok]
+    if len(P) < 4:
+        return np.zeros(2), 0.0
+    m = P.mean(axis=0)
+    Q = P - m
+    sv = np.linalg.svd(Q, compute_uv=False)
+    spread = float(sv[-1] / sv[0]) if sv[0] > 0 else 0.0
+    if spread > 0.3 and len(P) >= 12:
+        s = float(sv[0]) / math.sqrt(len(P)) or 1.0
+        q = Q / s
+        A = np.column_stack([np.ones(len(q)), q, 0.5 * q[:, 0] ** 2, q[:, 0] * q[:, 1], 0.5 * q[:, 1] ** 2])
+        sa = np.linalg.svd(A, compute_uv=False)
+        if sa[-1] > 1e-3 * sa[0]:  # a circle makes 1, x^2, y^2 dependent: then a plane
+            c, *_ = np.linalg.lstsq(A, Y, rcond=None)
+            z = ((np.asarray(at, dtype=float) if at is not None else P[-1]) - m) / s
+            H = np.array([[c[3], c[4]], [c[4], c[5]]])
+            return (c[1:3] + H @ z) / s, spread
+    A = np.column_stack([np.ones(len(Q)), Q])
+    c, *_ = np.linalg.lstsq(A, Y, rcond=None)
+    return c[1:], spread
+
+
+def _recent(buf, seconds: float):
+    """``(points, Y, theta, t)`` of the last ``seconds`` of the parts in ``buf`` (None if shorter)."""
+    total = sum(p.duration for p in buf)
+    if total < seconds:
+        return None
+    P, Y, th, t = [], [], [], []
+    t0 = 0.0
+    for p in buf:
+        P.append(p.points)
+        Y.append(p.Y)
+        th.append(p.theta)
+        t.append(p.t + t0)
+        t0 += p.duration
+    P, Y, th, t = np.vstack(P), np.concatenate(Y), np.concatenate(th), np.concatenate(t)
+    keep = t >= t[-1] - seconds
+    return P[keep], Y[keep], th[keep], t[keep]
+
+
+def _g(v: float) -> str:
+    return f"{float(v):.9g}"
+
+
+def near_any(points, r: float) -> str:
+    """Condition text: the robot is within ``r`` of one of ``points``."""
+    terms = [f"(x - {_g(px)}) * (x - {_g(px)}) + (y - {_g(py)}) * (y - {_g(py)}) < {_g(r * r)}" for px, py in points]
+    return " or ".join(terms)
+
+
+def far_from_all(points, radii) -> str:
+    """Condition text: the robot is farther than ``radii[i]`` from every ``points[i]``."""
+    terms = [f"(x - {_g(px)}) * (x - {_g(px)}) + (y - {_g(py)}) * (y - {_g(py)}) > {_g(r * r)}"
+             for (px, py), r in zip(points, radii, strict=True)]  # fmt: skip
+    return " and ".join(terms)
+
+
+@dataclass
+class Found:
+    """An extremum the strategy claims, with the path length at which it claimed it."""
+
+    extremum: Extremum
+    path: float
+
+    @property
+    def xy(self):
+        return self.extremum.xy
+
+
+class Scout:
+    def __init__(self, robot: Robot, *, rho: float, isoline_bandwidth: float = 0.8, zeta: float = 1.2,
+                 m_floor: float | None = None):
+        self.r = robot
+        self.v = robot.speed
+        wmax = robot.vehicle.turn_limit
+        self.rho = max(rho, 1.25 * self.v / wmax) if math.isfinite(wmax) else rho
+        self.K1a = self.v / self.rho
+        self.wn = isoline_bandwidth * self.v / self.rho
+        self.zeta = zeta
+        self.M = math.nan
+        self.M_top = 0.0
+        self.m_floor = m_floor
+        self.maxima: list[Found] = []
+        self.minima: list[Found] = []
+        self.isolines: list[MappedIsoline] = []
+        self.y_lo, self.y_hi = math.inf, -math.inf
+        self.notes: list[str] = []
+
+    # --- what we know ---------------------------------------------------------------------------
+    def _seen(self, part):
+        y = part.Y[np.isfinite(part.Y)]
+        if len(y):
+            self.y_lo, self.y_hi = min(self.y_lo, float(y.min())), max(self.y_hi, float(y.max()))
+
+    def known(self, kind: str) -> list[Found]:
+        return self.maxima if kind == "max" else self.minima
+
+    def known_xy(self, kind: str) -> list[tuple[float, float]]:
+        return [(f.extremum.x, f.extremum.y) for f in self.known(kind)]
+
+    @property
+    def path(self) -> float:
+        return self.r.path_length
+
+    @property
+    def done(self) -> bool:
+        return self.r.out_of_budget
+
+    # --- calibration ----------------------------------------------------------------------------
+    def calibrate(self, align: bool = True) -> None:
+        """One lap at turn rate K1 (an ascent with a negligible K2): a plane fit of the readings
+        around the circle of radius rho gives the gradient (scale ``M`` and direction); with
+        ``align`` the robot goes on turning until it heads up the gradient."""
+        lap = 2.0 * math.pi / self.K1a
+        part = self.r.run(f"ascend(K1={_g(self.K1a)}, K2=1e-9) within {_g(lap)}",
+                          [{"kind": "other"}], within=lap + 2 * self.r.dt, note="calibrate")  # fmt: skip
+        if part is None:
+            return
+        self._seen(part)
+        g, _ = gradient_fit(part.points, part.Y)
+        self.M = max(float(np.hypot(*g)), 1e-12)
+        self.M_top = max(self.M_top, self.M)
+        if self.m_floor is None:
+            self.m_floor = 1e-3 * self.M + 3.0 * self.r.sensor.noise_std / max(self.rho * math.sqrt(len(part)), 1e-300)
+        if align and self.M > self.m_floor:
+            turn = (math.atan2(g[1], g[0]) - self.r.pose[2]) % (2.0 * math.pi)
+            if turn * self.v / self.K1a > 2 * self.v * self.r.dt:
+                self.r.run(f"ascend(K1={_g(self.K1a)}, K2=1e-9) within {_g(turn / self.K1a)}", [{"kind": "other"}],
+                           within=turn / self.K1a + 2 * self.r.dt, note="align")  # fmt: skip
+
+    def gains_iso(self) -> tuple[float, float]:
+        M = self.M if math.isfinite(self.M) and self.M > 0 else 1.0
+        return self.wn**2 / M, 2.0 * self.zeta * self.wn / M
+
+    def _flat(self, M: float) -> bool:
+        """A slope below ``m_floor`` or 2% of the steepest met so far: the primitives cannot
+        resolve it (a plateau, a far tail)."""
+        return M < max(self.m_floor, 0.02 * self.M_top)
+
+    def _K2a(self, M_bar: float) -> float:
+        return 1.0 / (self.v * M_bar)
+
+    # --- moves ----------------------------------------------------------------------------------
+    def _segment(self, prim: str, M_bar: float, until: list[str], seconds: float, kind: str, note: str):
+        K2 = self._K2a(M_bar)
+        cond = f" until {' or '.join(until)}" if until else ""
+        text = f"{prim}(K1={_g(self.K1a)}, K2={_g(K2)}){cond}"
+        part = self.r.run(text, [{"kind": kind, "K1": self.K1a, "K2": K2}], within=seconds, note=note)
+        if part is not None:
+            self._seen(part)
+        return part
+
+    def _adapt(self, buf: list, M_bar: float, M_max: float) -> tuple[float, float, float]:
+        """New ``(M_bar, M, M_max)`` from the readings of the last segments.
+
+        Near a known extremum (within 10 rho: leaving it, or arriving) the gradient turns with
+        the bearing from it, so the slope is the regression of the readings on the distance
+        from it. A wide orbit (the last segment turned over 3/4 of a circle of radius above
+        2.5 rho) means the gain was made for too gentle a slope: double ``M_bar``. Elsewhere a
+        fit over the last two segments (`gradient_fit`): when the path turned enough to see the
+        gradient, ``M = |g|``; on a straight stretch the law holds its designed rate, so the
+        slope is at least ``M_bar``: raise it by a quarter. The next gain is made for
+        ``M_bar = 0.9 M``."""
+        P = np.vstack([p.points for p in buf[-2:]])
+        Y = np.concatenate([p.Y for p in buf[-2:]])
+        here = P[-1]
+        ext = [f.xy for f in self.maxima + self.minima]
+        c = min(ext, key=lambda q: math.hypot(*(q - here))) if ext else None
+        M = math.nan
+        if c is not None and math.hypot(*(c - here)) < 10.0 * self.rho:
+            P1, Y1 = buf[-1].points, buf[-1].Y
+            d = np.hypot(P1[:, 0] - c[0], P1[:, 1] - c[1])
+            ok = np.isfinite(Y1)
+            if ok.sum() > 4 and np.ptp(d[ok]) > 0.5 * self.rho:
+                A = np.column_stack([np.ones(ok.sum()), d[ok]])
+                coef, *_ = np.linalg.lstsq(A, Y1[ok], rcond=None)
+                M = abs(float(coef[1]))
+        if not math.isfinite(M):
+            th = buf[-1].theta
+            if abs(th[-1] - th[0]) > 0.75 * math.pi and fit_circle(buf[-1].points)[2] > 2.5 * self.rho:
+                # orbiting wide at a nearly constant reading: the gain was made for too gentle a
+                # slope (the law then creeps along the isoline); the orbit hides the slope
+                return 2.0 * M_bar, math.nan, M_max
+            g, spread = gradient_fit(P, Y, at=here)
+            if spread > 0.1:
+                M = float(np.hypot(*g))
+        if math.isfinite(M):
+            self.M = M
+            self.M_top = max(self.M_top, M)
+            return max(0.9 * M, self.m_floor), M, max(M_max, M)
+        return 1.25 * M_bar, math.nan, M_max
+
+    def climb(self, up: bool = True, *, max_path: float | None = None, note: str = "") -> tuple[str, Found | None]:
+        """Ascend (descend) to an extremum: ``("new"|"known"|"edge"|"flat"|"budget", found)``.
+
+        Climbs in half-lap atoms, retuning ``K2 = 1/(v M_bar)`` after each (`_adapt`); stops when
+        the last 1.25 laps turned a full circle over readings that hardly change (the plane fit
+        of that lap below 15% of the steepest slope met on the way): the limit cycle."""
+        kind = "max" if up else "min"
+        prim = "ascend" if up else "descend"
+        M_bar = 0.9 * self.M if math.isfinite(self.M) else 1.0
+        M_max = self.M if math.isfinite(self.M) else 0.0
+        start_path = self.path
+        limit = max_path if max_path is not None else math.inf
+        lap = 2.0 * math.pi / self.K1a
+        buf: list = []
+        while True:
+            left = limit - (self.path - start_path)
+            if self.done or left <= 2 * self.v * self.r.dt:
+                return "budget", None
+            until = ["left_domain"]
+            known = self.known_xy(kind)
+            if known:
+                until.append(near_any(known, 2.5 * self.rho))
+            part = self._segment(prim, M_bar, until, min(0.5 * lap, left / self.v), prim, note or f"climb {kind}")
+            if part is None:
+                return "budget", None
+            buf.append(part)
+            x, y, _ = part.final
+            if not self.r.domain.contains_xy(x, y):
+                return "edge", None
+            if known and min(math.hypot(x - a, y - b) for a, b in known) < 2.6 * self.rho:
+                j = int(np.argmin([math.hypot(x - a, y - b) for a, b in known]))
+                return "known", self.known(kind)[j]
+            M_bar, M, M_max = self._adapt(buf, M_bar, M_max)
+            ring = _recent(buf, 1.25 * lap)
+            if ring is None:
+                continue
+            P, Yr, th, t = ring
+            if abs(th[-1] - th[0]) < 2 * math.pi:
+                continue
+            i0 = int(np.flatnonzero(np.abs(th - th[-1]) >= 2 * math.pi)[-1])
+            cx, cy, rr, _ = fit_circle(P[i0:])
+            g, spread = gradient_fit(P[i0:], Yr[i0:], at=(cx, cy))
+            slope = float(np.hypot(*g))
+            small = rr <= 2.5 * self.rho
+            prev = _recent(buf[:-1], 1.05 * lap)
+            steady = False
+            if prev is not None and abs(prev[2][-1] - prev[2][0]) >= 2 * math.pi:
+                j0 = int(np.flatnonzero(np.abs(prev[2] - prev[2][-1]) >= 2 * math.pi)[-1])
+                c1, c0 = fit_circle(P[i0:]), fit_circle(prev[0][j0:])
+                steady = math.hypot(c1[0] - c0[0], c1[1] - c0[1]) < 0.1 * self.rho
+            if M_max > 0 and slope < 0.15 * M_max and steady and small:
+                allP = np.vstack([p.points for p in buf])
+                e = extremum_from_samples(allP, np.concatenate([p.Y for p in buf]),
+                                          np.concatenate([p.theta for p in buf]),
+                                          np.concatenate([p.t for p in buf]), kind, check=False)  # fmt: skip
+                if e is None:
+                    continue
+                e = replace(e, t=self.r.t, label=note or f"climb {kind}")
+                d = np.hypot(allP[:, 0] - e.x, allP[:, 1] - e.y)
+                Yall = np.concatenate([p.Y for p in buf])
+                near = (d > 0.5 * self.rho) & (d < 5.0 * self.rho) & np.isfinite(Yall)
+                lam = math.nan
+                if near.sum() > 10 and np.ptp(d[near]) > self.rho:  # Y = a -/+ (lambda/2) d^2 around it
+                    A = np.column_stack([np.ones(near.sum()), d[near] ** 2])
+                    coef, *_ = np.linalg.lstsq(A, Yall[near], rcond=None)
+                    lam = -2.0 * float(coef[1]) * (1.0 if up else -1.0)
+                if math.isfinite(lam) and self._flat(max(lam, 0.0) * 2.0 * self.rho):
+                    return "flat", None  # circling where the readings neither rise nor fall around
+                if math.isfinite(lam):
+                    self.M = max(lam * self.rho, self.m_floor)  # the slope on the ring: to leave it
+                f = Found(e, self.path)
+                self.known(kind).append(f)
+                return "new", f
+            if self._flat(M_max) and steady:
+                return "flat", None  # circling on readings that never rose: a plateau, not an extremum
+
+    def cross(self, level: float, up: bool, *, max_path: float, note: str = "") -> str:
+        """Ascend (``up``) or descend until the reading crosses ``level``, retuning as `climb`:
+        ``"ok"|"edge"|"stalled"|"budget"`` (stalled: circling where the readings no longer move:
+        an extremum or a flat on the way)."""
+        prim = "ascend" if up else "descend"
+        cmp_ = ">" if up else "<"
+        M_bar = 0.9 * self.M if math.isfinite(self.M) else 1.0
+        M_max = 0.0
+        start_path = self.path
+        lap = 2.0 * math.pi / self.K1a
+        buf: list = []
+        while True:
+            left = max_path - (self.path - start_path)
+            if self.done or left <= 2 * self.v * self.r.dt:
+                return "budget"
+            inside = self.r.domain.contains_xy(*self.r.pose[:2])
+            until = [f"Y {cmp_} {_g(level)}"] + (["left_domain"] if inside else [])
+            part = self._segment(prim, M_bar, until, min(0.5 * lap, left / self.v), "transit",
+                                 note or f"cross {level:.4g}")  # fmt: skip
+            if part is None:
+                return "budget"
+            buf.append(part)
+            x, y, _ = part.final
+            if inside and not self.r.domain.contains_xy(x, y):
+                return "edge"
+            yl = part.Y[np.isfinite(part.Y)]
+            if len(yl) and ((yl[-1] > level) if up else (yl[-1] < level)):
+                return "ok"
+            M_bar, M, M_max = self._adapt(buf, M_bar, M_max)
+            ring = _recent(buf, 1.25 * lap)
+            if ring is not None and abs(ring[2][-1] - ring[2][0]) >= 2 * math.pi:
+                g, _ = gradient_fit(ring[0], ring[1])
+                if M_max > 0 and float(np.hypot(*g)) < 0.15 * M_max:
+                    return "stalled"
+
+    def trace(self, level: float, *, max_path: float, extra=None, close_tol: float | None = None,
+              note: str = "") -> tuple[str, MappedIsoline | None]:
+        """Follow ``level`` until the loop closes, the robot leaves the domain or ``extra`` —
+        ``(condition text, check(x, y) -> bool)`` — fires:
+        ``("closed"|"extra"|"edge"|"open"|"budget", isoline)``."""
+        K1, K2 = self.gains_iso()
+        tol = close_tol if close_tol is not None else 2.0 * self.rho
+        settle = 4.0 / (self.zeta * self.wn)
+        # first settle onto the isoline (the `closed` of the mapping atom measures from its start)
+        acq = self.r.run(f"follow(level={_g(level)}, K1={_g(K1)}, K2={_g(K2)}) until left_domain within {_g(settle)}",
+                         [{"kind": "acquire", "level": level, "K1": K1, "K2": K2}], within=settle + 2 * self.r.dt,
+                         note=f"acquire {level:.4g}")  # fmt: skip
+        if acq is None:
+            return "budget", None
+        self._seen(acq)
+        if not self.r.domain.contains_xy(*self.r.pose[:2]):
+            return "edge", None
+        stop = [f"closed(tol={_g(tol)}, min_distance={_g(8 * tol)})", "left_domain"]
+        if extra:
+            stop.insert(0, f"({extra[0]})")
+        text = f"follow(level={_g(level)}, K1={_g(K1)}, K2={_g(K2)}) until {' or '.join(stop)}"
+        part = self.r.run(text, [{"kind": "follow", "level": level, "K1": K1, "K2": K2}], within=max_path / self.v,
+                          note=note or f"trace {level:.4g}")  # fmt: skip
+        if part is None:
+            return "budget", None
+        self._seen(part)
+        acts = [a for a in activations(part) if a.kind == "follow"]
+        iso = isoline_from_activation(part, acts[-1], close_tol=tol) if acts else None
+        if iso is not None:
+            t0 = self.r.t - part.duration
+            iso = MappedIsoline(iso.points, iso.level, iso.level_read, iso.level_std, iso.closed, iso.t0 + t0,
+                                iso.t1 + t0, 0, iso.samples, iso.acquired_at, iso.laps, note, iso.values)  # fmt: skip
+            self.isolines.append(iso)
+        x, y, _ = part.final
+        if not self.r.domain.contains_xy(x, y):
+            return "edge", iso
+        if part.reason != "done":
+            return ("budget" if self.done else "open"), iso
+        if extra and extra[1](x, y) and not (iso is not None and iso.closed):
+            return "extra", iso
+        return ("closed" if iso is not None and iso.closed else "open"), iso
+
+    def follow_to(self, level: float, point, *, max_path: float, tol: float | None = None, note: str = "") -> str:
+        """Follow ``level`` until within ``tol`` of ``point``: ``"ok"|"edge"|"missed"|"budget"``."""
+        K1, K2 = self.gains_iso()
+        tol = tol if tol is not None else 2.0 * self.rho
+        px, py = point
+        d0 = 2.0 * tol
+        cond = f"(x - {_g(px)}) * (x - {_g(px)}) + (y - {_g(py)}) * (y - {_g(py)}) < {_g(tol * tol)}"
+        text = (f"follow(level={_g(level)}, K1={_g(K1)}, K2={_g(K2)}) until ({cond}) and distance > {_g(d0)} "
+                f"or left_domain")  # fmt: skip
+        x0, y0, _ = self.r.pose
+        if math.hypot(x0 - px, y0 - py) < tol:
+            return "ok"
+        part = self.r.run(text, [{"kind": "follow", "level": level, "K1": K1, "K2": K2}], within=max_path / self.v,
+                          note=note or "follow to lead")  # fmt: skip
+        if part is None:
+            return "budget"
+        self._seen(part)
+        x, y, _ = part.final
+        if not self.r.domain.contains_xy(x, y):
+            return "edge"
+        return "ok" if math.hypot(x - px, y - py) < 1.5 * tol else ("budget" if self.done else "missed")
