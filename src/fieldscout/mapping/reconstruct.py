@@ -5,8 +5,10 @@ Samples are first *binned*: readings are averaged in square cells of side ``cell
 the noise of the samples that share a cell. Then either
 
 - ``method="rbf"``: ``scipy.interpolate.RBFInterpolator`` (thin-plate spline with a linear
-  trend, ``neighbors`` nearest bins per evaluation), clipped to the range of the readings
-  (far from the data a spline's linear trend runs away). ``smoothing`` defaults to 0 for
+  trend) through at most ``max_points`` bins (2500) spread out by farthest-point sampling (dense
+  tracks are thinned to about the spacing between tracks, so the spline sees both directions),
+  clipped to the range of the readings widened by a quarter on each side (far from the data a
+  spline's linear trend runs away; an extremum between tracks still rises above the readings). ``smoothing`` defaults to 0 for
   noiseless readings and otherwise to ``sum over bins of (noise variance of the bin mean) /
   var(values)``. No uncertainty (``std`` is None).
 - ``method="gp"``: a Gaussian process with a squared-exponential kernel, constant mean and
@@ -20,6 +22,7 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 
+import numba as nb
 import numpy as np
 
 from ..fields import Box
@@ -87,22 +90,34 @@ def bin_samples(s: Samples, cell: float) -> tuple[np.ndarray, np.ndarray, np.nda
 
 
 def _farthest(points: np.ndarray, m: int, seed: int = 0) -> np.ndarray:
-    """Indices of ``m`` points spread out by greedy farthest-point sampling."""
+    """Indices of ``m`` points spread out by greedy farthest-point sampling (deterministic)."""
     n = len(points)
     if n <= m:
         return np.arange(n)
-    rng = np.random.default_rng(seed)
+    first = int(np.random.default_rng(seed).integers(n))
+    return _farthest_kernel(np.ascontiguousarray(points, dtype=np.float64), m, first)
+
+
+@nb.njit(cache=True)
+def _farthest_kernel(P, m, first):
+    n = P.shape[0]
     idx = np.empty(m, dtype=np.int64)
-    idx[0] = rng.integers(n)
-    d = np.sum((points - points[idx[0]]) ** 2, axis=1)
+    idx[0] = first
+    d = np.empty(n)
+    for i in range(n):
+        d[i] = (P[i, 0] - P[first, 0]) ** 2 + (P[i, 1] - P[first, 1]) ** 2
     for k in range(1, m):
-        idx[k] = int(np.argmax(d))
-        d = np.minimum(d, np.sum((points - points[idx[k]]) ** 2, axis=1))
+        j = int(np.argmax(d))
+        idx[k] = j
+        for i in range(n):
+            e = (P[i, 0] - P[j, 0]) ** 2 + (P[i, 1] - P[j, 1]) ** 2
+            if e < d[i]:
+                d[i] = e
     return idx
 
 
 def reconstruct(samples: Samples, box: Box, n: int = 121, *, method: str = "rbf", cell: float | None = None,
-                smoothing: float | None = None, neighbors: int = 64, max_points: int = 2000) -> GridMap:
+                smoothing: float | None = None, neighbors: int = 64, max_points: int | None = None) -> GridMap:
     """The field on an ``n x n`` grid over ``box`` (see the module doc for the methods)."""
     from ..errors import ConfigurationError
 
@@ -110,6 +125,7 @@ def reconstruct(samples: Samples, box: Box, n: int = 121, *, method: str = "rbf"
     if method not in ("rbf", "gp"):
         raise ConfigurationError(f"reconstruction method must be 'rbf' or 'gp', got {method!r}")
     cell = cell if cell is not None else box.diagonal / 300.0
+    max_points = max_points if max_points is not None else (2500 if method == "rbf" else 2000)
     P, V, C = bin_samples(samples, cell)
     xs = np.linspace(box.xmin, box.xmax, n)
     ys = np.linspace(box.ymin, box.ymax, n)
@@ -121,12 +137,15 @@ def reconstruct(samples: Samples, box: Box, n: int = 121, *, method: str = "rbf"
     if method == "rbf":
         from scipy.interpolate import RBFInterpolator
 
+        sub = _farthest(P, max_points)
+        P, V, C = P[sub], V[sub], C[sub]
         if smoothing is None:
             var = float(np.var(V)) or 1.0
             smoothing = 0.0 if samples.noise_std == 0 else float(np.sum(samples.noise_std**2 / C) / var)
-        k = min(neighbors, len(V))
+        k = None if len(V) <= max_points else min(neighbors, len(V))
         rbf = RBFInterpolator(P, V, kernel="thin_plate_spline", smoothing=smoothing, neighbors=k, degree=1)
-        Z = np.clip(rbf(Q).reshape(X.shape), V.min(), V.max())
+        pad = 0.25 * float(V.max() - V.min())
+        Z = np.clip(rbf(Q).reshape(X.shape), V.min() - pad, V.max() + pad)
         return GridMap(xs, ys, Z, None, method)
     sub = _farthest(P, max_points)
     mean, std = _gp(P[sub], V[sub], samples.noise_std**2 / C[sub], Q, box.diagonal)

@@ -20,6 +20,7 @@ from __future__ import annotations
 
 import math
 
+import numba as nb
 import numpy as np
 
 from ..errors import ConfigurationError
@@ -32,6 +33,12 @@ from ..trajectory import Trajectory
 from ..vehicle import Unicycle, arc_step
 
 __all__ = ["Robot", "Controller"]
+
+
+@nb.njit(cache=True)
+def _integrate(pose, w, v, dt):
+    for k in range(len(w)):
+        pose[k + 1, 0], pose[k + 1, 1], pose[k + 1, 2] = arc_step(pose[k, 0], pose[k, 1], pose[k, 2], w[k], v, dt)
 
 
 class Controller:
@@ -154,6 +161,41 @@ class Robot:
                           f=rec[:, 5], phi=phi, ydot=np.full(last + 1, np.nan), omega=om,
                           atom=np.zeros(last + 1, dtype=np.int64), reason="done", events=ev, labels=[label],
                           meta={"atoms": {0: {"kind": controller.kind, **(info or {})}}})  # fmt: skip
+        return self._add(part, note)
+
+    def drive_open_loop(self, omegas, *, label: str, info: dict | None = None, note: str = "") -> Trajectory | None:
+        """Apply a precomputed turn-rate schedule (one rate per period, clipped; cut to the
+        budget). The same discrete time as `drive`, but the controller ignores the readings, so
+        the poses are integrated first and the field is read at all of them in one call."""
+        w = np.asarray(omegas, dtype=float)
+        d = self._duration(len(w) * self.dt)
+        if d is None:
+            return None
+        n = min(len(w), max(1, round(d * self.sensor.rate)))
+        wmax, v, dt = self.vehicle.turn_limit, self.speed, self.dt
+        w = np.clip(w[:n], -wmax, wmax)
+        pose = np.empty((n + 1, 3))
+        pose[0] = self.pose
+        _integrate(pose, w, v, dt)
+        with np.errstate(invalid="ignore"):
+            f = np.asarray(self.field.value(pose[:, :2]), dtype=float)
+        z, u = self._sensor().stream().draws(n + 1)
+        s = self.sensor
+        Y = f + s.bias
+        if z is not None:
+            Y = Y + s.noise_std * z
+        if s.quantum > 0:
+            Y = s.quantum * np.floor(Y / s.quantum + 0.5)
+        got = np.ones(n + 1, dtype=bool) if u is None else ~(u < s.dropout)
+        Y = np.where(got, Y, np.nan)
+        with np.errstate(invalid="ignore", divide="ignore"):
+            phi = heading_angle(self.field, pose[:, :2], pose[:, 2])
+        t = np.arange(n + 1) * dt
+        ev = [Event(0.0, 0, "start", 0, label), Event(float(t[-1]), n, "end", 0, label, "complete")]
+        part = Trajectory(t=t, x=pose[:, 0], y=pose[:, 1], theta=pose[:, 2], Y=Y, received=got, f=f, phi=phi,
+                          ydot=np.full(n + 1, np.nan), omega=np.r_[w, np.nan], atom=np.zeros(n + 1, dtype=np.int64),
+                          reason="done", events=ev, labels=[label],
+                          meta={"atoms": {0: {"kind": "other", **(info or {})}}})  # fmt: skip
         return self._add(part, note)
 
     def _add(self, part: Trajectory, note: str) -> Trajectory:

@@ -1,0 +1,216 @@
+"""Baselines with control laws of their own, driven in the discrete time of `simulate`.
+
+- `chemotaxis`: run and tumble (E. coli). Runs are straight; tumbles turn by a uniformly random
+  angle at the vehicle's top turn rate. The tumble rate is ``lambda0 exp(-gain q)``, clipped to
+  ``[lambda0 / 10, 10 lambda0]``, where ``q`` is the temporal change of the reading over the
+  last ``memory`` seconds (reading minus its exponential average, divided by ``memory``),
+  normalised by a running mean of ``|q|`` (so no scale of the field is needed): rising readings
+  make runs longer. Claims one maximum: the mean position over the last quarter of the run.
+- `extremum_seeking`: Cochran & Krstic (IEEE TAC 54(4), 2009), forward speed constant and
+  ``omega = a w cos(w t) + c xi sin(w t + phase)``, ``xi`` the washout (high-pass
+  ``s / (s + h)``) of the reading (``phase``: see `extremum_seeking`). With ``normalize``
+  (default) ``xi`` is divided by a running RMS of itself, so ``c`` is a turn rate. The vehicle
+  drifts up the gradient and ends circling in an annulus around the maximum; claims one
+  maximum: the centre of a circle fitted to the last quarter of the run.
+- `sliding_mode_isoline`: Matveev, Teimoori & Savkin, ``omega = W sgn(Y' + chi (Y - fd))``
+  (higher values on the right, as the isoline law of the paper), ``Y'`` from the sensor's
+  derivative filter. Runs until the acquired path closes (back within ``close_tol`` of the
+  first point with ``|Y - fd| < acquire_tol``, after twice as far); maps that isoline.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from ..estimators import BackwardDifference
+from ..fields import Box
+from ..mapping import build_map, fit_circle
+from ._driver import Controller, Robot
+from .result import StrategyResult
+
+__all__ = ["chemotaxis", "extremum_seeking", "sliding_mode_isoline"]
+
+
+def _finish(name, robot: Robot, box, maxima, params, minima=None) -> StrategyResult:
+    traj = robot.trajectory()
+    m = build_map(traj, domain=box)
+    m.meta.update(strategy=name)
+    maxima = np.asarray(maxima, dtype=float).reshape(-1, 2)
+    minima = np.zeros((0, 2)) if minima is None else np.asarray(minima, dtype=float).reshape(-1, 2)
+    L = robot.path_length
+    found = {"max": np.full(len(maxima), L), "min": np.full(len(minima), L)}
+    return StrategyResult(name=name, maxima=maxima, minima=minima, path_length=L, duration=robot.t, trajectory=traj,
+                          map=m, log=robot.log, found_at=found, params=params)  # fmt: skip
+
+
+def _tail(traj, frac: float = 0.25) -> np.ndarray:
+    n = len(traj)
+    return traj.points[int((1 - frac) * n) :]
+
+
+# --- run and tumble -----------------------------------------------------------------------------
+
+
+class RunAndTumble(Controller):
+    label = "run-and-tumble"
+
+    def __init__(self, rng, dt, *, tumble_rate, gain, memory, turn_rate):
+        self.rng, self.dt = rng, dt
+        self.lam0, self.gain, self.mem, self.w = tumble_rate, gain, memory, turn_rate
+        self.avg = None
+        self.qscale = None
+        self.left = 0.0  # seconds of tumble left
+        self.sign = 1.0
+
+    def step(self, t, reading, pose):
+        if reading is not None and math.isfinite(reading):
+            if self.avg is None:
+                self.avg = reading
+            q = (reading - self.avg) / self.mem
+            self.avg += (reading - self.avg) * min(1.0, self.dt / self.mem)
+            aq = abs(q)
+            self.qscale = aq if self.qscale is None else self.qscale + (aq - self.qscale) * min(1.0, self.dt / 10.0)
+            z = max(-10.0, min(10.0, q / self.qscale)) if self.qscale and self.qscale > 0 else 0.0
+        else:
+            z = 0.0
+        if self.left > 0:
+            self.left -= self.dt
+            return self.sign * self.w
+        lam = min(max(self.lam0 * math.exp(-self.gain * z), self.lam0 / 10.0), 10.0 * self.lam0)
+        if self.rng.random() < 1.0 - math.exp(-lam * self.dt):
+            angle = self.rng.uniform(-math.pi, math.pi)
+            self.sign = 1.0 if angle >= 0 else -1.0
+            self.left = abs(angle) / self.w - self.dt
+            return self.sign * self.w
+        return 0.0
+
+
+def chemotaxis(field, *, start, domain=None, budget: float, vehicle=None, sensor=None, seed=None,
+               tumble_rate: float = 1.0, gain: float = 2.0, memory: float = 1.0,
+               turn_rate: float | None = None) -> StrategyResult:
+    """Run and tumble for ``budget`` of path (see the module doc)."""
+    box = Box.of(domain) or field.bounds
+    robot = Robot(field, start, vehicle=vehicle, sensor=sensor, domain=box, budget=budget, seed=seed)
+    wt = turn_rate or (robot.vehicle.max_turn_rate or 2.0 * math.pi)
+    rng = np.random.default_rng(np.random.SeedSequence(seed).spawn(1)[0] if seed is not None else None)
+    ctl = RunAndTumble(rng, robot.dt, tumble_rate=tumble_rate, gain=gain, memory=memory, turn_rate=wt)
+    robot.drive(ctl, within=budget / robot.speed, note="run and tumble")
+    tail = _tail(robot.trajectory())
+    return _finish("chemotaxis", robot, box, tail.mean(axis=0),
+                   {"tumble_rate": tumble_rate, "gain": gain, "memory": memory, "turn_rate": wt})  # fmt: skip
+
+
+# --- extremum seeking ---------------------------------------------------------------------------
+
+
+class ExtremumSeeking(Controller):
+    label = "extremum-seeking"
+
+    def __init__(self, dt, *, a, w, c, h, normalize, sign, phase):
+        self.dt, self.a, self.w, self.c, self.h, self.phase = dt, a, w, c, h, phase
+        self.normalize, self.sign = normalize, sign
+        self.eta = None
+        self.rms = None
+
+    def step(self, t, reading, pose):
+        J = self.sign * reading if reading is not None and math.isfinite(reading) else None
+        xi = 0.0
+        if J is not None:
+            if self.eta is None:
+                self.eta = J
+            xi = J - self.eta
+            self.eta += self.h * self.dt * (J - self.eta)
+            if self.normalize:
+                self.rms = abs(xi) if self.rms is None else math.sqrt(
+                    self.rms**2 + (xi * xi - self.rms**2) * min(1.0, self.dt * self.h))
+                xi = xi / self.rms if self.rms and self.rms > 0 else 0.0
+        return self.a * self.w * math.cos(self.w * t) + self.c * xi * math.sin(self.w * t + self.phase)
+
+
+def extremum_seeking(field, *, start, domain=None, budget: float, vehicle=None, sensor=None, seed=None,
+                     frequency: float | None = None, amplitude: float | None = None, gain: float | None = None,
+                     washout: float | None = None, normalize: bool = True, minimize: bool = False,
+                     phase: float = -0.5 * math.pi) -> StrategyResult:
+    """Cochran & Krstic's source seeking for ``budget`` of path (see the module doc).
+
+    Defaults (no knowledge of the field): ``frequency w = min(12, top turn rate)`` rad/s,
+    ``amplitude a = 1`` rad (turn-rate swing ``a w``, kept within the turn limit), ``gain c =
+    0.75 w``, ``washout h = w / 10``, demodulation ``phase = -pi/2``: Cochran & Krstic's sensor
+    sits ahead of the axle, where the heading dither ``a sin(w t)`` moves it sideways in phase
+    with ``sin(w t)``; our point sensor is at the vehicle's position, where the dither shows in
+    the reading a quarter period later (``-cos(w t)``), so the demodulating signal is shifted
+    to match (with ``phase=0`` the averaged steering vanishes and the vehicle wanders off).
+    """
+    box = Box.of(domain) or field.bounds
+    robot = Robot(field, start, vehicle=vehicle, sensor=sensor, domain=box, budget=budget, seed=seed)
+    wmax = robot.vehicle.max_turn_rate or math.inf
+    w = frequency or min(12.0, wmax)
+    a = amplitude if amplitude is not None else min(1.0, wmax / w)
+    c = gain if gain is not None else 0.75 * w
+    h = washout if washout is not None else w / 10.0
+    ctl = ExtremumSeeking(robot.dt, a=a, w=w, c=c, h=h, normalize=normalize, sign=-1.0 if minimize else 1.0,
+                          phase=phase)
+    robot.drive(ctl, within=budget / robot.speed, note="extremum seeking")
+    tail = _tail(robot.trajectory())
+    cx, cy, r, _ = fit_circle(tail)
+    centre = (cx, cy) if r < 0.5 * box.diagonal else tail.mean(axis=0)
+    found = [] if minimize else [centre]
+    return _finish("extremum_seeking", robot, box, found, {"frequency": w, "amplitude": a, "gain": c,
+                                                            "washout": h, "normalize": normalize},
+                   minima=[centre] if minimize else None)  # fmt: skip
+
+
+# --- sliding mode isoline tracking -----------------------------------------------------------------
+
+
+class SlidingMode(Controller):
+    label = "sliding-mode (follow)"
+    kind = "follow"
+
+    def __init__(self, dt, estimator, *, level, W, chi):
+        from ..estimators import filter_push
+
+        self._push = filter_push
+        self.win = estimator.window
+        self.F = np.zeros((1, 2 * self.win))
+        self.I = np.zeros((1, 2), dtype=np.int64)
+        self.level, self.W, self.chi = level, W, chi
+        self.ydot = 0.0
+
+    def step(self, t, reading, pose):
+        if reading is not None and math.isfinite(reading):
+            self.ydot = self._push(self.F, self.I, 0, 0, self.win, 0, 1, self.win, float(t), float(reading))
+            s = self.ydot + self.chi * (reading - self.level)
+            return self.W * (1.0 if s > 0 else -1.0 if s < 0 else 0.0)
+        return 0.0
+
+
+def sliding_mode_isoline(field, *, start, level: float, domain=None, budget: float, vehicle=None, sensor=None,
+                         seed=None, turn_rate: float | None = None, chi: float = 1.0, estimator=None,
+                         acquire_tol: float | None = None, close_tol: float | None = None) -> StrategyResult:
+    """Track the isoline ``f = level`` with the sliding-mode law (see the module doc); ``turn_rate``
+    ``W`` defaults to the vehicle's top turn rate (or ``4 v`` per unit length)."""
+    box = Box.of(domain) or field.bounds
+    robot = Robot(field, start, vehicle=vehicle, sensor=sensor, domain=box, budget=budget, seed=seed)
+    W = turn_rate or (robot.vehicle.max_turn_rate or 4.0 * robot.speed)
+    est = estimator or BackwardDifference()
+    ctl = SlidingMode(robot.dt, est, level=level, W=W, chi=chi)
+    atol = acquire_tol if acquire_tol is not None else 0.01 * max(abs(level), 1e-12)
+    ctol = close_tol if close_tol is not None else 4.0 * robot.speed / W
+    state = {"anchor": None, "far": False}
+
+    def stop(t, r, pose):
+        x, y, _ = pose
+        if state["anchor"] is None:
+            if r is not None and abs(r - level) < atol:
+                state["anchor"] = (x, y)
+            return False
+        d = math.hypot(x - state["anchor"][0], y - state["anchor"][1])
+        state["far"] = state["far"] or d > 8.0 * ctol
+        return state["far"] and d < ctol
+
+    robot.drive(ctl, within=budget / robot.speed, info={"level": level, "close_tol": ctol}, stop=stop,
+                note="sliding mode")  # fmt: skip
+    return _finish("sliding_mode_isoline", robot, box, [], {"level": level, "turn_rate": W, "chi": chi})

@@ -1,0 +1,116 @@
+"""`raster`: the lawnmower scan every non-raster method is judged against.
+
+Lanes run along x, ``spacing`` apart, the first ``spacing / 2`` above the domain's lower edge;
+the scan starts at the lower-left end of the first lane heading +x. Turns respect the vehicle's
+minimum turn radius ``R``:
+
+- ``spacing >= 2 R``: a quarter turn of radius ``R``, a straight ``spacing - 2 R``, a quarter
+  turn (a plain U-turn of radius ``spacing / 2`` when the vehicle has no turn limit);
+- ``spacing < 2 R``: a *bulb* turn: away from the next lane by ``beta``, around by
+  ``pi + 2 beta``, back by ``beta``, all at radius ``R``, with ``cos beta = (spacing / (2 R) + 1) / 2``
+  (the three arcs end on the next lane, heading back).
+
+Lanes are shortened so every turn stays inside the domain. The turn-rate schedule is exact (each
+period's rate is the schedule's mean over that period) and driven in the discrete time of
+`simulate`. Coverage with a swath of ``spacing`` is complete (`fieldscout.mapping.swath_coverage`).
+
+Extrema: local maxima and minima of the reconstruction (`Map.reconstruct`, thin-plate RBF on a
+grid of ``grid`` x ``grid``), with persistence at least ``min_prominence`` (default 2% of the
+range read), each refined by a quadratic through its 3 x 3 neighbourhood.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from ..errors import ConfigurationError
+from ..fields import Box
+from ..mapping import build_map
+from ._driver import Robot
+from .result import StrategyResult
+
+__all__ = ["raster", "raster_schedule"]
+
+
+def raster_schedule(box: Box, spacing: float, speed: float, turn_radius: float) -> tuple[list, tuple]:
+    """``(segments, start)``: the scan as ``[(seconds, omega)]`` and its start pose."""
+    s = float(spacing)
+    R = turn_radius if turn_radius > 0 else s / 2.0
+    R = max(R, 1e-12)
+    if s >= 2 * R:
+        beta = 0.0
+        reach = R  # how far a turn goes beyond the lane's end
+    else:
+        beta = math.acos(min(1.0, (s / (2 * R) + 1.0) / 2.0))
+        reach = 2 * R * math.sin(beta) + R
+    x0, x1 = box.xmin + reach, box.xmax - reach
+    if x1 <= x0:
+        raise ConfigurationError(f"the domain is too narrow for lanes with turns of radius {R:g}")
+    ys = np.arange(box.ymin + s / 2, box.ymax, s)
+    lane = (x1 - x0) / speed
+    w = speed / R
+    segs: list[tuple[float, float]] = []
+    for k in range(len(ys)):
+        segs.append((lane, 0.0))
+        if k == len(ys) - 1:
+            break
+        sgn = 1.0 if k % 2 == 0 else -1.0  # left turn at the right end, right turn at the left end
+        if beta == 0.0:
+            segs += [(0.5 * math.pi / w, sgn * w), ((s - 2 * R) / speed, 0.0), (0.5 * math.pi / w, sgn * w)]
+        else:
+            segs += [(beta / w, -sgn * w), ((math.pi + 2 * beta) / w, sgn * w), (beta / w, -sgn * w)]
+    return segs, (x0, float(ys[0]), 0.0)
+
+
+def _per_period(segs, dt: float) -> np.ndarray:
+    """Mean turn rate of the schedule over each period (the heading is exact at every sample)."""
+    T = np.cumsum([0.0] + [d for d, _ in segs])
+    H = np.cumsum([0.0] + [d * w for d, w in segs])  # heading at the segment ends
+    n = int(math.floor(T[-1] / dt + 1e-9))
+    tk = np.arange(n + 1) * dt
+    hk = np.interp(tk, T, H)
+    return np.diff(hk) / dt
+
+
+def raster(field, *, domain=None, spacing: float, start=None, vehicle=None, sensor=None, seed=None,
+           budget: float | None = None, min_prominence: float | None = None, grid: int | None = None,
+           method: str = "rbf") -> StrategyResult:
+    """Scan ``domain`` in lanes ``spacing`` apart (see the module doc).
+
+    ``start`` is accepted for a uniform interface and ignored: the scan starts at its own
+    corner. ``budget`` cuts the scan short.
+    """
+    from ..vehicle import Unicycle
+
+    box = Box.of(domain) or field.bounds
+    vehicle = vehicle or Unicycle()
+    if not (spacing > 0):
+        raise ConfigurationError(f"spacing must be positive, got {spacing!r}")
+    segs, pose0 = raster_schedule(box, spacing, vehicle.speed, vehicle.min_turn_radius)
+    total = sum(d for d, _ in segs) * vehicle.speed
+    robot = Robot(field, pose0, vehicle=vehicle, sensor=sensor, domain=box,
+                  budget=budget if budget is not None else total * 1.001 + 1e-9, seed=seed)  # fmt: skip
+    robot.drive_open_loop(_per_period(segs, robot.dt), label="raster", info={"spacing": spacing}, note="raster")
+    traj = robot.trajectory()
+    m = build_map(traj, domain=box)
+    m.meta.update(strategy="raster", spacing=spacing)
+    maxima, minima = raster_extrema(m, box, spacing, min_prominence=min_prominence, grid=grid, method=method)
+    L = robot.path_length
+    return StrategyResult(
+        name="raster", maxima=maxima, minima=minima, path_length=L, duration=robot.t, trajectory=traj, map=m,
+        log=robot.log, found_at={"max": np.full(len(maxima), L), "min": np.full(len(minima), L)},
+        params={"spacing": spacing, "planned_path": total},
+    )  # fmt: skip
+
+
+def raster_extrema(m, box: Box, spacing: float, *, min_prominence=None, grid=None, method="rbf", t=None):
+    """Maxima and minima of the reconstruction of ``m`` (samples up to ``t``)."""
+    mm = m.until(t) if t is not None else m
+    if len(mm.samples) < 4:
+        return np.zeros((0, 2)), np.zeros((0, 2))
+    n = grid if grid is not None else int(min(401, max(81, math.ceil(4 * max(box.width, box.height) / spacing))))
+    g = mm.reconstruct(box, n, method=method)
+    prom = min_prominence if min_prominence is not None else 0.02 * mm.observed_range
+    return g.extrema("max", min_prominence=prom), g.extrema("min", min_prominence=prom)
