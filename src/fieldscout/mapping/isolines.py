@@ -11,8 +11,8 @@ The isoline is *closed* when the acquired path comes back within ``close_tol`` (
 sample steps or 2% of the path's extent) of its first point after having been at least
 ``4 close_tol`` away — the isoline is then the first lap (later laps are counted in ``laps``);
 or when the activation ends back where it started (within ``close_tol`` or 10% of the
-path's extent; a `closed` interrupt measures from the
-atom's start, inside the transient: the gap the transient leaves is bridged); or when its end
+path's extent; a `closed` interrupt measures from the atom's start, inside the transient: the
+isoline is then the whole activation, transient included); or when its end
 comes back onto an earlier acquired point; or when the heading turned once (more than 1.75 pi)
 and the gap left by the transient is under 10% of the path. Otherwise it is *open* (the atom
 ended first, or the robot left the domain).
@@ -30,7 +30,7 @@ from ._source import Activation
 __all__ = ["MappedIsoline", "isoline_from_activation"]
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, eq=False)
 class MappedIsoline:
     """One mapped isoline: a polyline (or ring) with its level."""
 
@@ -153,7 +153,9 @@ def isoline_from_activation(traj, act: Activation, *, acquire_tol: float | None 
     near = np.flatnonzero(np.abs(Y - settled) <= tol)
     if len(near) == 0:
         return None
-    a = int(near[0])
+    first = Y[np.isfinite(Y)][0]
+    # no transient to drop when the atom started on its level (a settling atom came first)
+    a = 0 if abs(first - settled) <= max(2.0 * tol, 6.0 * spread) else int(near[0])
     Q, V, T = P[a:], Y[a:], t[a:]
     theta = np.asarray(traj.theta[sl], dtype=float)[a:]
     if len(Q) < min_points:
@@ -163,7 +165,7 @@ def isoline_from_activation(traj, act: Activation, *, acquire_tol: float | None 
     extent = float(np.hypot(*(Q.max(axis=0) - Q.min(axis=0))))
     ctol = close_tol if close_tol is not None else max(5.0 * float(np.median(step)) if len(step) else 0.0,
                                                        0.02 * extent, 1e-12)
-    closed, start, end, laps = False, 0, len(Q), 0.0
+    closed, whole, start, end, laps = False, False, 0, len(Q), 0.0
     d0 = np.hypot(Q[:, 0] - Q[0, 0], Q[:, 1] - Q[0, 1])
     far = np.flatnonzero(d0 > 4.0 * ctol)
     back = np.flatnonzero((d0 <= ctol) & (np.arange(len(Q)) > far[0])) if len(far) else far
@@ -175,8 +177,9 @@ def isoline_from_activation(traj, act: Activation, *, acquire_tol: float | None 
     elif len(P) > 1 and np.hypot(*(P[-1] - P[0])) <= max(ctol, 0.1 * extent) + 2.0 * float(np.max(step, initial=0.0)) \
             and np.max(np.hypot(*(P - P[0]).T)) > 4.0 * ctol:
         # the atom stopped where it started (a `closed` interrupt measures from the atom's
-        # start, inside the transient): one loop, the gap left by the transient bridged
-        closed = True
+        # start, inside the transient): one loop, the whole activation (transient included,
+        # which beats bridging the gap it would leave with a chord)
+        closed, whole = True, True
     else:  # the loop closes on an early point of the acquired path
         dl = np.hypot(Q[:, 0] - Q[-1, 0], Q[:, 1] - Q[-1, 1])
         cand = np.flatnonzero((dl <= ctol) & (arc[-1] - arc > 8.0 * ctol))
@@ -188,6 +191,9 @@ def isoline_from_activation(traj, act: Activation, *, acquire_tol: float | None 
         elif abs(theta[-1] - theta[0]) > 1.75 * math.pi and d0[-1] <= 0.1 * arc[-1]:
             # one turn whose start was spent acquiring: close the small gap straight
             closed = True
+    if whole:
+        a, start, Q, V, T, end = 0, 0, P, Y, t, len(P)
+        arc = np.r_[0.0, np.cumsum(np.hypot(*np.diff(P, axis=0).T))]
     if closed:
         lap = arc[end - 1] - arc[start]
         laps = float(arc[-1] - arc[start]) / lap if lap > 0 else 1.0

@@ -8,9 +8,9 @@ the noise of the samples that share a cell. Then either
   trend) through at most ``max_points`` bins (2500) spread out by farthest-point sampling (dense
   tracks are thinned to about the spacing between tracks, so the spline sees both directions),
   clipped to the range of the readings widened by a quarter on each side (far from the data a
-  spline's linear trend runs away; an extremum between tracks still rises above the readings). ``smoothing`` defaults to 0 for
-  noiseless readings and otherwise to ``sum over bins of (noise variance of the bin mean) /
-  var(values)``. No uncertainty (``std`` is None).
+  spline's linear trend runs away; an extremum between tracks still rises above the readings).
+  ``smoothing`` defaults to 0 for noiseless readings and otherwise to ``sum over bins of (noise
+  variance of the bin mean) / var(values)``. No uncertainty (``std`` is None).
 - ``method="gp"``: a Gaussian process with a squared-exponential kernel, constant mean and
   white noise, its three hyperparameters fitted by maximising the marginal likelihood on at
   most 600 bins; prediction uses at most ``max_points`` bins (farthest-point subset). Gives
@@ -143,7 +143,10 @@ def reconstruct(samples: Samples, box: Box, n: int = 121, *, method: str = "rbf"
             var = float(np.var(V)) or 1.0
             smoothing = 0.0 if samples.noise_std == 0 else float(np.sum(samples.noise_std**2 / C) / var)
         k = None if len(V) <= max_points else min(neighbors, len(V))
-        rbf = RBFInterpolator(P, V, kernel="thin_plate_spline", smoothing=smoothing, neighbors=k, degree=1)
+        try:
+            rbf = RBFInterpolator(P, V, kernel="thin_plate_spline", smoothing=smoothing, neighbors=k, degree=1)
+        except np.linalg.LinAlgError:  # collinear samples (one straight track): no plane to fit
+            rbf = RBFInterpolator(P, V, kernel="linear", smoothing=max(smoothing, 1e-9), neighbors=k, degree=0)
         pad = 0.25 * float(V.max() - V.min())
         Z = np.clip(rbf(Q).reshape(X.shape), V.min() - pad, V.max() + pad)
         return GridMap(xs, ys, Z, None, method)

@@ -17,8 +17,10 @@ length the user picks (default 1/150 of the domain's diagonal), ``M_bar`` comes 
 readings (first from one calibration lap), and the isoline gains come from the lateral
 dynamics of the law near its isoline, ``e'' + K2 M e' + K1 M e = 0`` (``e`` the offset from the
 isoline): ``K1 = wn^2 / M``, ``K2 = 2 zeta wn / M`` with ``wn = isoline_bandwidth x v / rho``
-(default 0.8 v / rho, ``zeta = 1.2``): the Corollary 1 offset ``v^2 kappa / wn^2`` is then about
-``1.6 rho^2 kappa``, a few percent of rho on isolines of radius ``>> rho``.
+(default 1.6 v / rho, ``zeta = 1.2``): the Corollary 1 offset ``v^2 kappa / wn^2`` is then about
+``0.4 rho^2 kappa`` (4% of rho on an isoline of radius 10 rho). Before mapping, one
+settling atom of ``8 / (zeta wn)`` seconds brings the robot onto the isoline, so the mapping
+atom's `closed` (tolerance rho) measures from a point on it.
 """
 
 from __future__ import annotations
@@ -109,6 +111,8 @@ class Found:
 
     extremum: Extremum
     path: float
+    parent_level: float | None = None
+    """the level of the isoline from which the climb that found it started (counter-probes)"""
 
     @property
     def xy(self):
@@ -116,7 +120,7 @@ class Found:
 
 
 class Scout:
-    def __init__(self, robot: Robot, *, rho: float, isoline_bandwidth: float = 0.8, zeta: float = 1.2,
+    def __init__(self, robot: Robot, *, rho: float, isoline_bandwidth: float = 1.6, zeta: float = 1.2,
                  m_floor: float | None = None):
         self.r = robot
         self.v = robot.speed
@@ -350,28 +354,37 @@ class Scout:
                     return "stalled"
 
     def trace(self, level: float, *, max_path: float, extra=None, close_tol: float | None = None,
-              note: str = "") -> tuple[str, MappedIsoline | None]:
+              note: str = "", correct_bias: bool = False, settle: bool = True,
+              closing: bool = True) -> tuple[str, MappedIsoline | None]:
         """Follow ``level`` until the loop closes, the robot leaves the domain or ``extra`` —
-        ``(condition text, check(x, y) -> bool)`` — fires:
-        ``("closed"|"extra"|"edge"|"open"|"budget", isoline)``."""
+        ``(condition text, check(part) -> bool)`` — fires:
+        ``("closed"|"extra"|"edge"|"open"|"budget", isoline)``. ``settle``: first settle onto the
+        isoline (the robot just crossed the level); ``closing``: stop when the loop closes."""
         K1, K2 = self.gains_iso()
-        tol = close_tol if close_tol is not None else 2.0 * self.rho
-        settle = 4.0 / (self.zeta * self.wn)
-        # first settle onto the isoline (the `closed` of the mapping atom measures from its start)
-        acq = self.r.run(f"follow(level={_g(level)}, K1={_g(K1)}, K2={_g(K2)}) until left_domain within {_g(settle)}",
-                         [{"kind": "acquire", "level": level, "K1": K1, "K2": K2}], within=settle + 2 * self.r.dt,
-                         note=f"acquire {level:.4g}")  # fmt: skip
-        if acq is None:
-            return "budget", None
-        self._seen(acq)
-        if not self.r.domain.contains_xy(*self.r.pose[:2]):
-            return "edge", None
-        stop = [f"closed(tol={_g(tol)}, min_distance={_g(8 * tol)})", "left_domain"]
+        tol = close_tol if close_tol is not None else self.rho
+        acq = None
+        if settle:  # the `closed` of the mapping atom measures from its start: start on the isoline
+            T = 8.0 / (self.zeta * self.wn)
+            acq = self.r.run(f"follow(level={_g(level)}, K1={_g(K1)}, K2={_g(K2)}) until left_domain within {_g(T)}",
+                             [{"kind": "acquire", "level": level, "K1": K1, "K2": K2}], within=T + 2 * self.r.dt,
+                             note=f"acquire {level:.4g}")  # fmt: skip
+            if acq is None:
+                return "budget", None
+            self._seen(acq)
+            if not self.r.domain.contains_xy(*self.r.pose[:2]):
+                return "edge", None
+        stop = ([f"closed(tol={_g(tol)}, min_distance={_g(4 * tol)})"] if closing else []) + ["left_domain"]
         if extra:
             stop.insert(0, f"({extra[0]})")
-        text = f"follow(level={_g(level)}, K1={_g(K1)}, K2={_g(K2)}) until {' or '.join(stop)}"
-        part = self.r.run(text, [{"kind": "follow", "level": level, "K1": K1, "K2": K2}], within=max_path / self.v,
-                          note=note or f"trace {level:.4g}")  # fmt: skip
+        cmd = level
+        if correct_bias and acq is not None:  # Corollary 1: the law settles off its level; aim off by what it read
+            ya = acq.Y[len(acq.Y) // 2 :]
+            ya = ya[np.isfinite(ya)]
+            if len(ya):
+                cmd = level - (float(np.mean(ya)) - level)
+        text = f"follow(level={_g(cmd)}, K1={_g(K1)}, K2={_g(K2)}) until {' or '.join(stop)}"
+        part = self.r.run(text, [{"kind": "follow", "level": cmd, "K1": K1, "K2": K2, "target": level}],
+                          within=max_path / self.v, note=note or f"trace {level:.4g}")  # fmt: skip
         if part is None:
             return "budget", None
         self._seen(part)
@@ -387,7 +400,7 @@ class Scout:
             return "edge", iso
         if part.reason != "done":
             return ("budget" if self.done else "open"), iso
-        if extra and extra[1](x, y) and not (iso is not None and iso.closed):
+        if extra and extra[1](part) and not (closing and iso is not None and iso.closed):
             return "extra", iso
         return ("closed" if iso is not None and iso.closed else "open"), iso
 

@@ -34,8 +34,10 @@ from .result import StrategyResult
 __all__ = ["raster", "raster_schedule"]
 
 
-def raster_schedule(box: Box, spacing: float, speed: float, turn_radius: float) -> tuple[list, tuple]:
-    """``(segments, start)``: the scan as ``[(seconds, omega)]`` and its start pose."""
+def raster_schedule(box: Box, spacing: float, speed: float, turn_radius: float,
+                    offset: float = 0.5) -> tuple[list, tuple]:
+    """``(segments, start)``: the scan as ``[(seconds, omega)]`` and its start pose; the first
+    lane is ``offset x spacing`` above the domain's lower edge."""
     s = float(spacing)
     R = turn_radius if turn_radius > 0 else s / 2.0
     R = max(R, 1e-12)
@@ -48,7 +50,7 @@ def raster_schedule(box: Box, spacing: float, speed: float, turn_radius: float) 
     x0, x1 = box.xmin + reach, box.xmax - reach
     if x1 <= x0:
         raise ConfigurationError(f"the domain is too narrow for lanes with turns of radius {R:g}")
-    ys = np.arange(box.ymin + s / 2, box.ymax, s)
+    ys = np.arange(box.ymin + offset * s, box.ymax, s)
     lane = (x1 - x0) / speed
     w = speed / R
     segs: list[tuple[float, float]] = []
@@ -76,11 +78,12 @@ def _per_period(segs, dt: float) -> np.ndarray:
 
 def raster(field, *, domain=None, spacing: float, start=None, vehicle=None, sensor=None, seed=None,
            budget: float | None = None, min_prominence: float | None = None, grid: int | None = None,
-           method: str = "rbf") -> StrategyResult:
+           method: str = "rbf", offset: float = 0.5) -> StrategyResult:
     """Scan ``domain`` in lanes ``spacing`` apart (see the module doc).
 
     ``start`` is accepted for a uniform interface and ignored: the scan starts at its own
-    corner. ``budget`` cuts the scan short.
+    corner. ``budget`` cuts the scan short. ``offset`` places the first lane ``offset x
+    spacing`` above the lower edge (0.5: the coverage is complete with a swath of ``spacing``).
     """
     from ..vehicle import Unicycle
 
@@ -88,7 +91,9 @@ def raster(field, *, domain=None, spacing: float, start=None, vehicle=None, sens
     vehicle = vehicle or Unicycle()
     if not (spacing > 0):
         raise ConfigurationError(f"spacing must be positive, got {spacing!r}")
-    segs, pose0 = raster_schedule(box, spacing, vehicle.speed, vehicle.min_turn_radius)
+    if not (0.0 < offset <= 1.0):
+        raise ConfigurationError(f"offset must be in (0, 1], got {offset!r}")
+    segs, pose0 = raster_schedule(box, spacing, vehicle.speed, vehicle.min_turn_radius, offset)
     total = sum(d for d, _ in segs) * vehicle.speed
     robot = Robot(field, pose0, vehicle=vehicle, sensor=sensor, domain=box,
                   budget=budget if budget is not None else total * 1.001 + 1e-9, seed=seed)  # fmt: skip
@@ -101,7 +106,7 @@ def raster(field, *, domain=None, spacing: float, start=None, vehicle=None, sens
     return StrategyResult(
         name="raster", maxima=maxima, minima=minima, path_length=L, duration=robot.t, trajectory=traj, map=m,
         log=robot.log, found_at={"max": np.full(len(maxima), L), "min": np.full(len(minima), L)},
-        params={"spacing": spacing, "planned_path": total},
+        params={"spacing": spacing, "planned_path": total, "offset": offset},
     )  # fmt: skip
 
 

@@ -1,28 +1,33 @@
 """`reconnoitre`: topology-guided reconnaissance built only from the two primitives.
 
 The robot knows nothing of the field. It climbs to a first extremum, then explores around each
-extremum it finds, one *group* at a time (a work list, breadth first):
+extremum it finds, one *group* at a time (a work list, breadth first). Around a maximum (a
+minimum is the same with up and down swapped):
 
-1. **Ladder.** Around a maximum of value ``P`` it maps isolines at levels ``P - D, P - 2D, ...``
-   (``D = (highest - lowest reading seen) / n_levels``, re-evaluated at every rung): descend
-   until the reading crosses the level, then follow it until the loop closes. (Around a minimum
-   the same upwards, with ``ascend``/``descend`` swapped.)
-2. **Leads.** A closed isoline around known maxima whose points run far from all of them
-   (distance to the nearest known maximum inside above ``lead_ratio`` times its median along
-   the ring) has a lobe no known maximum explains: a superlevel component there holds another
-   maximum. The robot probes it: ``conservative`` maps the whole isoline first, then follows it
-   back to the lobe's farthest point and climbs; ``aggressive`` breaks off the isoline the
-   moment it runs that far (an interrupt on its position) and climbs at once, then comes back
-   down to the level and goes on around. A probe that reaches a known extremum is cut short
-   (an interrupt within ``2.5 rho`` of it).
-3. **Explore or exploit.** After each rung the information metric of the map
+1. **Levels.** It maps closed isolines below the group's top ``P``: ``conservative`` descends
+   a ladder ``P - D, P - 2D, ...`` with ``D = (highest - lowest reading seen) / n_levels``;
+   ``aggressive`` goes deep first, to ``lowest + 0.3 (P - lowest)``, then halves the way to the
+   lowest reading at each further level. Each level: descend until the reading crosses it,
+   settle, follow until the loop closes.
+2. **Lobes.** An isoline around maxima turns clockwise (higher values on the right); a convex
+   loop (one that never turns 30 degrees back) encloses what the known maximum explains. Where it
+   does turn back (a *waist*), the convex stretches between waists are *lobes*: bulges of the
+   superlevel component. A lobe that turns at least ``lobe_turn`` (90 degrees) and whose circle
+   centre is not explained by a known maximum (none within ``max(0.6 R, 4 rho)`` of it, ``R`` the
+   circle's radius) leads to a probe: climb from the isoline there. ``conservative`` finds lobes
+   on the completed isoline and comes back to each along it; ``aggressive`` detects them in
+   flight: its follow atoms stop when the heading has turned ``lobe_turn`` clockwise, or 30
+   degrees back, since the atom started; after a waist, the first quarter turn whose circle is
+   unexplained starts a climb at once, then the robot descends back to the level and goes on. A probe that
+   reaches a known maximum is cut short (an interrupt within ``2.5 rho`` of it).
+3. **Explore or exploit.** After each level the information metric of the map
    (`fieldscout.mapping.topology`: ``information = 1 - U``) is recomputed; when its gain per
-   unit of path over the last rung falls below ``gain_ratio`` times the average gain rate so far
-   (``conservative``: 0.1, ``aggressive``: 0.35), or the isoline leaves the domain, or the
-   level passes the lowest reading seen, the ladder stops.
+   unit of path over the last level falls below ``gain_ratio`` times the average rate so far
+   (``conservative`` 0.1, ``aggressive`` 0.35), or the isoline leaves the domain or the level
+   passes the lowest reading, the group is done.
 4. **Counter-probes.** From the group's outermost closed isoline the robot descends outwards
-   from ``counter_probes`` points spread along it: each descent ends at a minimum (a new group
-   for the work list), at a known one, at the domain edge, or on a flat.
+   from ``counter_probes`` points spread along it (conservative 4, aggressive 2), each for at most
+   the isoline's diameter: a descent that ends at a minimum opens a new group.
 
 Every move is a mission of the language (`fieldscout.strategies._moves`); the gains come from
 the readings only (``rho``, the ring radius of the ascent law, is the one length to choose).
@@ -37,24 +42,26 @@ import numpy as np
 
 from ..errors import ConfigurationError
 from ..fields import Box
-from ..mapping import build_map
+from ..mapping import build_map, fit_circle
+from ..mapping.isolines import MappedIsoline
 from ..mapping.topology import build_topology
 from ._driver import Robot
-from ._moves import Found, Scout, far_from_all, near_any
+from ._moves import Found, Scout, near_any
 from .result import StrategyResult
 
-__all__ = ["reconnoitre"]
+__all__ = ["reconnoitre", "lobes"]
 
 VARIANTS = {
     "conservative": {"n_levels": 4, "gain_ratio": 0.1, "counter_probes": 4},
-    "aggressive": {"n_levels": 3, "gain_ratio": 0.35, "counter_probes": 3},
+    "aggressive": {"n_levels": 2, "gain_ratio": 0.35, "counter_probes": 2},
 }
+BACK_TURN = math.radians(30.0)
 
 
 def reconnoitre(field, *, start, domain=None, budget: float | None = None, variant: str = "conservative",
                 vehicle=None, sensor=None, seed=None, rho: float | None = None, n_levels: int | None = None,
-                lead_ratio: float = 1.6, gain_ratio: float | None = None, counter_probes: int | None = None,
-                max_leads: int = 6, isoline_bandwidth: float = 0.8, estimator=None) -> StrategyResult:
+                gain_ratio: float | None = None, counter_probes: int | None = None, lobe_turn: float = 0.5 * math.pi,
+                max_leads: int = 8, isoline_bandwidth: float = 1.6, estimator=None) -> StrategyResult:
     """Find the extrema of an unknown field in ``domain`` and map isolines around them.
 
     Parameters
@@ -75,34 +82,44 @@ def reconnoitre(field, *, start, domain=None, budget: float | None = None, varia
     for k, v in (("n_levels", n_levels), ("gain_ratio", gain_ratio), ("counter_probes", counter_probes)):
         if v is not None:
             cfg[k] = v
+    cfg.update(lobe_turn=float(lobe_turn), max_leads=int(max_leads), variant=variant)
     box = Box.of(domain) or field.bounds
     budget = float(budget) if budget is not None else 60.0 * box.diagonal
     robot = Robot(field, start, vehicle=vehicle, sensor=sensor, domain=box, budget=budget, seed=seed,
                   estimator=estimator)  # fmt: skip
     S = Scout(robot, rho=rho if rho is not None else box.diagonal / 150.0, isoline_bandwidth=isoline_bandwidth)
     S.calibrate()
-    status, first = S.climb(True, note="first climb")
+    _, first = S.climb(True, note="first climb")
     if first is None:
-        status, first = S.climb(False, note="first descent")
+        _, first = S.climb(False, note="first descent")
     work = deque([first] if first is not None else [])
-    explored: list[Found] = []
-    info_hist = []
+    info_hist: list[dict] = []
     while work and not S.done:
-        f = work.popleft()
-        explored.append(f)
-        _explore(S, f, variant, cfg, lead_ratio, max_leads, work, explored, info_hist)
+        _explore(S, work.popleft(), cfg, work, info_hist)
     traj = robot.trajectory()
     m = build_map(traj, domain=box)
+    m.isolines = _stitched_map_isolines(m.isolines, S.isolines)
     m.meta.update(strategy="reconnoitre", variant=variant)
-    maxima = np.array([f.xy for f in S.maxima]).reshape(-1, 2)
-    minima = np.array([f.xy for f in S.minima]).reshape(-1, 2)
     return StrategyResult(
-        name=f"reconnoitre-{variant}", maxima=maxima, minima=minima, path_length=robot.path_length,
+        name=f"reconnoitre-{variant}", maxima=_xy(S.maxima), minima=_xy(S.minima), path_length=robot.path_length,
         duration=robot.t, trajectory=traj, map=m, log=robot.log,
         found_at={"max": np.array([f.path for f in S.maxima]), "min": np.array([f.path for f in S.minima])},
-        params={"variant": variant, "rho": S.rho, **cfg, "lead_ratio": lead_ratio, "budget": budget,
-                "information_by_rung": info_hist},
+        params={**cfg, "rho": S.rho, "budget": budget, "information_by_level": info_hist},
     )  # fmt: skip
+
+
+def _xy(found) -> np.ndarray:
+    return np.array([f.xy for f in found]).reshape(-1, 2)
+
+
+def _stitched_map_isolines(from_map, from_scout):
+    """The map's isolines, with the pieces that the aggressive tracing stitched into one ring
+    replaced by that ring."""
+    stitched = [i for i in from_scout if i.label.startswith("stitched")]
+    if not stitched:
+        return from_map
+    out = [i for i in from_map if not any(s.t0 <= i.t0 and i.t1 <= s.t1 for s in stitched)]
+    return sorted(out + stitched, key=lambda i: i.t0)
 
 
 def _information(S: Scout) -> float:
@@ -111,198 +128,224 @@ def _information(S: Scout) -> float:
     return top.metrics()["information"]
 
 
-def _inside(iso, found: list[Found], level: float, up: bool) -> list[Found]:
-    if not found:
-        return []
-    xy = np.array([f.xy for f in found])
-    ok = iso.contains(xy)
-    return [f for f, k in zip(found, ok, strict=True) if k and ((f.extremum.value > level) == up)]
+# --- lobes --------------------------------------------------------------------------------------
 
 
-def _leads(iso, inside: list[Found], lead_ratio: float, here=None) -> list[np.ndarray]:
-    """Points of a closed isoline far from every known extremum inside it (see the module doc),
-    in the order the robot meets them going on along the isoline from ``here``."""
-    P = iso.points
-    if not inside:
-        return [P[len(P) // 2]]
-    i_here = int(np.argmin(np.hypot(*(P - np.asarray(here)).T))) if here is not None else 0
-    M = np.array([f.xy for f in inside])
-    d = np.min(np.hypot(P[:, None, 0] - M[None, :, 0], P[:, None, 1] - M[None, :, 1]), axis=1)
-    ref = float(np.median(d))
-    far = d > lead_ratio * ref
-    if not far.any():
+def lobes(points, *, up: bool, turn: float, step: float, back: float = BACK_TURN, closed: bool = True):
+    """Bulges of an isoline: ``[(i_mid, centre, radius, turning)]``, one per convex stretch
+    between two concave ones (turning ``back`` the other way), turning at least ``turn`` the
+    convex way (clockwise around maxima: ``up``). A convex loop has none. The path is resampled
+    every ``step`` to keep sensor noise out of the headings."""
+    P = np.asarray(points, dtype=float)
+    if len(P) < 4:
         return []
-    # one lead per run of far points: its farthest point
+    if closed:
+        P = np.vstack([P, P[:1]])
+    seg = np.hypot(*np.diff(P, axis=0).T)
+    arc = np.r_[0.0, np.cumsum(seg)]
+    keep = np.unique(np.searchsorted(arc, np.arange(0.0, arc[-1], step)))
+    Q = P[keep]
+    if len(Q) < 4:
+        return []
+    h = np.unwrap(np.arctan2(*np.diff(Q, axis=0).T[::-1]))
+    sgn = -1.0 if up else 1.0  # convex turning: clockwise around maxima
+    # concave stretches: where the heading runs back by `back` from its running convex extreme
+    concave = []
+    ext = 0
+    for j in range(1, len(h)):
+        if sgn * (h[j] - h[ext]) > 0:
+            ext = j
+        elif sgn * (h[ext] - h[j]) >= back:
+            concave.append(j)
+            ext = j
+    if not concave:
+        return []
+    cuts = concave + ([concave[0] + len(h)] if closed else [])
     out = []
-    idx = np.flatnonzero(far)
-    runs = np.split(idx, np.flatnonzero(np.diff(idx) > 1) + 1)
-    if len(runs) > 1 and runs[0][0] == 0 and runs[-1][-1] == len(P) - 1:  # wraps around
-        runs = [np.concatenate([runs[-1], runs[0]])] + runs[1:-1]
-    for r in runs:
-        k = int(r[int(np.argmax(d[r]))])
-        out.append(((k - i_here) % len(P), P[k]))
-    out.sort(key=lambda t: t[0])
-    return [p for _, p in out]
+    n = len(h)
+    for a, b in zip(cuts[:-1], cuts[1:], strict=False):
+        idx = np.arange(a, b + 1) % n
+        hh = np.unwrap(h[idx])
+        total = float(np.max(sgn * (hh - hh[0])))  # convex turning from the waist
+        if total < turn or len(idx) < 3:
+            continue
+        pts = Q[np.r_[idx, (idx[-1] + 1) % len(Q)]]
+        cx, cy, r, _ = fit_circle(pts)
+        out.append((int(keep[idx[len(idx) // 2] % len(keep)]), np.array([cx, cy]), r, float(total)))
+    return out
 
 
-def _explore(S: Scout, f: Found, variant: str, cfg: dict, lead_ratio: float, max_leads: int, work, explored,
-             info_hist) -> None:
-    up = f.extremum.kind == "max"  # the group's extrema are maxima: isolines below them
+def _unexplained(centre, radius, known: list[Found], rho: float) -> bool:
+    if not np.all(np.isfinite(centre)):
+        return False
+    return all(math.hypot(*(f.xy - centre)) > max(0.6 * radius, 4.0 * rho) for f in known)
+
+
+# --- one group ----------------------------------------------------------------------------------
+
+
+def _levels(S: Scout, top: float, up: bool, cfg: dict):
+    """The next level below (above) ``top`` (None: the group is done). The ladder's step is the
+    range of readings over ``n_levels``, or, for a group found from another group's isoline, the
+    depth of its extremum below (above) that isoline over ``n_levels``, if smaller."""
     s = 1.0 if up else -1.0
-    kind = f.extremum.kind
+    floor = S.y_lo if up else S.y_hi
+    span = abs(top - floor)
+    if not span > 0:
+        return None
+    if cfg["variant"] == "aggressive":
+        level = floor + (0.3 if cfg.get("_first", True) else 0.5) * (top - floor)
+    else:
+        step = (S.y_hi - S.y_lo) / cfg["n_levels"]
+        if cfg.get("_parent") is not None:
+            step = min(step, abs(cfg["_parent"] - cfg["_value"]) / cfg["n_levels"])
+        level = top - s * step
+    cfg["_first"] = False
+    if s * (level - floor) <= 0.02 * (S.y_hi - S.y_lo):
+        return None
+    return level
+
+
+def _explore(S: Scout, f: Found, cfg: dict, work, info_hist) -> None:
+    up = f.extremum.kind == "max"
     diam = S.r.domain.diagonal
     level = f.extremum.value
     last_closed = None
     path0, info0 = S.path, _information(S)
-    rate_hist: list[float] = []
+    rates: list[float] = []
+    cfg["_first"] = True
+    cfg["_parent"], cfg["_value"] = getattr(f, "parent_level", None), f.extremum.value
     while not S.done:
-        span = S.y_hi - S.y_lo
-        step = span / cfg["n_levels"]
-        if not step > 0:
+        nxt = _levels(S, level, up, cfg)
+        if nxt is None:
             break
-        level = level - s * step
-        if (up and level <= S.y_lo) or (not up and level >= S.y_hi):
-            break
+        level = nxt
         st = S.cross(level, up=not up, max_path=diam, note=f"to level {level:.4g}")
-        if st == "stalled":  # the way down ended in a pit (or a flat): settle it, a new group
+        if st == "stalled":  # the way down ended in a pit (or on a flat): settle it, a new group
             cs, g = S.climb(not up, max_path=diam, note="settle on the way")
             if cs == "new":
+                g.parent_level = level
                 work.append(g)
             break
         if st != "ok":
             break
-        iso, status = _trace_level(S, level, up, variant, lead_ratio, max_leads, work, explored)
+        if cfg["variant"] == "aggressive":
+            iso, status = _trace_in_flight(S, level, up, cfg)
+        else:
+            iso, status = _trace_then_probe(S, level, up, cfg)
         if status != "closed":
             break
         last_closed = iso
         info = _information(S)
         gain = (info - info0) / max(S.path - path0, 1e-12)
-        rate_hist.append(gain)
-        info_hist.append({"group": f"{kind} ({f.extremum.x:.3g}, {f.extremum.y:.3g})", "level": level,
+        rates.append(gain)
+        info_hist.append({"group": f"{f.extremum.kind} ({f.extremum.x:.4g}, {f.extremum.y:.4g})", "level": level,
                           "path": S.path, "information": info, "rate": gain})  # fmt: skip
         path0, info0 = S.path, info
-        mean_rate = float(np.mean(rate_hist))
-        if len(rate_hist) > 1 and gain < cfg["gain_ratio"] * mean_rate:
+        if len(rates) > 1 and gain < cfg["gain_ratio"] * float(np.mean(rates)):
             break
     if last_closed is not None and cfg["counter_probes"] > 0:
-        _counter_probes(S, last_closed, up, cfg["counter_probes"], work, explored)
+        _counter_probes(S, last_closed, up, cfg["counter_probes"], work)
 
 
-def _trace_level(S: Scout, level: float, up: bool, variant: str, lead_ratio: float, max_leads: int, work,
-                 explored):
-    """Map the isoline at ``level`` around the current group, probing its leads."""
-    kind = "max" if up else "min"
+def _probe(S: Scout, up: bool, level: float, note: str) -> str:
     diam = S.r.domain.diagonal
-    budget_path = 4.0 * diam
-    if variant == "aggressive":
-        return _trace_aggressive(S, level, up, lead_ratio, max_leads, work)
-    status, iso = S.trace(level, max_path=budget_path, note=f"map level {level:.4g}")
+    cs, _ = S.climb(up, max_path=diam, note=note)
+    back = S.cross(level, up=not up, max_path=diam, note="back to level")
+    return cs if back == "ok" else "lost"
+
+
+def _trace_then_probe(S: Scout, level: float, up: bool, cfg: dict):
+    """Conservative: map the whole isoline, then visit its unexplained lobes along it."""
+    kind = "max" if up else "min"
+    status, iso = S.trace(level, max_path=4.0 * S.r.domain.diagonal, note=f"map level {level:.4g}")
     if status != "closed" or iso is None:
         return iso, status
-    probes = 0
-    while probes < max_leads and not S.done:
-        inside = _inside(iso, S.known(kind), level, up)
-        leads = _leads(iso, inside, lead_ratio, here=S.r.pose[:2])
-        if not leads:
+    tried: list[np.ndarray] = []
+    for _ in range(cfg["max_leads"]):
+        if S.done:
             break
-        probes += 1
-        if S.follow_to(level, leads[0], max_path=iso.length * 1.2, note="to lead") != "ok":
+        known = S.known(kind)
+        cand = [lb for lb in lobes(iso.points, up=up, turn=cfg["lobe_turn"], step=S.rho)
+                if _unexplained(lb[1], lb[2], known, S.rho)
+                and all(math.hypot(*(lb[1] - t)) > 4 * S.rho for t in tried)]
+        if not cand:
             break
-        cs, g = S.climb(up, max_path=diam, note="probe lead")
-        if cs != "new":
-            # nothing new there: remember it so the same lead is not probed again
-            iso = _without(iso, leads[0], S.rho * 4)
-        if S.cross(level, up=not up, max_path=diam, note="back to level") != "ok":
+        here = np.array(S.r.pose[:2])
+        i_here = int(np.argmin(np.hypot(*(iso.points - here).T)))
+        i_mid, c, r, _ = min(cand, key=lambda lb: (lb[0] - i_here) % len(iso.points))  # the next one ahead
+        tried.append(c)
+        if S.follow_to(level, iso.points[i_mid], max_path=1.2 * iso.length, note="to lobe") != "ok":
+            break
+        if _probe(S, up, level, "probe lobe") == "lost":
             break
     return iso, status
 
 
-def _without(iso, point, r):
-    """The isoline with the points near ``point`` dropped from lead search (kept for the map)."""
-    from dataclasses import replace
-
-    d = np.hypot(iso.points[:, 0] - point[0], iso.points[:, 1] - point[1])
-    keep = d > r
-    return replace(iso, points=iso.points[keep], values=iso.values[keep] if iso.values is not None else None)
-
-
-def _trace_aggressive(S: Scout, level: float, up: bool, lead_ratio: float, max_leads: int, work):
+def _trace_in_flight(S: Scout, level: float, up: bool, cfg: dict):
+    """Aggressive: follow the isoline in atoms that stop after a quarter turn; probe each
+    unexplained lobe at once; stop when back at the first point."""
     kind = "max" if up else "min"
-    diam = S.r.domain.diagonal
     anchor = S.r.pose[:2]
-    known = [f for f in S.known(kind) if (f.extremum.value > level) == up]
-    if not known:
-        return S.trace(level, max_path=4 * diam, note=f"map level {level:.4g}")[::-1]
-    ref = min(math.hypot(anchor[0] - f.extremum.x, anchor[1] - f.extremum.y) for f in known)
-    travelled, probes, tol = 0.0, 0, 2.0 * S.rho
-    pieces = []
-    while not S.done:
-        known = [f for f in S.known(kind) if (f.extremum.value > level) == up]
-        pts = [(f.extremum.x, f.extremum.y) for f in known]
-        radii = [lead_ratio * ref] * len(pts)
-        cond = far_from_all(pts, radii) if probes < max_leads else None
-        home = near_any([anchor], tol)
-        extras = []
-        if cond:
-            extras.append(cond)
-        if pieces:
-            extras.append(home)
-        check = _check(pts, radii, anchor, tol, bool(cond), bool(pieces))
-        extra = (" or ".join(f"({e})" for e in extras), check) if extras else None
+    tol = S.rho
+    turn = cfg["lobe_turn"]
+    sign = "<" if up else ">"
+    other = ">" if up else "<"
+    lobe = f"theta {sign} start.theta {'-' if up else '+'} {turn:.9g}"
+    backc = f"theta {other} start.theta {'+' if up else '-'} {BACK_TURN:.9g}"
+    pieces: list[MappedIsoline] = []
+    travelled, probes, first, waist = 0.0, 0, True, False
+    budget = 4.0 * S.r.domain.diagonal
+    while not S.done and travelled < budget:
+        home = near_any([anchor], tol) if travelled > 4 * tol else None
+        cond = " or ".join(f"({c})" for c in (lobe, backc, home) if c)
         p0 = S.path
-        status, iso = S.trace(level, max_path=4 * diam - travelled, extra=extra, note=f"map level {level:.4g}")
+        status, iso = S.trace(level, max_path=budget - travelled, extra=(cond, lambda part: True), settle=first,
+                              closing=False, note=f"map level {level:.4g}")  # fmt: skip
+        first = False
         travelled += S.path - p0
         if iso is not None:
             pieces.append(iso)
         if status != "extra":
-            return (iso, status) if len(pieces) <= 1 else (_stitch(S, pieces, status), status)
-        x, y, _ = S.r.pose
-        if pieces and len(pieces) > 1 and math.hypot(x - anchor[0], y - anchor[1]) < tol:
+            return _stitch(S, pieces, "open"), status
+        x, y, th = S.r.pose
+        if travelled > 4 * tol and math.hypot(x - anchor[0], y - anchor[1]) < 1.5 * tol:
             return _stitch(S, pieces, "closed"), "closed"
-        probes += 1
-        S.climb(up, max_path=diam, note="probe lobe")
-        if S.cross(level, up=not up, max_path=diam, note="back to level") != "ok":
-            return (_stitch(S, pieces, "open") if len(pieces) > 1 else iso), "open"
-        if travelled > 4 * diam:
-            return _stitch(S, pieces, "open"), "open"
-    return (pieces[-1] if pieces else None), "budget"
-
-
-def _check(pts, radii, anchor, tol, lead: bool, home: bool):
-    def fired(x, y):
-        far = lead and all(math.hypot(x - a, y - b) > r for (a, b), r in zip(pts, radii, strict=True))
-        back = home and math.hypot(x - anchor[0], y - anchor[1]) < tol * 1.5
-        return far or back
-
-    return fired
+        part = S.r.parts[-1]
+        turned = (part.theta[-1] - part.theta[0]) * (-1.0 if up else 1.0)
+        if turned <= -BACK_TURN + 1e-9:
+            waist = True  # a concave stretch: what bulges next is another lobe of the component
+        if turned >= turn - 1e-9 and waist and probes < cfg["max_leads"]:
+            cx, cy, r, _ = fit_circle(part.points)
+            if _unexplained(np.array([cx, cy]), r, S.known(kind), S.rho):
+                probes += 1
+                if _probe(S, up, level, "probe lobe") == "lost":
+                    return _stitch(S, pieces, "open"), "open"
+                first, waist = True, False  # back on the level from the inside: settle, look anew
+    return _stitch(S, pieces, "open"), "budget"
 
 
 def _stitch(S: Scout, pieces, status):
     """Join the pieces of one level's isoline into one ring (gaps bridged straight)."""
-    from ..mapping.isolines import MappedIsoline
-
+    pieces = [p for p in pieces if p is not None]
+    if not pieces:
+        return None
     pts = np.vstack([p.points for p in pieces])
     vals = np.concatenate([p.values for p in pieces])
-    closed = status == "closed"
-    iso = MappedIsoline(pts, pieces[0].level, float(np.mean(vals)), float(np.std(vals)), closed, pieces[0].t0,
-                        pieces[-1].t1, 0, (pieces[0].samples[0], pieces[-1].samples[1]), pieces[0].acquired_at,
-                        1.0, "stitched " + pieces[0].label, vals)  # fmt: skip
-    for p in pieces:
-        if p in S.isolines:
-            S.isolines.remove(p)
+    iso = MappedIsoline(pts, pieces[0].level, float(np.mean(vals)), float(np.std(vals)), status == "closed",
+                        pieces[0].t0, pieces[-1].t1, 0, (pieces[0].samples[0], pieces[-1].samples[1]),
+                        pieces[0].acquired_at, 1.0, "stitched " + pieces[0].label, vals)  # fmt: skip
+    S.isolines[:] = [q for q in S.isolines if not any(q is p for p in pieces)]
     S.isolines.append(iso)
     return iso
 
 
-def _counter_probes(S: Scout, iso, up: bool, k: int, work, explored) -> None:
+def _counter_probes(S: Scout, iso, up: bool, k: int, work) -> None:
     """Go the other way from ``k`` points spread along the group's outermost isoline."""
-    diam = S.r.domain.diagonal
     P = iso.points
-    arc = np.r_[0.0, np.cumsum(np.hypot(*np.diff(P, axis=0).T))]
     here = np.array(S.r.pose[:2])
     i0 = int(np.argmin(np.hypot(*(P - here).T)))
     targets = [P[(i0 + int(j * len(P) / k)) % len(P)] for j in range(k)]
-    _ = arc
     level = iso.level
     for j, p in enumerate(targets):
         if S.done:
@@ -311,6 +354,7 @@ def _counter_probes(S: Scout, iso, up: bool, k: int, work, explored) -> None:
             continue
         cs, g = S.climb(not up, max_path=max(iso.diameter, 10 * S.rho), note="counter-probe")
         if cs == "new":
+            g.parent_level = level
             work.append(g)
-        if S.cross(level, up=up, max_path=diam, note="back to the group") != "ok":
+        if j == k - 1 or S.cross(level, up=up, max_path=S.r.domain.diagonal, note="back to the group") != "ok":
             return

@@ -1,0 +1,318 @@
+"""`recon_table`: what each method pays, in path and time, for three kinds of knowledge.
+
+For each field (a `Setup`: domain, start, vehicle, sensor, targets) and each task:
+
+``maxima``
+    localise every local maximum of persistence at least ``min_persistence`` to within
+    ``eps``. A strategy's path is the path at which the last of them was first claimed within
+    ``eps`` (`first_within`). The raster's is the path at the first lane end after which its
+    reconstruction places each of them within ``eps`` (`raster_found_at`), averaged over three
+    lane offsets, for the cheapest of the spacings tried (every raster figure is such a mean).
+    Optimum: the shortest open tour from the start through the maxima (a lower bound for any
+    method).
+``ascent``
+    one climb from the start: path until the robot first comes within ``2 rho`` of the maximum
+    it climbs to, and until that maximum is localised within ``eps``; optimum: the
+    steepest-ascent line from the start to it (gradient flow, scipy).
+``isoline``
+    map the component of ``{f = level}`` nearest ``level_point`` to Hausdorff at most
+    ``hausdorff_frac`` of its diameter. Path counted after acquisition (`map_isoline`,
+    `sliding_mode_isoline`); the raster's is the first lane end at which the contour of its
+    reconstruction is that close. Optimum: the contour's length.
+``reconstruction``
+    reconstruct the field to RMSE at most ``rmse`` (over an 81 x 81 grid of the domain).
+
+Rows report ``path`` (inf: not achieved within the budget), ``time``, ``ratio_raster`` (path /
+raster's path for the same task), ``ratio_optimum`` and ``quality`` (the error achieved).
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field, replace
+
+import numpy as np
+
+from ..fields import Box, load
+from ..mapping import isoline_hausdorff
+from ..sensor import PointSensor
+from ..vehicle import Unicycle
+from ._bench_tasks import (
+    contour_component,
+    first_within,
+    raster_found_at,
+    raster_isoline_at,
+    rmse_at,
+    shortest_tour,
+    steepest_ascent,
+    true_extrema,
+)
+
+__all__ = ["Setup", "SETUPS", "recon_table"]
+
+
+@dataclass(frozen=True)
+class Setup:
+    field: str
+    start: tuple[float, float, float]
+    speed: float
+    max_turn_rate: float | None
+    eps: float
+    level: float
+    level_point: tuple[float, float]
+    rmse: float
+    min_persistence: float
+    spacings: tuple[float, ...]
+    domain: tuple[float, float, float, float] | None = None
+    rate: float = 50.0
+    noise_std: float = 0.0
+    rho: float | None = None
+    budget: float | None = None
+    hausdorff_frac: float = 0.02
+    notes: str = ""
+    extra: dict = field(default_factory=dict)
+
+    @property
+    def box(self) -> Box:
+        return Box.of(self.domain) or load(self.field).bounds
+
+    def vehicle(self) -> Unicycle:
+        return Unicycle(speed=self.speed, max_turn_rate=self.max_turn_rate)
+
+    def sensor(self, seed) -> PointSensor:
+        return PointSensor(rate=self.rate, noise_std=self.noise_std, seed=seed)
+
+
+SETUPS = {
+    "hills": Setup("hills", start=(1.0, 1.5, 0.0), speed=0.25, max_turn_rate=6.0, eps=0.05, level=0.85,
+                   level_point=(0.5, 0.5), rmse=0.01, min_persistence=0.005, spacings=(1.0, 0.75, 0.6, 0.5, 0.4)),
+    "twin-peaks": Setup("twin-peaks", start=(0.3, 1.2, 0.0), speed=0.25, max_turn_rate=6.0, eps=0.05, level=0.6,
+                        level_point=(1.0, 0.5), rmse=0.01, min_persistence=0.01, spacings=(0.8, 0.6, 0.5, 0.4, 0.3)),
+    "radial-gaussian": Setup("radial-gaussian", start=(2.0, 1.0, 0.0), speed=0.25, max_turn_rate=6.0, eps=0.05,
+                             level=0.5, level_point=(1.0, 0.0), rmse=0.01, min_persistence=0.01,
+                             spacings=(1.5, 1.0, 0.75, 0.5)),
+    "jacksboro": Setup("jacksboro", start=(11.5, 11.0, 0.0), speed=0.1, max_turn_rate=2.0, eps=0.05, level=900.0,
+                       level_point=(12.4, 13.3), rmse=10.0, min_persistence=40.0, spacings=(0.5, 0.4, 0.3, 0.2),
+                       domain=(9.0, 15.0, 10.0, 16.0),
+                       notes="6 x 6 km window; x, y in km, values in m; maxima of persistence >= 40 m"),
+}  # fmt: skip
+
+
+def _row(setup, task, method, path, speed, *, raster=None, optimum=None, quality=math.nan, found="", note=""):
+    return {"field": setup.field, "task": task, "method": method, "path": float(path),
+            "time": float(path) / speed if math.isfinite(path) else math.inf,
+            "ratio_raster": float(path) / raster if raster and math.isfinite(raster) else math.nan,
+            "ratio_optimum": float(path) / optimum if optimum else math.nan,
+            "quality": float(quality), "found": found, "note": note}  # fmt: skip
+
+
+RASTER_OFFSETS = (0.3, 0.5, 0.7)
+
+
+def _best_raster(setup, seed, judge):
+    """Try the spacings; for each, the mean over lane offsets ``RASTER_OFFSETS`` (where the lanes
+    fall relative to the features is luck) of ``judge(result, spacing) -> (path, quality)``
+    (inf if any offset fails); the cheapest spacing that succeeds (and the full list)."""
+    from .raster import raster
+
+    fld = load(setup.field)
+    tried = []
+    for s in setup.spacings:
+        paths, qs = [], []
+        for off in RASTER_OFFSETS:
+            r = raster(fld, domain=setup.box, spacing=s, vehicle=setup.vehicle(), sensor=setup.sensor(seed),
+                       seed=seed, offset=off)  # fmt: skip
+            p, q = judge(r, s)
+            paths.append(p)
+            qs.append(q)
+        path = float(np.mean(paths)) if all(math.isfinite(p) for p in paths) else math.inf
+        tried.append((s, path, float(np.mean(qs)), r.path_length))
+    ok = [t for t in tried if math.isfinite(t[1])]
+    best = min(ok, key=lambda t: t[1]) if ok else min(tried, key=lambda t: t[2])
+    return best, tried
+
+
+def task_maxima(setup: Setup, seed: int, variants) -> list[dict]:
+    from .recon import reconnoitre
+
+    fld, box = load(setup.field), setup.box
+    true = true_extrema(setup.field, box, "max", setup.min_persistence)
+    opt = shortest_tour(setup.start, true)
+
+    def judge(r, s):
+        fa = raster_found_at(r.trajectory, true, setup.eps, s)
+        err = _errors(true, r.maxima)
+        return (float(fa.max()) if len(fa) else 0.0), float(err.max()) if len(err) else 0.0
+
+    (s, rpath, rq, full), tried = _best_raster(setup, seed, judge)
+    rows = [_row(setup, "maxima", f"raster (spacing {s:g})", rpath, setup.speed, raster=rpath, optimum=opt,
+                 quality=rq, found=f"{len(true)}/{len(true)}" if math.isfinite(rpath) else "",
+                 note=f"full scan {full:.4g}; tried " + ", ".join(f"{a:g}: {b:.4g}" for a, b, _, _ in tried))]
+    for variant in variants:
+        r = reconnoitre(fld, start=setup.start, domain=box, variant=variant, vehicle=setup.vehicle(),
+                        sensor=setup.sensor(seed), seed=seed, rho=setup.rho, budget=setup.budget)  # fmt: skip
+        fa = first_within(true, r.maxima, r.found_at["max"], setup.eps)
+        n_ok = int(np.isfinite(fa).sum())
+        path = float(fa.max()) if len(fa) else 0.0
+        err = _errors(true, r.maxima)
+        rows.append(_row(setup, "maxima", f"reconnoitre ({variant})", path, setup.speed, raster=rpath, optimum=opt,
+                         quality=float(np.max(err[np.isfinite(fa)])) if n_ok else math.nan,
+                         found=f"{n_ok}/{len(true)}",
+                         note=f"total path {r.path_length:.4g}; {len(r.maxima)} maxima, {len(r.minima)} minima "
+                              f"claimed; {len(r.map.isolines)} isolines"))  # fmt: skip
+    rows.append(_row(setup, "maxima", "optimum (tour through the maxima)", opt, setup.speed, raster=rpath,
+                     optimum=opt, found=f"{len(true)}"))  # fmt: skip
+    return rows
+
+
+def _errors(true, claims) -> np.ndarray:
+    from ..mapping import match
+
+    return match(true, claims) if len(true) else np.zeros(0)
+
+
+def task_ascent(setup: Setup, seed: int) -> list[dict]:
+    from ._driver import Robot
+    from ._moves import Scout
+    from .baselines import chemotaxis, extremum_seeking
+
+    fld, box = load(setup.field), setup.box
+    robot = Robot(fld, setup.start, vehicle=setup.vehicle(), sensor=setup.sensor(seed), domain=box, seed=seed,
+                  budget=10 * box.diagonal)  # fmt: skip
+    S = Scout(robot, rho=setup.rho if setup.rho is not None else box.diagonal / 150.0)
+    S.calibrate()
+    status, f = S.climb(True)
+    L, end, _ = steepest_ascent(fld, setup.start[:2], box=box)
+    rows = []
+    tr = robot.trajectory()
+    d = np.hypot(tr.x - end[0], tr.y - end[1])
+    reach = np.flatnonzero(d < 2 * S.rho)
+    p_reach = float(tr.t[reach[0]] * setup.speed) if len(reach) else math.inf
+    err = math.hypot(f.extremum.x - end[0], f.extremum.y - end[1]) if f is not None else math.inf
+    p_loc = f.path if f is not None and err <= setup.eps else math.inf
+    rows.append(_row(setup, "ascent", "climb: reach (within 2 rho)", p_reach, setup.speed, optimum=L,
+                     quality=err, note=f"rho {S.rho:.3g}; calibration lap included"))  # fmt: skip
+    rows.append(_row(setup, "ascent", "climb: localised (ring fitted)", p_loc, setup.speed, optimum=L, quality=err))
+    for name, fn in (("extremum seeking", extremum_seeking), ("chemotaxis", chemotaxis)):
+        r = fn(fld, start=setup.start, domain=box, budget=20 * L + 10 * box.diagonal / 10, vehicle=setup.vehicle(),
+               sensor=setup.sensor(seed), seed=seed)  # fmt: skip
+        t = r.trajectory
+        dd = np.hypot(t.x - end[0], t.y - end[1])
+        hit = np.flatnonzero(dd < 2 * S.rho)
+        p = float(t.t[hit[0]] * setup.speed) if len(hit) else math.inf
+        e = float(np.min(np.hypot(*(r.maxima - end).T))) if len(r.maxima) else math.inf
+        rows.append(_row(setup, "ascent", f"{name}: reach (within 2 rho)", p, setup.speed, optimum=L, quality=e,
+                         note=f"claims ({r.maxima[0][0]:.4g}, {r.maxima[0][1]:.4g})" if len(r.maxima) else ""))
+    rows.append(_row(setup, "ascent", "optimum (steepest-ascent line)", L, setup.speed, optimum=L))
+    return rows
+
+
+def task_isoline(setup: Setup, seed: int) -> list[dict]:
+    from .baselines import sliding_mode_isoline
+    from .isoline import map_isoline
+
+    fld, box = load(setup.field), setup.box
+    comp, closed = contour_component(fld, setup.level, setup.level_point, box)
+    ref = isoline_hausdorff(comp, closed, fld, setup.level, box=box)
+    Lc, D = ref["contour_length"], ref["contour_diameter"]
+    h = setup.hausdorff_frac * D
+
+    def judge(r, s):
+        return raster_isoline_at(r.trajectory, fld, setup.level, setup.level_point, box, s, h)
+
+    (s, rpath, rq, full), tried = _best_raster(setup, seed, judge)
+    rows = [_row(setup, "isoline", f"raster (spacing {s:g})", rpath, setup.speed, raster=rpath, optimum=Lc,
+                 quality=rq / D, note=f"Hausdorff / diameter; target {setup.hausdorff_frac:g}; full scan {full:.4g}")]
+    r = map_isoline(fld, start=setup.start, level=setup.level, domain=box, vehicle=setup.vehicle(),
+                    sensor=setup.sensor(seed), seed=seed, rho=setup.rho)  # fmt: skip
+    acq = r.params.get("acquired_path", 0.0)
+    rows.append(_isoline_row(setup, "follow (map_isoline)", r, acq, fld, rpath, Lc, D, h))
+    start = _near_level_start(fld, setup, box)
+    r = sliding_mode_isoline(fld, start=start, level=setup.level, domain=box, budget=6 * Lc, vehicle=setup.vehicle(),
+                             sensor=setup.sensor(seed), seed=seed)  # fmt: skip
+    acq = _first_acquired(r.trajectory, setup.level)
+    rows.append(_isoline_row(setup, "sliding mode", r, acq, fld, rpath, Lc, D, h, note="started 0.1 diameter off"))
+    rows.append(_row(setup, "isoline", "optimum (the contour's length)", Lc, setup.speed, raster=rpath, optimum=Lc))
+    return rows
+
+
+def _near_level_start(fld, setup, box):
+    comp, _ = contour_component(fld, setup.level, setup.level_point, box)
+    c = comp.mean(axis=0)
+    p = comp[0]
+    return (float(p[0] + 0.1 * (p[0] - c[0])), float(p[1] + 0.1 * (p[1] - c[1])), 0.0)
+
+
+def _first_acquired(traj, level) -> float:
+    y = traj.Y
+    tol = 0.01 * max(abs(level), 1e-12)
+    k = np.flatnonzero(np.abs(y - level) < tol)
+    return float(traj.t[k[0]] * traj.meta.get("speed", 1.0)) if len(k) else 0.0
+
+
+def _isoline_row(setup, name, r, acquired, fld, rpath, Lc, D, h, note=""):
+    isos = [i for i in r.map.isolines if math.isfinite(i.level)]
+    if not isos:
+        return _row(setup, "isoline", name, math.inf, setup.speed, raster=rpath, optimum=Lc, note="no isoline")
+    iso = max(isos, key=lambda i: len(i.points))
+    hd = isoline_hausdorff(iso.points, iso.closed, fld, setup.level, box=setup.box)
+    path = r.path_length - acquired
+    ok = hd["hausdorff"] <= h and iso.closed
+    return _row(setup, "isoline", name, path if ok else math.inf, setup.speed, raster=rpath, optimum=Lc,
+                quality=hd["hausdorff"] / D,
+                note=(note + "; " if note else "") + f"path after acquisition {path:.4g}, closed={iso.closed}, "
+                     f"level read {iso.level_read:.5g}")  # fmt: skip
+
+
+def task_reconstruction(setup: Setup, seed: int, variants) -> list[dict]:
+    from .recon import reconnoitre
+
+    fld, box = load(setup.field), setup.box
+
+    def judge(r, s):
+        curve = rmse_at(r.trajectory, fld, box)
+        hit = [p for p, e in curve if e <= setup.rmse]
+        return (hit[0] if hit else math.inf), min(e for _, e in curve)
+
+    (s, rpath, rq, full), tried = _best_raster(setup, seed, judge)
+    rows = [_row(setup, "reconstruction", f"raster (spacing {s:g})", rpath, setup.speed, raster=rpath, quality=rq,
+                 note=f"RMSE target {setup.rmse:g}; full scan {full:.4g}")]
+    for variant in variants:
+        r = reconnoitre(fld, start=setup.start, domain=box, variant=variant, vehicle=setup.vehicle(),
+                        sensor=setup.sensor(seed), seed=seed, rho=setup.rho, budget=setup.budget)  # fmt: skip
+        curve = rmse_at(r.trajectory, fld, box, fractions=(0.25, 0.5, 0.75, 1.0))
+        hit = [p for p, e in curve if e <= setup.rmse]
+        rows.append(_row(setup, "reconstruction", f"reconnoitre ({variant})", hit[0] if hit else math.inf,
+                         setup.speed, raster=rpath, quality=min(e for _, e in curve),
+                         note=f"RMSE at the end {curve[-1][1]:.3g} after path {curve[-1][0]:.4g}"))  # fmt: skip
+    return rows
+
+
+def recon_table(fields=("hills", "twin-peaks", "radial-gaussian", "jacksboro"), *,
+                tasks=("maxima", "ascent", "isoline", "reconstruction"), variants=("conservative", "aggressive"),
+                seed: int = 0, eps: float | None = None, setups: dict | None = None, progress=None):
+    """The benchmark table (a pandas DataFrame; see the module doc). ``eps`` overrides every
+    setup's localisation tolerance; ``setups`` adds or replaces `Setup` entries by field name."""
+    import pandas as pd
+
+    table = dict(SETUPS)
+    table.update(setups or {})
+    rows = []
+    for name in fields:
+        setup = table[name]
+        if eps is not None:
+            setup = replace(setup, eps=float(eps))
+        for task in tasks:
+            if progress:
+                progress(f"{name}: {task}")
+            if task == "maxima":
+                rows += task_maxima(setup, seed, variants)
+            elif task == "ascent":
+                rows += task_ascent(setup, seed)
+            elif task == "isoline":
+                rows += task_isoline(setup, seed)
+            elif task == "reconstruction":
+                rows += task_reconstruction(setup, seed, variants)
+            else:
+                raise ValueError(f"unknown task {task!r}")
+    return pd.DataFrame(rows)

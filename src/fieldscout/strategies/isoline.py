@@ -1,0 +1,55 @@
+"""`map_isoline`: map one given isoline with the isoline primitive, from anywhere.
+
+Calibrate the gains on one lap (`Scout.calibrate`), ascend or descend until the reading crosses
+``level``, settle on the isoline, then follow it until the loop closes (`Scout.trace`). With
+``correct_bias`` the mapping atom aims off by the offset the settling atom read (the isoline
+law settles on ``fd + v^2 kappa_f / K1``, Corollary 1); off by default, as the settling atom is
+too short to read the offset well (in our runs the correction made the mapped level worse).
+"""
+
+from __future__ import annotations
+
+from ..fields import Box
+from ..mapping import build_map
+from ._driver import Robot
+from ._moves import Scout
+from .result import StrategyResult
+
+__all__ = ["map_isoline"]
+
+
+def map_isoline(field, *, start, level: float, domain=None, budget: float | None = None, vehicle=None,
+                sensor=None, seed=None, rho: float | None = None, isoline_bandwidth: float = 1.6,
+                correct_bias: bool = False, estimator=None) -> StrategyResult:
+    """Map the isoline ``f = level`` that the robot reaches from ``start`` (see the module doc).
+
+    ``params["acquired_path"]`` is the path travelled before the mapping atom started (calibration,
+    crossing and settling), ``params["status"]`` how the mapping ended (``closed``, ``edge``...).
+    """
+    box = Box.of(domain) or field.bounds
+    budget = float(budget) if budget is not None else 20.0 * box.diagonal
+    robot = Robot(field, start, vehicle=vehicle, sensor=sensor, domain=box, budget=budget, seed=seed,
+                  estimator=estimator)  # fmt: skip
+    S = Scout(robot, rho=rho if rho is not None else box.diagonal / 150.0, isoline_bandwidth=isoline_bandwidth)
+    S.calibrate()
+    y0 = S.y_hi if robot.parts else level
+    last = robot.parts[-1].Y if robot.parts else None
+    if last is not None and len(last):
+        y0 = float(last[-1])
+    status = S.cross(level, up=y0 < level, max_path=box.diagonal * 3.0, note="to the level")
+    acquired = robot.path_length
+    iso = None
+    if status == "ok":
+        status, iso = S.trace(level, max_path=budget - robot.path_length, correct_bias=correct_bias,
+                              note=f"map level {level:.4g}")  # fmt: skip
+        settle_path = robot.parts[-2].duration * robot.speed if len(robot.parts) > 1 else 0.0
+        acquired += settle_path
+    traj = robot.trajectory()
+    m = build_map(traj, domain=box)
+    m.meta.update(strategy="map_isoline", level=level)
+    import numpy as np
+
+    return StrategyResult(name="map_isoline", maxima=np.zeros((0, 2)), minima=np.zeros((0, 2)),
+                          path_length=robot.path_length, duration=robot.t, trajectory=traj, map=m, log=robot.log,
+                          params={"level": level, "acquired_path": acquired, "status": status, "rho": S.rho,
+                                  "isoline": iso})  # fmt: skip
