@@ -3,10 +3,23 @@ against (raster, run-and-tumble chemotaxis, extremum seeking, sliding-mode isoli
 
 Every strategy takes ``start=(x, y, theta)``, ``domain=(xmin, xmax, ymin, ymax)``, the same
 `Unicycle` and `PointSensor` models, a ``seed``, and returns a `StrategyResult` (``maxima``,
-``minima``, ``path_length``, ``duration``, ``trajectory``, ``map``). See ``docs/mapping.md``.
+``minima``, ``path_length``, ``duration``, ``trajectory``, ``map``). ``budget`` is the most path
+it may travel. The benchmark is `fieldscout.strategies.bench.recon_table`. See
+``docs/mapping.md``.
 """
 
+from .baselines import chemotaxis, extremum_seeking, sliding_mode_isoline
+from .isoline import map_isoline
+from .raster import raster
 from .recon import reconnoitre
 from .result import StrategyResult
 
-__all__ = ["reconnoitre", "StrategyResult"]
+__all__ = [
+    "reconnoitre",
+    "map_isoline",
+    "raster",
+    "chemotaxis",
+    "extremum_seeking",
+    "sliding_mode_isoline",
+    "StrategyResult",
+]

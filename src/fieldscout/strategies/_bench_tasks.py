@@ -109,13 +109,15 @@ def _lane_ends(traj) -> np.ndarray:
     return np.flatnonzero(straight[:-1] & ~straight[1:])
 
 
-def raster_found_at(traj, targets, eps: float, spacing: float, kind: str = "max") -> np.ndarray:
+def raster_found_at(traj, targets, eps: float, spacing: float, kind: str = "max") -> tuple[np.ndarray, np.ndarray]:
     """Per target: the path at the first lane end after which the reconstruction of the samples
-    so far, in a window of 3 spacings around the target, has a local ``kind`` within ``eps``."""
+    so far, in a window of 3 spacings around the target, has a local ``kind`` within ``eps``,
+    and that local extremum's distance to the target (inf, inf: never)."""
     P, Y = traj.points, traj.Y
     v = float(traj.meta.get("speed", 1.0))
     ends = np.r_[_lane_ends(traj), len(traj) - 1]
     out = np.full(len(targets), np.inf)
+    err = np.full(len(targets), np.inf)
     for i, t in enumerate(np.asarray(targets, dtype=float).reshape(-1, 2)):
         near = np.hypot(P[:, 0] - t[0], P[:, 1] - t[1]) < 3.0 * spacing
         if not near.any():
@@ -135,8 +137,9 @@ def raster_found_at(traj, targets, eps: float, spacing: float, kind: str = "max"
             ext = grid_extrema(g.x, g.y, g.Z, kind=kind)
             if len(ext) and np.min(np.hypot(*(ext - t).T)) <= eps:
                 out[i] = traj.t[e] * v
+                err[i] = float(np.min(np.hypot(*(ext - t).T)))
                 break
-    return out
+    return out, err
 
 
 def contour_component(field, level: float, point, box):

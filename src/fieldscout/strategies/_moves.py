@@ -37,6 +37,9 @@ from ._driver import Robot
 
 __all__ = ["Scout", "Found"]
 
+#: a ring is steady when its centre moved less than this many rho over the last half lap
+STEADY = 0.03
+
 
 def gradient_fit(P, Y, at=None) -> tuple[np.ndarray, float]:
     """Least-squares gradient of readings ``Y`` taken at ``P``: ``(gradient, spread)``.
@@ -68,6 +71,16 @@ def gradient_fit(P, Y, at=None) -> tuple[np.ndarray, float]:
     A = np.column_stack([np.ones(len(Q)), Q])
     c, *_ = np.linalg.lstsq(A, Y, rcond=None)
     return c[1:], spread
+
+
+def noise_tolerant(sensor):
+    """The derivative filter for a sensor: the backward difference when it is noiseless, else the
+    least-squares slope over 15 samples (noise gain 0.06 / dt instead of 1.41 / dt, lag 7 samples):
+    both laws multiply ``Y'`` by a gain of order ``1 / (v M)``, which turns a raw difference of
+    noisy readings into a random walk."""
+    from ..estimators import LeastSquaresSlope
+
+    return LeastSquaresSlope(window=15) if sensor is not None and sensor.noise_std > 0 else None
 
 
 def _recent(buf, seconds: float):
@@ -202,7 +215,7 @@ class Scout:
             self._seen(part)
         return part
 
-    def _adapt(self, buf: list, M_bar: float, M_max: float) -> tuple[float, float, float]:
+    def _adapt(self, buf: list, M_bar: float, M_max: float, sign: float = 1.0) -> tuple[float, float, float]:
         """New ``(M_bar, M, M_max)`` from the readings of the last segments.
 
         Near a known extremum (within 10 rho: leaving it, or arriving) the gradient turns with
@@ -211,8 +224,20 @@ class Scout:
         2.5 rho) means the gain was made for too gentle a slope: double ``M_bar``. Elsewhere a
         fit over the last two segments (`gradient_fit`): when the path turned enough to see the
         gradient, ``M = |g|``; on a straight stretch the law holds its designed rate, so the
-        slope is at least ``M_bar``: raise it by a quarter. The next gain is made for
-        ``M_bar = 0.9 M``."""
+        slope is at least ``M_bar``: raise it by a quarter. Whenever the last segment held the
+        designed rate ``v M_bar`` (within 35%) while turning at under half of ``K1`` (the law in
+        its equilibrium, ``sin phi = M_bar / M``), the slope is at least ``M_bar`` whatever a fit
+        says (a path creeping along an isoline reads constant values and fits as flat): ``M`` is
+        then at least 1.3 ``M_bar / 0.9``. The next gain is made for ``M_bar = 0.9 M``."""
+        last = buf[-1]
+        T = last.duration
+        yl = last.Y
+        ok = np.isfinite(yl)
+        held = False
+        if T > 0 and ok.sum() > 4:
+            rate = float(np.polyfit(last.t[ok], yl[ok], 1)[0]) * sign
+            turning = abs(last.theta[-1] - last.theta[0]) / T
+            held = abs(rate - self.v * M_bar) < 0.35 * self.v * M_bar and turning < 0.5 * self.K1a
         P = np.vstack([p.points for p in buf[-2:]])
         Y = np.concatenate([p.Y for p in buf[-2:]])
         here = P[-1]
@@ -236,7 +261,14 @@ class Scout:
             g, spread = gradient_fit(P, Y, at=here)
             if spread > 0.1:
                 M = float(np.hypot(*g))
+        if held:
+            M = max(M if math.isfinite(M) else 0.0, 1.3 * M_bar / 0.9)
         if math.isfinite(M):
+            # robust to noisy fits: the median of the last three estimates, and at most a factor
+            # of two per segment
+            self._recent_M = (getattr(self, "_recent_M", []) + [M])[-3:]
+            M = float(np.median(self._recent_M)) if len(self._recent_M) == 3 else M
+            M = min(max(M, 0.5 * M_bar / 0.9), 2.0 * M_bar / 0.9)
             self.M = M
             self.M_top = max(self.M_top, M)
             return max(0.9 * M, self.m_floor), M, max(M_max, M)
@@ -250,6 +282,7 @@ class Scout:
         of that lap below 15% of the steepest slope met on the way): the limit cycle."""
         kind = "max" if up else "min"
         prim = "ascend" if up else "descend"
+        self._recent_M = []
         M_bar = 0.9 * self.M if math.isfinite(self.M) else 1.0
         M_max = self.M if math.isfinite(self.M) else 0.0
         start_path = self.path
@@ -260,7 +293,8 @@ class Scout:
             left = limit - (self.path - start_path)
             if self.done or left <= 2 * self.v * self.r.dt:
                 return "budget", None
-            until = ["left_domain"]
+            inside = self.r.domain.contains_xy(*self.r.pose[:2])
+            until = ["left_domain"] if inside else []  # from outside (a previous climb left): come back in
             known = self.known_xy(kind)
             if known:
                 until.append(near_any(known, 2.5 * self.rho))
@@ -270,19 +304,25 @@ class Scout:
             buf.append(part)
             x, y, _ = part.final
             if not self.r.domain.contains_xy(x, y):
-                return "edge", None
+                if inside or self.path - start_path > self.r.domain.diagonal:
+                    return "edge", None
+                continue
             if known and min(math.hypot(x - a, y - b) for a, b in known) < 2.6 * self.rho:
                 j = int(np.argmin([math.hypot(x - a, y - b) for a, b in known]))
                 return "known", self.known(kind)[j]
-            M_bar, M, M_max = self._adapt(buf, M_bar, M_max)
             ring = _recent(buf, 1.25 * lap)
-            if ring is None:
+            circling = ring is not None and abs(ring[2][-1] - ring[2][0]) >= 2 * math.pi
+            cx = cy = rr = math.nan
+            if circling:
+                i0 = int(np.flatnonzero(np.abs(ring[2] - ring[2][-1]) >= 2 * math.pi)[-1])
+                cx, cy, rr, _ = fit_circle(ring[0][i0:])
+            if circling and rr <= 2.5 * self.rho:
+                M = math.nan  # on the limit cycle: keep the gains (Corollary 3), let the ring settle
+            else:
+                M_bar, M, M_max = self._adapt(buf, M_bar, M_max, 1.0 if up else -1.0)
+            if not circling:
                 continue
             P, Yr, th, t = ring
-            if abs(th[-1] - th[0]) < 2 * math.pi:
-                continue
-            i0 = int(np.flatnonzero(np.abs(th - th[-1]) >= 2 * math.pi)[-1])
-            cx, cy, rr, _ = fit_circle(P[i0:])
             g, spread = gradient_fit(P[i0:], Yr[i0:], at=(cx, cy))
             slope = float(np.hypot(*g))
             small = rr <= 2.5 * self.rho
@@ -291,7 +331,7 @@ class Scout:
             if prev is not None and abs(prev[2][-1] - prev[2][0]) >= 2 * math.pi:
                 j0 = int(np.flatnonzero(np.abs(prev[2] - prev[2][-1]) >= 2 * math.pi)[-1])
                 c1, c0 = fit_circle(P[i0:]), fit_circle(prev[0][j0:])
-                steady = math.hypot(c1[0] - c0[0], c1[1] - c0[1]) < 0.1 * self.rho
+                steady = math.hypot(c1[0] - c0[0], c1[1] - c0[1]) < STEADY * self.rho
             if M_max > 0 and slope < 0.15 * M_max and steady and small:
                 allP = np.vstack([p.points for p in buf])
                 e = extremum_from_samples(allP, np.concatenate([p.Y for p in buf]),
@@ -308,7 +348,9 @@ class Scout:
                     A = np.column_stack([np.ones(near.sum()), d[near] ** 2])
                     coef, *_ = np.linalg.lstsq(A, Yall[near], rcond=None)
                     lam = -2.0 * float(coef[1]) * (1.0 if up else -1.0)
-                if math.isfinite(lam) and self._flat(max(lam, 0.0) * 2.0 * self.rho):
+                depth = 0.5 * max(lam, 0.0) * (2.0 * self.rho) ** 2 if math.isfinite(lam) else math.inf
+                noise = 4.0 * self.r.sensor.noise_std / math.sqrt(max(int(near.sum()), 1))  # the fit's error
+                if depth < max(noise, 1e-4 * (self.y_hi - self.y_lo)):
                     return "flat", None  # circling where the readings neither rise nor fall around
                 if math.isfinite(lam):
                     self.M = max(lam * self.rho, self.m_floor)  # the slope on the ring: to leave it
@@ -324,6 +366,7 @@ class Scout:
         an extremum or a flat on the way)."""
         prim = "ascend" if up else "descend"
         cmp_ = ">" if up else "<"
+        self._recent_M = []
         M_bar = 0.9 * self.M if math.isfinite(self.M) else 1.0
         M_max = 0.0
         start_path = self.path
@@ -346,7 +389,7 @@ class Scout:
             yl = part.Y[np.isfinite(part.Y)]
             if len(yl) and ((yl[-1] > level) if up else (yl[-1] < level)):
                 return "ok"
-            M_bar, M, M_max = self._adapt(buf, M_bar, M_max)
+            M_bar, M, M_max = self._adapt(buf, M_bar, M_max, 1.0 if up else -1.0)
             ring = _recent(buf, 1.25 * lap)
             if ring is not None and abs(ring[2][-1] - ring[2][0]) >= 2 * math.pi:
                 g, _ = gradient_fit(ring[0], ring[1])

@@ -135,20 +135,21 @@ def extremum_seeking(field, *, start, domain=None, budget: float, vehicle=None, 
                      phase: float = -0.5 * math.pi) -> StrategyResult:
     """Cochran & Krstic's source seeking for ``budget`` of path (see the module doc).
 
-    Defaults (no knowledge of the field): ``frequency w = min(12, top turn rate)`` rad/s,
-    ``amplitude a = 1`` rad (turn-rate swing ``a w``, kept within the turn limit), ``gain c =
-    0.75 w``, ``washout h = w / 10``, demodulation ``phase = -pi/2``: Cochran & Krstic's sensor
-    sits ahead of the axle, where the heading dither ``a sin(w t)`` moves it sideways in phase
-    with ``sin(w t)``; our point sensor is at the vehicle's position, where the dither shows in
-    the reading a quarter period later (``-cos(w t)``), so the demodulating signal is shifted
-    to match (with ``phase=0`` the averaged steering vanishes and the vehicle wanders off).
+    Defaults (no knowledge of the field): ``frequency w = min(12, top turn rate / 2)`` rad/s,
+    ``amplitude a = 1`` rad, ``gain c = 0.75 w``, both cut so that ``a w + c`` stays within the
+    turn limit (a clipped dither no longer averages out), ``washout h = w / 10``, demodulation
+    ``phase = -pi/2``: Cochran & Krstic's sensor sits ahead of the axle, where the heading dither
+    ``a sin(w t)`` moves it sideways in phase with ``sin(w t)``; our point sensor is at the
+    vehicle's position, where the dither shows in the reading a quarter period later
+    (``-cos(w t)``), so the demodulating signal is shifted to match (with ``phase=0`` the
+    averaged steering vanishes and the vehicle wanders off).
     """
     box = Box.of(domain) or field.bounds
     robot = Robot(field, start, vehicle=vehicle, sensor=sensor, domain=box, budget=budget, seed=seed)
     wmax = robot.vehicle.max_turn_rate or math.inf
-    w = frequency or min(12.0, wmax)
-    a = amplitude if amplitude is not None else min(1.0, wmax / w)
-    c = gain if gain is not None else 0.75 * w
+    w = frequency or min(12.0, wmax / 2.0)
+    a = amplitude if amplitude is not None else min(1.0, 0.5 * wmax / w)
+    c = gain if gain is not None else min(0.75 * w, wmax - a * w)
     h = washout if washout is not None else w / 10.0
     ctl = ExtremumSeeking(robot.dt, a=a, w=w, c=c, h=h, normalize=normalize, sign=-1.0 if minimize else 1.0,
                           phase=phase)

@@ -140,8 +140,7 @@ def task_maxima(setup: Setup, seed: int, variants) -> list[dict]:
     opt = shortest_tour(setup.start, true)
 
     def judge(r, s):
-        fa = raster_found_at(r.trajectory, true, setup.eps, s)
-        err = _errors(true, r.maxima)
+        fa, err = raster_found_at(r.trajectory, true, setup.eps, s)
         return (float(fa.max()) if len(fa) else 0.0), float(err.max()) if len(err) else 0.0
 
     (s, rpath, rq, full), tried = _best_raster(setup, seed, judge)

@@ -12,7 +12,7 @@ from __future__ import annotations
 from ..fields import Box
 from ..mapping import build_map
 from ._driver import Robot
-from ._moves import Scout
+from ._moves import Scout, noise_tolerant
 from .result import StrategyResult
 
 __all__ = ["map_isoline"]
@@ -29,7 +29,7 @@ def map_isoline(field, *, start, level: float, domain=None, budget: float | None
     box = Box.of(domain) or field.bounds
     budget = float(budget) if budget is not None else 20.0 * box.diagonal
     robot = Robot(field, start, vehicle=vehicle, sensor=sensor, domain=box, budget=budget, seed=seed,
-                  estimator=estimator)  # fmt: skip
+                  estimator=estimator if estimator is not None else noise_tolerant(sensor))  # fmt: skip
     S = Scout(robot, rho=rho if rho is not None else box.diagonal / 150.0, isoline_bandwidth=isoline_bandwidth)
     S.calibrate()
     y0 = S.y_hi if robot.parts else level

@@ -10,9 +10,11 @@ minimum turn radius ``R``:
   ``pi + 2 beta``, back by ``beta``, all at radius ``R``, with ``cos beta = (spacing / (2 R) + 1) / 2``
   (the three arcs end on the next lane, heading back).
 
-Lanes are shortened so every turn stays inside the domain. The turn-rate schedule is exact (each
-period's rate is the schedule's mean over that period) and driven in the discrete time of
-`simulate`. Coverage with a swath of ``spacing`` is complete (`fieldscout.mapping.swath_coverage`).
+Lanes span the domain and turn on a headland beyond its edges (``turns_inside=True`` shortens
+the lanes instead, at the price of the strips the turns then cover only partly). The turn-rate
+schedule is exact (each period's rate is the schedule's mean over that period) and driven in the
+discrete time of `simulate`. Coverage with a swath of ``spacing`` is complete
+(`fieldscout.mapping.swath_coverage`).
 
 Extrema: local maxima and minima of the reconstruction (`Map.reconstruct`, thin-plate RBF on a
 grid of ``grid`` x ``grid``), with persistence at least ``min_prominence`` (default 2% of the
@@ -35,9 +37,11 @@ __all__ = ["raster", "raster_schedule"]
 
 
 def raster_schedule(box: Box, spacing: float, speed: float, turn_radius: float,
-                    offset: float = 0.5) -> tuple[list, tuple]:
+                    offset: float = 0.5, turns_inside: bool = False) -> tuple[list, tuple]:
     """``(segments, start)``: the scan as ``[(seconds, omega)]`` and its start pose; the first
-    lane is ``offset x spacing`` above the domain's lower edge."""
+    lane is ``offset x spacing`` above the domain's lower edge. Lanes span the domain and the
+    turns go beyond its edges (a headland), or, with ``turns_inside``, lanes are shortened so
+    the turns stay inside."""
     s = float(spacing)
     R = turn_radius if turn_radius > 0 else s / 2.0
     R = max(R, 1e-12)
@@ -47,7 +51,7 @@ def raster_schedule(box: Box, spacing: float, speed: float, turn_radius: float,
     else:
         beta = math.acos(min(1.0, (s / (2 * R) + 1.0) / 2.0))
         reach = 2 * R * math.sin(beta) + R
-    x0, x1 = box.xmin + reach, box.xmax - reach
+    x0, x1 = (box.xmin + reach, box.xmax - reach) if turns_inside else (box.xmin, box.xmax)
     if x1 <= x0:
         raise ConfigurationError(f"the domain is too narrow for lanes with turns of radius {R:g}")
     ys = np.arange(box.ymin + offset * s, box.ymax, s)
@@ -78,7 +82,7 @@ def _per_period(segs, dt: float) -> np.ndarray:
 
 def raster(field, *, domain=None, spacing: float, start=None, vehicle=None, sensor=None, seed=None,
            budget: float | None = None, min_prominence: float | None = None, grid: int | None = None,
-           method: str = "rbf", offset: float = 0.5) -> StrategyResult:
+           method: str = "rbf", offset: float = 0.5, turns_inside: bool = False) -> StrategyResult:
     """Scan ``domain`` in lanes ``spacing`` apart (see the module doc).
 
     ``start`` is accepted for a uniform interface and ignored: the scan starts at its own
@@ -93,7 +97,7 @@ def raster(field, *, domain=None, spacing: float, start=None, vehicle=None, sens
         raise ConfigurationError(f"spacing must be positive, got {spacing!r}")
     if not (0.0 < offset <= 1.0):
         raise ConfigurationError(f"offset must be in (0, 1], got {offset!r}")
-    segs, pose0 = raster_schedule(box, spacing, vehicle.speed, vehicle.min_turn_radius, offset)
+    segs, pose0 = raster_schedule(box, spacing, vehicle.speed, vehicle.min_turn_radius, offset, turns_inside)
     total = sum(d for d, _ in segs) * vehicle.speed
     robot = Robot(field, pose0, vehicle=vehicle, sensor=sensor, domain=box,
                   budget=budget if budget is not None else total * 1.001 + 1e-9, seed=seed)  # fmt: skip

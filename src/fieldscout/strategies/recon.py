@@ -46,7 +46,7 @@ from ..mapping import build_map, fit_circle
 from ..mapping.isolines import MappedIsoline
 from ..mapping.topology import build_topology
 from ._driver import Robot
-from ._moves import Found, Scout, near_any
+from ._moves import Found, Scout, near_any, noise_tolerant
 from .result import StrategyResult
 
 __all__ = ["reconnoitre", "lobes"]
@@ -86,7 +86,7 @@ def reconnoitre(field, *, start, domain=None, budget: float | None = None, varia
     box = Box.of(domain) or field.bounds
     budget = float(budget) if budget is not None else 60.0 * box.diagonal
     robot = Robot(field, start, vehicle=vehicle, sensor=sensor, domain=box, budget=budget, seed=seed,
-                  estimator=estimator)  # fmt: skip
+                  estimator=estimator if estimator is not None else noise_tolerant(sensor))  # fmt: skip
     S = Scout(robot, rho=rho if rho is not None else box.diagonal / 150.0, isoline_bandwidth=isoline_bandwidth)
     S.calibrate()
     _, first = S.climb(True, note="first climb")

@@ -1,0 +1,89 @@
+"""Extrema from limit cycles: rings around known centres, and real ascents."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+
+import fieldscout as fs
+from fieldscout.fields import Gaussian, Radial
+from fieldscout.mapping import build_map, fit_circle
+from fieldscout.mapping.extrema import extremum_from_samples
+from mapping_helpers import synthetic
+
+C = (0.7, -0.4)
+F = Radial(Gaussian(1.0, 1.0), center=C, bounds=(-4, 4, -4, 4))
+
+
+def spiral_to_ring(rho, centre, r0=1.5, laps=10, n=5000, offset=(0.0, 0.0)):
+    """A path spiralling in from r0 onto a circle of radius rho about centre + offset (counter-
+    clockwise, as the ascent law circles a maximum)."""
+    a = np.linspace(0, 2 * math.pi * laps, n)
+    r = rho + (r0 - rho) * np.exp(-a / (2 * math.pi))
+    cx, cy = centre[0] + offset[0], centre[1] + offset[1]
+    return np.column_stack([cx + r * np.cos(a), cy + r * np.sin(a)])
+
+
+def test_fit_circle_is_exact_and_tolerates_noise():
+    rng = np.random.default_rng(3)
+    a = rng.uniform(0, 2 * math.pi, 400)
+    p = np.column_stack([2 + 0.3 * np.cos(a), -1 + 0.3 * np.sin(a)])
+    cx, cy, r, rms = fit_circle(p)
+    assert (cx, cy, r) == pytest.approx((2, -1, 0.3), abs=1e-12) and rms < 1e-12
+    cx, cy, r, rms = fit_circle(p + rng.normal(0, 0.005, p.shape))
+    assert math.hypot(cx - 2, cy + 1) < 3e-3 and r == pytest.approx(0.3, abs=2e-3)
+    assert rms == pytest.approx(0.005, rel=0.2)
+
+
+def test_a_ring_around_a_known_centre_gives_the_centre_within_its_uncertainty():
+    rho = 0.1
+    m = build_map(synthetic(spiral_to_ring(rho, C), kind="ascend", field=F))
+    assert len(m.extrema) == 1
+    e = m.extrema[0]
+    assert e.kind == "max"
+    err = math.hypot(e.x - C[0], e.y - C[1])
+    assert err < 1e-3  # the ring's centre, not the last position (rho away)
+    assert err <= e.sigma + 1e-12 and err <= e.radius_bound
+    assert e.ring_radius == pytest.approx(rho, rel=0.02)
+    assert e.value == pytest.approx(float(F.value(np.array([C[0] + rho, C[1]]))), rel=1e-3)
+
+
+def test_an_off_centre_ring_is_flagged_by_its_uncertainty():
+    rho = 0.1
+    off = (0.03, 0.0)  # a ring not centred on the maximum: the readings along it vary
+    e = build_map(synthetic(spiral_to_ring(rho, C, offset=off), kind="ascend", field=F)).extrema[0]
+    err = math.hypot(e.x - C[0], e.y - C[1])
+    assert err == pytest.approx(0.03, abs=2e-3)
+    assert e.sigma >= 0.5 * err and e.radius_bound >= err
+
+
+def test_a_descent_ring_is_a_minimum_and_a_transit_is_no_extremum():
+    pit = Radial(Gaussian(-1.0, 1.0), center=C, bounds=(-4, 4, -4, 4))
+    e = build_map(synthetic(spiral_to_ring(0.1, C), kind="descend", field=pit)).extrema
+    assert len(e) == 1 and e[0].kind == "min"
+    line = np.column_stack([np.linspace(-2, 0.5, 500), np.full(500, -0.4)])
+    assert build_map(synthetic(line, kind="ascend", field=F)).extrema == []
+
+
+def test_extremum_needs_a_full_lap():
+    p = spiral_to_ring(0.1, C, laps=0.8, n=400)
+    th = np.unwrap(np.arctan2(*np.diff(p, axis=0).T[::-1]))
+    assert extremum_from_samples(p[1:], F.value(p[1:]), th, np.arange(len(th)), "max") is None
+
+
+def test_an_ascent_on_a_gaussian_ends_at_its_maximum():
+    v, K1 = 0.5, 4.0
+    for window, tol in ((4, 0.05), (8, 0.005)):  # a longer stall lets the ring settle onto the maximum
+        tr = fs.simulate(F, f"ascend(K1={K1}, K2=4) until stalled(window={window}) within 60",
+                         start=(2.5, 1.0, 0.0), duration=60, vehicle=fs.Unicycle(speed=v))  # fmt: skip
+        m = build_map(tr)
+        assert [e.kind for e in m.extrema] == ["max"]
+        e = m.extrema[0]
+        err = math.hypot(e.x - C[0], e.y - C[1])
+        assert err < tol and err <= e.radius_bound
+        assert err <= 1.5 * e.sigma  # the stated uncertainty tracks the actual error
+    assert e.ring_radius == pytest.approx(v / K1, rel=0.1)  # Corollary 3
+    last = math.hypot(tr.x[-1] - C[0], tr.y[-1] - C[1])
+    assert err < 0.5 * last  # better than the last position

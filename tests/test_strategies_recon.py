@@ -1,0 +1,113 @@
+"""reconnoitre finds the extrema of fields whose extrema are known, and says so in its map."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+
+import fieldscout as fs
+from fieldscout.fields import info, load
+from fieldscout.mapping import match
+from fieldscout.strategies import StrategyResult, map_isoline, reconnoitre
+from fieldscout.strategies.recon import lobes
+
+VEH = fs.Unicycle(speed=0.25, max_turn_rate=6.0)
+
+
+def known(name, kind):
+    return np.array([(x, y) for x, y, k in info(name).critical_points if k == kind]).reshape(-1, 2)
+
+
+@pytest.mark.parametrize(
+    "name, start, variant",
+    [
+        ("twin-peaks", (0.3, 1.2, 0.0), "conservative"),
+        ("twin-peaks", (0.3, 1.2, 0.0), "aggressive"),
+        ("radial-gaussian", (2.0, 1.0, 0.0), "conservative"),
+        ("bowl", (-1.0, 1.0, 0.0), "conservative"),
+        ("saddle", (0.5, 0.7, 0.0), "aggressive"),
+    ],
+)
+def test_finds_every_extremum(name, start, variant):
+    r = reconnoitre(load(name), start=start, variant=variant, vehicle=VEH, seed=1, budget=120)
+    for kind, claimed in (("max", r.maxima), ("min", r.minima)):
+        truth = known(name, kind)
+        assert len(claimed) == len(truth), (kind, claimed)
+        if len(truth):
+            assert np.all(match(truth, claimed) < 0.03)
+    assert r.path_length <= 120 + 1e-9
+
+
+def test_the_result_and_its_map():
+    r = reconnoitre(load("twin-peaks"), start=(0.3, 1.2, 0.0), vehicle=VEH, seed=2, budget=120)
+    assert isinstance(r, StrategyResult)
+    assert r.maxima.shape == (2, 2) and r.minima.shape == (0, 2)
+    assert r.duration == pytest.approx(r.path_length / VEH.speed)
+    assert r.trajectory.path_length == pytest.approx(r.path_length, rel=1e-3)  # chords vs arcs
+    assert len(r.found_at["max"]) == 2 and np.all(np.diff(r.found_at["max"]) > 0)
+    assert np.all(match(known("twin-peaks", "max"), r.map.maxima) < 0.03)  # the map agrees
+    closed = [i for i in r.map.isolines if i.closed]
+    assert closed
+    top = r.topology
+    assert any(c.resolved for c in top.cells)
+    saddles = top.saddles
+    assert saddles and np.min(np.hypot(*(np.array([[s.x, s.y] for s in saddles]).T))) < 0.3
+    info_ = r.information
+    assert {"t", "entropy", "resolved", "uncertainty", "information", "path"} <= set(info_.columns)
+    assert info_["information"].iloc[-1] > info_["information"].iloc[0]
+    assert info_["maxima"].iloc[-1] == 2
+    gj = r.map.to_geojson()
+    assert any(f["geometry"]["type"] == "Polygon" for f in gj["features"])
+
+
+def test_same_seed_same_result_with_noise():
+    sensor = fs.PointSensor(noise_std=0.002)
+    runs = [reconnoitre(load("radial-gaussian"), start=(2.0, 1.0, 0.0), vehicle=VEH, sensor=sensor, seed=7,
+                        budget=40) for _ in range(2)]  # fmt: skip
+    a, b = runs
+    assert a.path_length == b.path_length
+    assert np.array_equal(a.maxima, b.maxima)
+    assert np.array_equal(a.trajectory.Y, b.trajectory.Y, equal_nan=True)
+    c = reconnoitre(load("radial-gaussian"), start=(2.0, 1.0, 0.0), vehicle=VEH, sensor=sensor, seed=8, budget=40)
+    assert not np.array_equal(a.trajectory.Y[:500], c.trajectory.Y[:500], equal_nan=True)
+    assert np.all(match([(0.0, 0.0)], a.maxima) < 0.05)
+
+
+def test_the_budget_is_respected():
+    r = reconnoitre(load("hills"), start=(1.0, 1.5, 0.0), vehicle=VEH, seed=1, budget=15)
+    assert r.path_length <= 15 + 1e-9
+    assert len(r.maxima) >= 1
+
+
+def test_bad_variant():
+    with pytest.raises(fs.errors.ConfigurationError):
+        reconnoitre(load("bowl"), start=(0, 0, 0), variant="reckless", budget=10)
+
+
+def test_lobes_of_a_peanut_and_none_of_an_ellipse():
+    a = np.linspace(0, 2 * math.pi, 800, endpoint=False)
+    ellipse = np.column_stack([2 * np.cos(-a), np.sin(-a)])
+    assert lobes(ellipse, up=True, turn=math.pi / 2, step=0.05) == []
+    from fieldscout.mapping import true_contours
+
+    (peanut, _), = true_contours(load("twin-peaks"), 0.3)
+    x, y = peanut.T
+    if 0.5 * np.sum(x * np.roll(y, -1) - np.roll(x, -1) * y) > 0:  # clockwise: higher values on the right
+        peanut = peanut[::-1]
+    found = lobes(peanut, up=True, turn=math.pi / 2, step=0.05)
+    centres = np.array([c for _, c, _, _ in found])
+    assert len(found) == 2 and np.all(match([(-1, 0), (1, 0)], centres) < 0.3)
+
+
+def test_map_isoline_meets_the_isoline_target():
+    f = load("radial-gaussian")
+    r = map_isoline(f, start=(2.0, 1.0, 0.0), level=0.5, vehicle=VEH, seed=1)
+    iso = r.params["isoline"]
+    from fieldscout.mapping import isoline_hausdorff
+
+    hd = isoline_hausdorff(iso.points, iso.closed, f, 0.5)
+    assert r.params["status"] == "closed" and iso.closed
+    assert hd["hausdorff"] <= 0.02 * hd["contour_diameter"]
+    assert r.path_length - r.params["acquired_path"] <= 1.1 * hd["contour_length"]
