@@ -29,7 +29,7 @@ def test_nested_rings_around_a_peak():
     assert len(top.cells) == 3
     cells = sorted(top.cells, key=lambda c: c.area)
     inner, annulus, outer = cells
-    assert inner.area == pytest.approx(math.pi, rel=1e-3) and inner.resolved
+    assert inner.area == pytest.approx(math.pi, rel=2e-3) and inner.resolved  # (rings thinned)
     assert inner.value_range == pytest.approx((0.6, 1.0))
     assert annulus.boundary_rings == 2 and annulus.euler == 0 and annulus.resolved
     assert annulus.value_range == pytest.approx((0.2, 0.6))
@@ -38,10 +38,10 @@ def test_nested_rings_around_a_peak():
     m = top.metrics()
     A = 36.0
     p = np.array([math.pi, 3 * math.pi, A - 4 * math.pi]) / A
-    assert m["entropy"] == pytest.approx(float(-np.sum(p * np.log2(p))), rel=1e-3)
-    assert m["resolved"] == pytest.approx(4 * math.pi / A, rel=1e-3)
+    assert m["entropy"] == pytest.approx(float(-np.sum(p * np.log2(p))), rel=3e-3)
+    assert m["resolved"] == pytest.approx(4 * math.pi / A, rel=3e-3)
     expected_u = (math.pi * 0.4 + 3 * math.pi * 0.4 + (A - 4 * math.pi) * 1.0) / A
-    assert m["uncertainty"] == pytest.approx(expected_u, rel=1e-3)
+    assert m["uncertainty"] == pytest.approx(expected_u, rel=3e-3)
     # tree: peak inside the small ring, small ring inside the big one, big one under the domain
     tree = {n["id"]: n for n in top.tree}
     kinds = {n["kind"]: n for n in top.tree}

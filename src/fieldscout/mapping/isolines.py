@@ -169,6 +169,11 @@ def isoline_from_activation(traj, act: Activation, *, acquire_tol: float | None 
     d0 = np.hypot(Q[:, 0] - Q[0, 0], Q[:, 1] - Q[0, 1])
     far = np.flatnonzero(d0 > 4.0 * ctol)
     back = np.flatnonzero((d0 <= ctol) & (np.arange(len(Q)) > far[0])) if len(far) else far
+    if not len(back) and len(far):  # a looser return, for loops that wobble back a little off their start
+        loose = max(ctol, 0.05 * extent)
+        back = np.flatnonzero((d0 <= loose) & (np.arange(len(Q)) > far[0]) & (arc > 0.5 * arc[-1] / max(
+            abs(theta[-1] - theta[0]) / (2 * math.pi), 1.0)))
+        back = back if abs(theta[-1] - theta[0]) > 3.0 * math.pi else back[:0]
     if len(back):  # the path comes back to its first acquired point: the first lap
         k = int(back[0])
         while k + 1 < len(Q) and d0[k + 1] <= d0[k]:

@@ -3,7 +3,8 @@ implies, the tree of level-set components, and an information metric over the pa
 
 **Partition.** The domain box is cut by the mapped isolines: closed ones as rings, open ones
 (that end on the domain edge) as cuts, extended straight to the edge when they stop within
-``edge_tol`` of it. The faces of that arrangement (shapely ``polygonize``) are the *cells*.
+``edge_tol`` of it; all are first thinned (Douglas-Peucker, 1/5000 of the domain's diagonal).
+The faces of that arrangement (shapely ``polygonize``) are the *cells*.
 
 **Euler count.** A cell whose boundary is made only of mapped isolines (it does not touch the
 domain edge) is a planar region with ``b`` boundary circles, each a level set. For a Morse
@@ -122,6 +123,21 @@ def _extend_to_edge(line: np.ndarray, box: Box, tol: float) -> np.ndarray | None
     return np.vstack(pts)
 
 
+def _simple_ring(r):
+    """A self-crossing ring (a loop followed with a wobble, or twice) as the outline of the area it
+    encloses; None if it encloses none."""
+    from shapely.geometry import LineString, Polygon
+
+    if r.is_simple:
+        return r
+    poly = Polygon(r.coords).buffer(0)
+    if poly.is_empty:
+        return None
+    if poly.geom_type != "Polygon":
+        poly = max(poly.geoms, key=lambda g: g.area)
+    return LineString(poly.exterior.coords)
+
+
 def build_topology(isolines, extrema, box, *, observed_range: float, edge_tol: float | None = None) -> Topology:
     """The partition, cells, inferred saddles and tree of a set of mapped isolines and extrema."""
     from shapely import contains_xy
@@ -132,16 +148,20 @@ def build_topology(isolines, extrema, box, *, observed_range: float, edge_tol: f
     box = Box.of(box)
     dom = sbox(box.xmin, box.ymin, box.xmax, box.ymax)
     tol = edge_tol if edge_tol is not None else 0.01 * box.diagonal
+    simp = 2e-4 * box.diagonal  # isolines are thinned to this tolerance: noding dense crossings is slow
+    rings = {i: _simple_ring(iso.ring().simplify(simp)) for i, iso in enumerate(isolines)
+             if iso.closed and len(iso.points) >= 4}
+    rings = {i: r for i, r in rings.items() if r is not None}
     lines = [dom.exterior]
     closed_idx = []
     for i, iso in enumerate(isolines):
-        if iso.closed and len(iso.points) >= 4:
-            lines.append(iso.ring())
+        if i in rings:
+            lines.append(rings[i])
             closed_idx.append(i)
         elif len(iso.points) >= 2:
             cut = _extend_to_edge(iso.points, box, tol)
             if cut is not None:
-                lines.append(LineString(cut))
+                lines.append(LineString(cut).simplify(simp))
     merged = unary_union(lines)
     faces = [f for f in polygonize(merged) if f.area > 1e-12 * dom.area]
     faces = [f.intersection(dom) if not dom.contains(f) else f for f in faces]
@@ -151,8 +171,8 @@ def build_topology(isolines, extrema, box, *, observed_range: float, edge_tol: f
     cells = []
     from shapely.geometry import Polygon
 
-    ring_area = {i: abs(Polygon(isolines[i].ring().coords).area) for i in closed_idx}
-    ring_pt = {i: isolines[i].ring().interpolate(0.0) for i in closed_idx}
+    ring_area = {i: abs(Polygon(rings[i].coords).area) for i in closed_idx}
+    ring_pt = {i: rings[i].interpolate(0.0) for i in closed_idx}
 
     def same(ring_coords, i):  # is this face ring the mapped isoline i? (same area, through its first point)
         P = Polygon(ring_coords)

@@ -10,12 +10,12 @@ import math
 import numpy as np
 
 from ..fields import Box
-from ..mapping import critical_points, isoline_hausdorff, true_contours
+from ..mapping import critical_points, true_contours
 from ..mapping.metrics import grid_extrema
 from ..mapping.reconstruct import Samples, reconstruct
 
 __all__ = ["true_extrema", "steepest_ascent", "shortest_tour", "raster_found_at", "contour_component",
-           "first_within", "raster_isoline_at", "rmse_at"]
+           "first_within", "raster_isoline_at", "rmse_at", "hausdorff_to"]
 
 
 @functools.lru_cache(maxsize=32)
@@ -151,12 +151,26 @@ def contour_component(field, level: float, point, box):
     return min(comps, key=lambda c: float(np.min(np.hypot(*(c[0] - p).T))))
 
 
-def raster_isoline_at(traj, field, level, point, box, spacing, h: float, checkpoints: int = 40):
+def hausdorff_to(points, closed, target, target_closed, step: float | None = None) -> float:
+    """Symmetric Hausdorff distance between a polyline and a given contour component."""
+    from scipy.spatial import cKDTree
+
+    from ..mapping.metrics import _densify
+
+    A = np.asarray(points, dtype=float)
+    B = np.asarray(target, dtype=float)
+    step = step or 1e-3 * float(np.hypot(*np.ptp(B, axis=0)))
+    A, B = _densify(A, closed, step), _densify(B, target_closed, step)
+    return float(max(cKDTree(B).query(A)[0].max(), cKDTree(A).query(B)[0].max()))
+
+
+def raster_isoline_at(traj, field, level, point, box, spacing, h: float, checkpoints: int = 16):
     """``(path, hausdorff)``: the first checkpoint at which the contour of the reconstruction at
     ``level`` nearest ``point`` is within ``h`` (Hausdorff) of the true one (inf if never)."""
     import contourpy
 
     v = float(traj.meta.get("speed", 1.0))
+    target = contour_component(field, level, point, box)
     ok = np.isfinite(traj.Y)
     ends = np.r_[_lane_ends(traj), len(traj) - 1]
     sel_ends = ends[np.linspace(0, len(ends) - 1, min(checkpoints, len(ends))).round().astype(int)]
@@ -174,10 +188,10 @@ def raster_isoline_at(traj, field, level, point, box, spacing, h: float, checkpo
             continue
         c = min(lines, key=lambda q: float(np.min(np.hypot(*(q - np.asarray(point)).T))))
         closed = bool(np.allclose(c[0], c[-1]))
-        hd = isoline_hausdorff(c[:-1] if closed else c, closed, field, level, box=box)
-        best = min(best, hd["hausdorff"])
-        if hd["hausdorff"] <= h:
-            return traj.t[e] * v, hd["hausdorff"]
+        hd = hausdorff_to(c[:-1] if closed else c, closed, *target)
+        best = min(best, hd)
+        if hd <= h:
+            return traj.t[e] * v, hd
     return math.inf, best
 
 

@@ -37,6 +37,10 @@ from ._driver import Robot
 
 __all__ = ["Scout", "Found"]
 
+#: when the law held its designed climb rate, the slope is taken to be at least this times M_bar
+HELD_GROW = 1.3
+#: half-lap segments on a small ring after which a ring that will not hold still is taken as is
+MAX_RING_SEGMENTS = 16
 #: a ring is steady when its centre moved less than this many rho over the last half lap
 STEADY = 0.03
 
@@ -193,8 +197,19 @@ class Scout:
                 self.r.run(f"ascend(K1={_g(self.K1a)}, K2=1e-9) within {_g(turn / self.K1a)}", [{"kind": "other"}],
                            within=turn / self.K1a + 2 * self.r.dt, note="align")  # fmt: skip
 
+    def turn(self, angle: float) -> None:
+        """Turn on the spot's circle (radius rho) by ``angle`` (counter-clockwise): an ascent with a
+        negligible K2, timed."""
+        T = abs(angle) / self.K1a
+        if T > 2 * self.r.dt:
+            self.r.run(f"ascend(K1={_g(self.K1a)}, K2=1e-9) within {_g(T)}", [{"kind": "other"}],
+                       within=T + 2 * self.r.dt, note="turn")  # fmt: skip
+
     def gains_iso(self) -> tuple[float, float]:
+        """``(K1, K2)`` of the isoline law for the current slope estimate (at least 5% of the
+        steepest slope met: gains made for a near-flat would spin the robot on the spot)."""
         M = self.M if math.isfinite(self.M) and self.M > 0 else 1.0
+        M = max(M, 0.05 * self.M_top)
         return self.wn**2 / M, 2.0 * self.zeta * self.wn / M
 
     def _flat(self, M: float) -> bool:
@@ -262,12 +277,13 @@ class Scout:
             if spread > 0.1:
                 M = float(np.hypot(*g))
         if held:
-            M = max(M if math.isfinite(M) else 0.0, 1.3 * M_bar / 0.9)
+            M = max(M if math.isfinite(M) else 0.0, HELD_GROW * M_bar / 0.9)
         if math.isfinite(M):
-            # robust to noisy fits: the median of the last three estimates, and at most a factor
-            # of two per segment
+            # robust to noisy fits (noisy sensors): the median of the last three estimates; and at
+            # most a factor of two per segment
             self._recent_M = (getattr(self, "_recent_M", []) + [M])[-3:]
-            M = float(np.median(self._recent_M)) if len(self._recent_M) == 3 else M
+            if self.r.sensor.noise_std > 0 and len(self._recent_M) == 3:
+                M = float(np.median(self._recent_M))
             M = min(max(M, 0.5 * M_bar / 0.9), 2.0 * M_bar / 0.9)
             self.M = M
             self.M_top = max(self.M_top, M)
@@ -289,6 +305,7 @@ class Scout:
         limit = max_path if max_path is not None else math.inf
         lap = 2.0 * math.pi / self.K1a
         buf: list = []
+        ringing = 0
         while True:
             left = limit - (self.path - start_path)
             if self.done or left <= 2 * self.v * self.r.dt:
@@ -332,7 +349,9 @@ class Scout:
                 j0 = int(np.flatnonzero(np.abs(prev[2] - prev[2][-1]) >= 2 * math.pi)[-1])
                 c1, c0 = fit_circle(P[i0:]), fit_circle(prev[0][j0:])
                 steady = math.hypot(c1[0] - c0[0], c1[1] - c0[1]) < STEADY * self.rho
-            if M_max > 0 and slope < 0.15 * M_max and steady and small:
+            ringing = ringing + 1 if small else 0
+            settled = steady or ringing >= MAX_RING_SEGMENTS  # (after 8 laps take it as it is)
+            if M_max > 0 and slope < 0.15 * M_max and settled and small:
                 allP = np.vstack([p.points for p in buf])
                 e = extremum_from_samples(allP, np.concatenate([p.Y for p in buf]),
                                           np.concatenate([p.theta for p in buf]),
@@ -417,6 +436,8 @@ class Scout:
             if not self.r.domain.contains_xy(*self.r.pose[:2]):
                 return "edge", None
         stop = ([f"closed(tol={_g(tol)}, min_distance={_g(4 * tol)})"] if closing else []) + ["left_domain"]
+        # three turns: a missed closure, or a spin on the spot (gains far too high for the slope)
+        stop.append(f"theta > start.theta + {_g(6 * math.pi)} or theta < start.theta - {_g(6 * math.pi)}")
         if extra:
             stop.insert(0, f"({extra[0]})")
         cmd = level

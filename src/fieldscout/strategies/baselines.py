@@ -15,7 +15,7 @@
 - `sliding_mode_isoline`: Matveev, Teimoori & Savkin, ``omega = W sgn(Y' + chi (Y - fd))``
   (higher values on the right, as the isoline law of the paper), ``Y'`` from the sensor's
   derivative filter. Runs until the acquired path closes (back within ``close_tol`` of the
-  first point with ``|Y - fd| < acquire_tol``, after twice as far); maps that isoline.
+  first point with ``|Y - fd| < acquire_tol``, after 4 ``close_tol`` away); maps that isoline.
 """
 
 from __future__ import annotations
@@ -209,7 +209,7 @@ def sliding_mode_isoline(field, *, start, level: float, domain=None, budget: flo
                 state["anchor"] = (x, y)
             return False
         d = math.hypot(x - state["anchor"][0], y - state["anchor"][1])
-        state["far"] = state["far"] or d > 8.0 * ctol
+        state["far"] = state["far"] or d > 4.0 * ctol
         return state["far"] and d < ctol
 
     robot.drive(ctl, within=budget / robot.speed, info={"level": level, "close_tol": ctol}, stop=stop,

@@ -15,10 +15,12 @@ For each field (a `Setup`: domain, start, vehicle, sensor, targets) and each tas
     it climbs to, and until that maximum is localised within ``eps``; optimum: the
     steepest-ascent line from the start to it (gradient flow, scipy).
 ``isoline``
-    map the component of ``{f = level}`` nearest ``level_point`` to Hausdorff at most
-    ``hausdorff_frac`` of its diameter. Path counted after acquisition (`map_isoline`,
-    `sliding_mode_isoline`); the raster's is the first lane end at which the contour of its
-    reconstruction is that close. Optimum: the contour's length.
+    map the component of ``{f = level}`` nearest ``level_point`` (the *target*) to Hausdorff at
+    most ``hausdorff_frac`` of its diameter. The isoline followers start a tenth of its diameter
+    off it and their path is counted after acquisition (`map_isoline`: calibration, crossing and
+    settling; `sliding_mode_isoline`: until the reading is within 1% of the level); the
+    raster's is the first lane end at which the contour of its reconstruction nearest
+    ``level_point`` is that close to the target. Optimum: the target's length.
 ``reconstruction``
     reconstruct the field to RMSE at most ``rmse`` (over an 81 x 81 grid of the domain).
 
@@ -40,6 +42,7 @@ from ..vehicle import Unicycle
 from ._bench_tasks import (
     contour_component,
     first_within,
+    hausdorff_to,
     raster_found_at,
     raster_isoline_at,
     rmse_at,
@@ -222,15 +225,17 @@ def task_isoline(setup: Setup, seed: int) -> list[dict]:
     (s, rpath, rq, full), tried = _best_raster(setup, seed, judge)
     rows = [_row(setup, "isoline", f"raster (spacing {s:g})", rpath, setup.speed, raster=rpath, optimum=Lc,
                  quality=rq / D, note=f"Hausdorff / diameter; target {setup.hausdorff_frac:g}; full scan {full:.4g}")]
-    r = map_isoline(fld, start=setup.start, level=setup.level, domain=box, vehicle=setup.vehicle(),
+    start = _near_level_start(fld, setup, box)
+    r = map_isoline(fld, start=start, level=setup.level, domain=box, vehicle=setup.vehicle(),
                     sensor=setup.sensor(seed), seed=seed, rho=setup.rho)  # fmt: skip
     acq = r.params.get("acquired_path", 0.0)
-    rows.append(_isoline_row(setup, "follow (map_isoline)", r, acq, fld, rpath, Lc, D, h))
-    start = _near_level_start(fld, setup, box)
+    rows.append(_isoline_row(setup, "follow (map_isoline)", r, acq, fld, rpath, Lc, D, h, (comp, closed),
+                             note="started 0.1 diameter off"))  # fmt: skip
     r = sliding_mode_isoline(fld, start=start, level=setup.level, domain=box, budget=6 * Lc, vehicle=setup.vehicle(),
                              sensor=setup.sensor(seed), seed=seed)  # fmt: skip
     acq = _first_acquired(r.trajectory, setup.level)
-    rows.append(_isoline_row(setup, "sliding mode", r, acq, fld, rpath, Lc, D, h, note="started 0.1 diameter off"))
+    rows.append(_isoline_row(setup, "sliding mode", r, acq, fld, rpath, Lc, D, h, (comp, closed),
+                             note="started 0.1 diameter off"))  # fmt: skip
     rows.append(_row(setup, "isoline", "optimum (the contour's length)", Lc, setup.speed, raster=rpath, optimum=Lc))
     return rows
 
@@ -249,12 +254,12 @@ def _first_acquired(traj, level) -> float:
     return float(traj.t[k[0]] * traj.meta.get("speed", 1.0)) if len(k) else 0.0
 
 
-def _isoline_row(setup, name, r, acquired, fld, rpath, Lc, D, h, note=""):
+def _isoline_row(setup, name, r, acquired, fld, rpath, Lc, D, h, target, note=""):
     isos = [i for i in r.map.isolines if math.isfinite(i.level)]
     if not isos:
         return _row(setup, "isoline", name, math.inf, setup.speed, raster=rpath, optimum=Lc, note="no isoline")
     iso = max(isos, key=lambda i: len(i.points))
-    hd = isoline_hausdorff(iso.points, iso.closed, fld, setup.level, box=setup.box)
+    hd = {"hausdorff": hausdorff_to(iso.points, iso.closed, *target)}
     path = r.path_length - acquired
     ok = hd["hausdorff"] <= h and iso.closed
     return _row(setup, "isoline", name, path if ok else math.inf, setup.speed, raster=rpath, optimum=Lc,

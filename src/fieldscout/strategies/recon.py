@@ -28,6 +28,9 @@ minimum is the same with up and down swapped):
 4. **Counter-probes.** From the group's outermost closed isoline the robot descends outwards
    from ``counter_probes`` points spread along it (conservative 4, aggressive 2), each for at most
    the isoline's diameter: a descent that ends at a minimum opens a new group.
+5. **Restarts.** When no group is left and budget remains, the robot turns a quarter (more at
+   each miss) and climbs the other way than the last group (descends after maxima); a new
+   extremum opens a group; ``restarts`` misses in a row (conservative 4, aggressive 2) end the run.
 
 Every move is a mission of the language (`fieldscout.strategies._moves`); the gains come from
 the readings only (``rho``, the ring radius of the ascent law, is the one length to choose).
@@ -52,8 +55,8 @@ from .result import StrategyResult
 __all__ = ["reconnoitre", "lobes"]
 
 VARIANTS = {
-    "conservative": {"n_levels": 4, "gain_ratio": 0.1, "counter_probes": 4},
-    "aggressive": {"n_levels": 2, "gain_ratio": 0.35, "counter_probes": 2},
+    "conservative": {"n_levels": 4, "gain_ratio": 0.1, "counter_probes": 4, "restarts": 4},
+    "aggressive": {"n_levels": 2, "gain_ratio": 0.35, "counter_probes": 2, "restarts": 2},
 }
 BACK_TURN = math.radians(30.0)
 
@@ -94,8 +97,23 @@ def reconnoitre(field, *, start, domain=None, budget: float | None = None, varia
         _, first = S.climb(False, note="first descent")
     work = deque([first] if first is not None else [])
     info_hist: list[dict] = []
-    while work and not S.done:
-        _explore(S, work.popleft(), cfg, work, info_hist)
+    misses, last_up = 0, first is None or first.extremum.kind == "max"
+    while not S.done and misses < cfg["restarts"]:
+        while work and not S.done:
+            g = work.popleft()
+            last_up = g.extremum.kind == "max"
+            _explore(S, g, cfg, work, info_hist)
+        if S.done:
+            break
+        # nothing left to explore and budget left: set off again, the other way, turned a quarter
+        S.turn(0.5 * math.pi * (misses + 1))
+        status, g = S.climb(not last_up, max_path=S.r.domain.diagonal, note="restart")
+        if status == "new":
+            work.append(g)
+            misses = 0
+        else:
+            misses += 1
+            last_up = not last_up
     traj = robot.trajectory()
     m = build_map(traj, domain=box)
     m.isolines = _stitched_map_isolines(m.isolines, S.isolines)
