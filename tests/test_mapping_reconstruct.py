@@ -42,7 +42,7 @@ def test_gp_gives_a_per_cell_uncertainty_that_grows_away_from_the_data():
     f = load("radial-gaussian")
     box = Box(-2, 2, -2, 2)
     P = lanes(Box(-2, 0, -2, 2), 0.3, 0.05)  # only the left half is sampled
-    g = reconstruct(Samples(P, f.value(P), np.arange(len(P))), box, 41, method="gp", max_points=600)
+    g = reconstruct(Samples(P, f.value(P), np.arange(len(P))), box, 41, method="gp", max_points=400)
     assert g.std is not None and g.std.shape == g.Z.shape
     left = g.std[:, g.x < -0.3].mean()
     right = g.std[:, g.x > 1.2].mean()

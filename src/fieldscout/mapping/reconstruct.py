@@ -15,7 +15,7 @@ the noise of the samples that share a cell. Then either
   None).
 - ``method="gp"``: a Gaussian process with a squared-exponential kernel, constant mean and
   white noise, its three hyperparameters fitted by maximising the marginal likelihood on at
-  most 600 bins; prediction uses at most ``max_points`` bins (farthest-point subset). Gives
+  most 300 bins; prediction uses at most ``max_points`` bins (farthest-point subset). Gives
   the posterior standard deviation per grid node (``std``).
 """
 
@@ -163,15 +163,24 @@ def _sqdist(A: np.ndarray, B: np.ndarray) -> np.ndarray:
     return np.maximum(np.sum(A * A, 1)[:, None] + np.sum(B * B, 1)[None, :] - 2.0 * A @ B.T, 0.0)
 
 
+def _se(D2, ell):
+    """Squared-exponential correlation, underflow flushed to 0 (subnormal floats make the
+    Cholesky factorisation many times slower)."""
+    a = -0.5 * D2 / ell**2
+    return np.where(a > -50.0, np.exp(np.maximum(a, -50.0)), 0.0)  # exp(-50) ~ 2e-22: nothing lost
+
+
 def _nll(theta, D2, y, noise):
     ell, sf, sn = np.exp(theta)
-    K = sf**2 * np.exp(-0.5 * D2 / ell**2) + np.diag(noise + sn**2 + 1e-10 * sf**2)
+    K = sf**2 * _se(D2, ell) + np.diag(noise + sn**2 + 1e-10 * sf**2)
+    from scipy.linalg import solve_triangular
+
     try:
         L = np.linalg.cholesky(K)
     except np.linalg.LinAlgError:
         return 1e25
-    a = np.linalg.solve(L.T, np.linalg.solve(L, y))
-    return float(0.5 * y @ a + np.sum(np.log(np.diag(L))))
+    z = solve_triangular(L, y, lower=True, check_finite=False)
+    return float(0.5 * z @ z + np.sum(np.log(np.diag(L))))
 
 
 def _gp(P, V, noise, Q, scale):
@@ -182,23 +191,24 @@ def _gp(P, V, noise, Q, scale):
     sd = float(np.std(V)) or 1.0
     y = (V - mu) / sd
     nz = noise / sd**2
-    fit = _farthest(P, 600, seed=1)
+    fit = _farthest(P, 300, seed=1)
     D2 = _sqdist(P[fit], P[fit])
     best = None
     for ell0 in (0.03, 0.1):  # two starts: local detail or broad trends
         x0 = np.log([ell0 * scale, 1.0, 0.01])
         bounds = [(math.log(1e-3 * scale), math.log(scale)), (math.log(1e-2), math.log(1e2)), (math.log(1e-5), 0.0)]
-        r = minimize(_nll, x0, args=(D2, y[fit], nz[fit]), method="L-BFGS-B", bounds=bounds)
+        r = minimize(_nll, x0, args=(D2, y[fit], nz[fit]), method="L-BFGS-B", bounds=bounds,
+                     options={"maxiter": 60})
         if best is None or r.fun < best.fun:
             best = r
     ell, sf, sn = np.exp(best.x)
-    K = sf**2 * np.exp(-0.5 * _sqdist(P, P) / ell**2) + np.diag(nz + sn**2 + 1e-10 * sf**2)
+    K = sf**2 * _se(_sqdist(P, P), ell) + np.diag(nz + sn**2 + 1e-10 * sf**2)
     cf = cho_factor(K, lower=True)
     alpha = cho_solve(cf, y)
     mean = np.empty(len(Q))
     var = np.empty(len(Q))
     for a in range(0, len(Q), 4096):
-        Ks = sf**2 * np.exp(-0.5 * _sqdist(Q[a : a + 4096], P) / ell**2)
+        Ks = sf**2 * _se(_sqdist(Q[a : a + 4096], P), ell)
         mean[a : a + 4096] = Ks @ alpha
         w = cho_solve(cf, Ks.T)
         var[a : a + 4096] = np.maximum(sf**2 - np.sum(Ks * w.T, axis=1), 0.0)
