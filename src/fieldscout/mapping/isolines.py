@@ -13,7 +13,7 @@ sample steps or 2% of the path's extent) of its first point after having been at
 or when the activation ends back where it started (within ``close_tol`` or 10% of the
 path's extent; a `closed` interrupt measures from the atom's start, inside the transient: the
 isoline is then the whole activation, transient included); or when its end
-comes back onto an earlier acquired point; or when the heading turned once (more than 1.75 pi)
+comes back onto an earlier acquired point (within 2 ``close_tol``); or when the heading turned once (more than 1.75 pi)
 and the gap left by the transient is under 10% of the path. Otherwise it is *open* (the atom
 ended first, or the robot left the domain).
 """
@@ -187,7 +187,7 @@ def isoline_from_activation(traj, act: Activation, *, acquire_tol: float | None 
         closed, whole = True, True
     else:  # the loop closes on an early point of the acquired path
         dl = np.hypot(Q[:, 0] - Q[-1, 0], Q[:, 1] - Q[-1, 1])
-        cand = np.flatnonzero((dl <= ctol) & (arc[-1] - arc > 8.0 * ctol))
+        cand = np.flatnonzero((dl <= 2.0 * ctol) & (arc[-1] - arc > 8.0 * ctol))
         if len(cand):
             k = int(cand[0])
             while k + 1 < len(Q) and dl[k + 1] <= dl[k] and arc[-1] - arc[k + 1] > 8.0 * ctol:

@@ -75,7 +75,7 @@ class Map:
         if times is None:
             ev = sorted({i.t1 for i in self.isolines} | {e.t for e in self.extrema if math.isfinite(e.t)})
             t_end = float(self.samples.t.max()) if len(self.samples) else 0.0
-            times = ev + [t_end] if ev else list(np.linspace(0, t_end, n))
+            times = sorted({round(v, 9) for v in ev + [t_end]}) if ev else list(np.linspace(0, t_end, n))
         rows = []
         for t in times:
             m = self.until(float(t))
@@ -171,7 +171,10 @@ def build_map(source, *, speed: float | None = None, domain=None, acquire_tol: f
         v = speed if speed is not None else float(meta.get("speed", 1.0))
         for act in _merge_climbs(activations(traj, params, run=r)):
             if act.kind == "follow":
-                iso = isoline_from_activation(traj, act, acquire_tol=acquire_tol, close_tol=close_tol)
+                ctol = close_tol
+                if ctol is None:  # a driver may say how close its closure test was (meta["atoms"])
+                    ctol = (meta.get("atoms") or {}).get(act.node, {}).get("close_tol")
+                iso = isoline_from_activation(traj, act, acquire_tol=acquire_tol, close_tol=ctol)
                 if iso is not None:
                     isolines.append(iso)
             elif act.kind in ("ascend", "descend"):

@@ -128,7 +128,7 @@ class Robot:
     def drive(self, controller: Controller, *, within: float, info: dict | None = None, note: str = "",
               stop=None) -> Trajectory | None:
         """Run ``controller`` for ``within`` seconds (or until ``controller.done()`` or
-        ``stop(t, reading, pose)``) in the discrete time of `simulate`."""
+        ``stop(t, reading, pose)``) in the discrete time of `simulate`; ``t`` is the run's time."""
         d = self._duration(within)
         if d is None:
             return None
@@ -140,16 +140,17 @@ class Robot:
         om = np.full(n + 1, np.nan)
         got = np.zeros(n + 1, dtype=bool)
         last = n
+        t0 = self.t  # controllers see the run's clock (a controller may drive several parts)
         for k in range(n + 1):
             t = k * dt
             f = self.field.value_at(x, y)
             r = stream.read(f)
             rec[k] = (t, x, y, th, np.nan if r is None else r, f)
             got[k] = r is not None
-            if k == n or controller.done() or (stop is not None and stop(t, r, (x, y, th))):
+            if k == n or controller.done() or (stop is not None and stop(t0 + t, r, (x, y, th))):
                 last = k
                 break
-            w = max(-wmax, min(wmax, float(controller.step(t, r, (x, y, th)))))
+            w = max(-wmax, min(wmax, float(controller.step(t0 + t, r, (x, y, th)))))
             om[k] = w
             x, y, th = arc_step(x, y, th, w, v, dt)
         rec, om, got = rec[: last + 1], om[: last + 1], got[: last + 1]

@@ -14,8 +14,9 @@
   maximum: the centre of a circle fitted to the last quarter of the run.
 - `sliding_mode_isoline`: Matveev, Teimoori & Savkin, ``omega = W sgn(Y' + chi (Y - fd))``
   (higher values on the right, as the isoline law of the paper), ``Y'`` from the sensor's
-  derivative filter. Runs until the acquired path closes (back within ``close_tol`` of the
-  first point with ``|Y - fd| < acquire_tol``, after 4 ``close_tol`` away); maps that isoline.
+  derivative filter. Runs in two parts: the approach, until ``|Y - fd| < acquire_tol``; then the
+  isoline, until back within ``close_tol`` of where that part began (after 4 ``close_tol``
+  away); maps that isoline (``params["acquired_path"]``: the approach's path).
 """
 
 from __future__ import annotations
@@ -202,16 +203,24 @@ def sliding_mode_isoline(field, *, start, level: float, domain=None, budget: flo
     ctol = close_tol if close_tol is not None else 4.0 * robot.speed / W
     state = {"anchor": None, "far": False}
 
-    def stop(t, r, pose):
+    def acquired(t, r, pose):
+        return r is not None and abs(r - level) < atol
+
+    def closed(t, r, pose):
         x, y, _ = pose
         if state["anchor"] is None:
-            if r is not None and abs(r - level) < atol:
-                state["anchor"] = (x, y)
-            return False
+            state["anchor"] = (x, y)
         d = math.hypot(x - state["anchor"][0], y - state["anchor"][1])
         state["far"] = state["far"] or d > 4.0 * ctol
         return state["far"] and d < ctol
 
-    robot.drive(ctl, within=budget / robot.speed, info={"level": level, "close_tol": ctol}, stop=stop,
+    # two parts, one controller (its filter goes on): the approach, then the isoline from the
+    # first reading within acquire_tol of the level until back there
+    ctl.kind, ctl.label = "approach", "sliding-mode (approach)"
+    robot.drive(ctl, within=budget / robot.speed, stop=acquired, note="sliding mode: approach")
+    acquired_path = robot.path_length
+    ctl.kind, ctl.label = "follow", "sliding-mode (follow)"
+    robot.drive(ctl, within=budget / robot.speed, info={"level": level, "close_tol": ctol}, stop=closed,
                 note="sliding mode")  # fmt: skip
-    return _finish("sliding_mode_isoline", robot, box, [], {"level": level, "turn_rate": W, "chi": chi})
+    return _finish("sliding_mode_isoline", robot, box, [], {"level": level, "turn_rate": W, "chi": chi,
+                                                            "acquired_path": acquired_path})

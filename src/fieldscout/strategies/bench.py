@@ -94,8 +94,8 @@ SETUPS = {
     "radial-gaussian": Setup("radial-gaussian", start=(2.0, 1.0, 0.0), speed=0.25, max_turn_rate=6.0, eps=0.05,
                              level=0.5, level_point=(1.0, 0.0), rmse=0.01, min_persistence=0.01,
                              spacings=(1.5, 1.0, 0.75, 0.5)),
-    "jacksboro": Setup("jacksboro", start=(11.5, 11.0, 0.0), speed=0.1, max_turn_rate=2.0, eps=0.05, level=900.0,
-                       level_point=(12.4, 13.3), rmse=10.0, min_persistence=40.0, spacings=(0.5, 0.4, 0.3, 0.2),
+    "jacksboro": Setup("jacksboro", start=(11.5, 11.0, 0.0), speed=0.1, max_turn_rate=2.0, eps=0.05, level=950.0,
+                       level_point=(12.44, 13.36), rmse=10.0, min_persistence=40.0, spacings=(0.5, 0.4, 0.3, 0.2),
                        domain=(9.0, 15.0, 10.0, 16.0),
                        notes="6 x 6 km window; x, y in km, values in m; maxima of persistence >= 40 m"),
 }  # fmt: skip
@@ -233,7 +233,7 @@ def task_isoline(setup: Setup, seed: int) -> list[dict]:
                              note="started 0.1 diameter off"))  # fmt: skip
     r = sliding_mode_isoline(fld, start=start, level=setup.level, domain=box, budget=6 * Lc, vehicle=setup.vehicle(),
                              sensor=setup.sensor(seed), seed=seed)  # fmt: skip
-    acq = _first_acquired(r.trajectory, setup.level)
+    acq = r.params["acquired_path"]
     rows.append(_isoline_row(setup, "sliding mode", r, acq, fld, rpath, Lc, D, h, (comp, closed),
                              note="started 0.1 diameter off"))  # fmt: skip
     rows.append(_row(setup, "isoline", "optimum (the contour's length)", Lc, setup.speed, raster=rpath, optimum=Lc))
@@ -245,13 +245,6 @@ def _near_level_start(fld, setup, box):
     c = comp.mean(axis=0)
     p = comp[0]
     return (float(p[0] + 0.1 * (p[0] - c[0])), float(p[1] + 0.1 * (p[1] - c[1])), 0.0)
-
-
-def _first_acquired(traj, level) -> float:
-    y = traj.Y
-    tol = 0.01 * max(abs(level), 1e-12)
-    k = np.flatnonzero(np.abs(y - level) < tol)
-    return float(traj.t[k[0]] * traj.meta.get("speed", 1.0)) if len(k) else 0.0
 
 
 def _isoline_row(setup, name, r, acquired, fld, rpath, Lc, D, h, target, note=""):
