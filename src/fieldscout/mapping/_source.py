@@ -137,7 +137,7 @@ def _state_at(traj: Trajectory, k: int) -> dict[str, float]:
 
 
 def _from_program(prog, traj, node, k, params):
-    from ..mdl import program as P
+    from ..mdl import _tables as P
     from ..primitives import PRIMITIVE_NAMES
 
     row = prog.nodes[node]
@@ -162,7 +162,7 @@ def _from_program(prog, traj, node, k, params):
 
 def _eval(prog, e, state, lets, marks) -> float:
     """The runtime's stack machine (``runtime._eval``) for the state at an atom's start."""
-    from ..mdl import program as P
+    from ..mdl import _tables as P
 
     var = (state["Y"], state["t"], state["x"], state["y"], state["theta"], 0.0, 0.0)
     start = (state["Y"], state["x"], state["y"], state["t"], state["theta"])
