@@ -17,7 +17,8 @@ from fieldscout.fields import Box, info, load
 matplotlib.use("Agg")
 import matplotlib.image as mpimg  # noqa: E402
 
-FILES = ("run.png", "signals.png", "trajectory.parquet", "events.json", "summary.json", "scenario.toml")
+FILES = ("run.png", "signals.png", "map.png", "map.geojson", "trajectory.parquet", "events.json", "summary.json",
+         "scenario.toml")
 
 
 @pytest.fixture(scope="module")
@@ -32,7 +33,7 @@ def test_demo_writes_readable_files(demo_dir):
     out, _ = demo_dir
     for name in FILES:
         assert (out / name).is_file(), name
-    for png in ("run.png", "signals.png"):
+    for png in ("run.png", "signals.png", "map.png"):
         img = mpimg.imread(out / png)
         assert img.ndim == 3 and img.shape[0] > 200 and img.shape[1] > 200
     df = pd.read_parquet(out / "trajectory.parquet")
@@ -95,3 +96,25 @@ def test_demo_gains_are_the_theory_modules():
         assert lets[name] == pytest.approx(r.K1, rel=1e-3), (name, level)
         assert r.tube.valid, (name, level)
     assert np.isfinite(list(lets.values())).all()
+
+
+def test_demo_map_matches_the_field(demo_dir):
+    """map.geojson: two closed isolines that lie on the true contours of their level, and the
+    maximum the climb ended at, within its stated bound of the catalogue's maximum."""
+    out, _ = demo_dir
+    fld = load("hills")
+    gj = json.loads((out / "map.geojson").read_text())
+    rings = [f for f in gj["features"] if f["properties"]["kind"] == "isoline"]
+    assert len(rings) == 2 and all(f["geometry"]["type"] == "Polygon" for f in rings)
+    for f in rings:
+        P = np.asarray(f["geometry"]["coordinates"][0])
+        truth = fld.value(P)
+        # Corollary 1: the robot rides slightly off fd; the mapped points read the level they say
+        assert np.max(np.abs(truth - f["properties"]["level_read"])) < 0.01
+    (peak,) = [f for f in gj["features"] if f["properties"]["kind"] == "max"]
+    cx, cy = min(((x, y) for x, y, k in info("hills").critical_points if k == "max"),
+                 key=lambda c: np.hypot(c[0] - peak["geometry"]["coordinates"][0], c[1] - peak["geometry"]["coordinates"][1]))
+    d = np.hypot(cx - peak["geometry"]["coordinates"][0], cy - peak["geometry"]["coordinates"][1])
+    assert d <= peak["properties"]["radius_bound"]
+    summary = json.loads((out / "summary.json").read_text())["map"]
+    assert summary["made"] and len(summary["isolines"]) == 2 and summary["extrema"][0]["kind"] == "max"

@@ -43,7 +43,8 @@ def test_one_robot_writes_the_folder(scenario_file, tmp_path):
     out = tmp_path / "out"
     result = run("run", scenario_file, "--out", out)
     assert result.exit_code == 0, result.output
-    for name in ("trajectory.parquet", "events.json", "summary.json", "run.png", "signals.png"):
+    for name in ("trajectory.parquet", "events.json", "summary.json", "run.png", "signals.png", "map.geojson",
+                 "map.png"):
         assert (out / name).is_file(), name
     df = pd.read_parquet(out / "trajectory.parquet")
     assert "robot" not in df.columns and {"t", "x", "y", "Y", "atom_label"} <= set(df.columns)

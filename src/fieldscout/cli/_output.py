@@ -3,6 +3,8 @@
 ``trajectory.parquet``  every recorded sample (long format with a ``robot`` column for a batch)
 ``events.json``         what the mission did and when (with ``robot`` for a batch)
 ``summary.json``        the run and, per robot, how it ended, time, path, readings, mission log
+``map.geojson``         the map the readings give: mapped isolines, extrema, inferred saddles
+``map.png``             that map over the true contours
 ``run.png``             the paths over the field (``signals.png`` too for one robot)
 ``run.gif``             with ``--animate``
 """
@@ -16,7 +18,7 @@ from .._jsonable import jsonable
 from ..scenario import report
 from ..trajectory import Trajectory
 
-__all__ = ["write_run", "draw", "check_folder"]
+__all__ = ["write_run", "draw", "check_folder", "build_run_map"]
 
 
 def check_folder(folder: Path) -> None:
@@ -59,10 +61,26 @@ def zoom_box(traj: Trajectory, field, margin: float = 0.15):
     return Box(xmin, xmax, ymin, ymax)
 
 
+def build_run_map(result, field):
+    """``(Map or None, summary)``: the map of everything the run recorded (`build_map` over the
+    field's box), or why there is none (a batch that kept only final states)."""
+    from ..mapping import build_map
+
+    if not isinstance(result, Trajectory) and result.every <= 0:
+        return None, {"made": False, "why": "no samples recorded (record='final' or 'events')"}
+    m = build_map(result, domain=field.bounds)
+    isolines = [{"level": i.level, "level_read": i.level_read, "closed": i.closed, "length": i.length, "run": i.run}
+                for i in m.isolines]  # fmt: skip
+    extrema = [{"kind": e.kind, "x": e.x, "y": e.y, "value": e.value, "radius_bound": e.radius_bound,
+                "converged": e.converged, "run": e.run} for e in m.extrema]  # fmt: skip
+    return m, {"made": True, "file": "map.geojson", "isolines": isolines, "extrema": extrema,
+               "samples": len(m.samples)}  # fmt: skip
+
+
 def draw(result, field, folder: Path, *, level=None, highlight=(), animate: str | None = None,
-         fps: int = 30) -> list[Path]:
-    """``run.png`` (and ``signals.png`` for one robot, the animation if asked); returns the
-    files written. A batch that recorded no samples gets only its final positions drawn; its
+         fps: int = 30, the_map=None) -> list[Path]:
+    """``run.png`` (and ``signals.png`` for one robot, ``map.png`` when there is a map, the
+    animation if asked); returns the files written. A batch that recorded no samples gets only its final positions drawn; its
     animation is of robot 0."""
     import matplotlib
 
@@ -75,6 +93,9 @@ def draw(result, field, folder: Path, *, level=None, highlight=(), animate: str 
     written = [viz.save(ax, folder / "run.png", close=True)]
     if single:
         written.append(viz.save(viz.plot_signals(result, level=level), folder / "signals.png", close=True))
+    if the_map is not None:
+        mbox = box if box is not None else field.bounds
+        written.append(viz.save(viz.plot_map(the_map, field=field, box=mbox), folder / "map.png", close=True))
     if animate:
         traj = result if single else result.trajectory(0)
         written.append(viz.animate(traj, field=field, path=folder / animate, fps=fps,
@@ -92,15 +113,20 @@ def write_run(result, folder, *, field, header: dict, out, pictures: bool = True
         _write_parquet(result, frame, folder / "trajectory.parquet")
         (folder / "events.json").write_text(json.dumps(report.event_records(result), indent=1) + "\n")
     files = [folder / "trajectory.parquet", folder / "events.json"]
+    with out.status("Mapping what the robots read"):
+        the_map, map_summary = build_run_map(result, field)
+    if the_map is not None:
+        files.append(the_map.write_geojson(folder / "map.geojson"))
     if pictures:
         with out.status("Drawing the run" + (" and animating it" if animate else "")):
-            files += draw(result, field, folder, level=level, highlight=highlight, animate=animate)
+            files += draw(result, field, folder, level=level, highlight=highlight, animate=animate, the_map=the_map)
     robots = report.robot_summaries(result, frame)
     summary = {
         **header,
         "robots": len(robots),
         "outcomes": report.counts(result),
         "record_every": 1 if isinstance(result, Trajectory) else int(result.every),
+        "map": map_summary,
         "files": [str(p) for p in [*files, folder / "summary.json", *extra_files]],
         "per_robot": robots,
     }

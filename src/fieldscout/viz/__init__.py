@@ -6,6 +6,8 @@
 - `plot_signals(traj, level=...)`: ``Y - fd`` (or ``Y``), ``phi`` and ``omega`` against time;
 - `plot_phase(traj, center)`: the ``{phi, r}`` plane of the paper's Figs. 7-8 (``phi`` in the
   paper's ``[0, 2 pi)``, see `paper_phi`);
+- `plot_map(map, field)`: a `fieldscout.mapping.Map` (isolines, extrema with their bounds,
+  inferred saddles), over the true contours when the field is given;
 - `animate(traj, field, "run.gif")`: GIF (Pillow) or MP4 (ffmpeg);
 - `save(fig, "out.png")`.
 
@@ -21,10 +23,11 @@ from pathlib import Path
 from ..errors import ConfigurationError
 from .animate import animate
 from .field import plot_field
+from .map import plot_map
 from .run import plot_run
 from .signals import break_wraps, paper_phi, plot_phase, plot_signals
 
-__all__ = ["plot_field", "plot_run", "plot_signals", "plot_phase", "animate", "save", "paper_phi", "break_wraps"]
+__all__ = ["plot_field", "plot_run", "plot_map", "plot_signals", "plot_phase", "animate", "save", "paper_phi", "break_wraps"]
 
 
 def save(fig, path, *, dpi: int = 150, close: bool = False) -> Path:
