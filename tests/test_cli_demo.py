@@ -112,9 +112,10 @@ def test_demo_map_matches_the_field(demo_dir):
         # Corollary 1: the robot rides slightly off fd; the mapped points read the level they say
         assert np.max(np.abs(truth - f["properties"]["level_read"])) < 0.01
     (peak,) = [f for f in gj["features"] if f["properties"]["kind"] == "max"]
+    px, py = peak["geometry"]["coordinates"]
     cx, cy = min(((x, y) for x, y, k in info("hills").critical_points if k == "max"),
-                 key=lambda c: np.hypot(c[0] - peak["geometry"]["coordinates"][0], c[1] - peak["geometry"]["coordinates"][1]))
-    d = np.hypot(cx - peak["geometry"]["coordinates"][0], cy - peak["geometry"]["coordinates"][1])
+                 key=lambda c: np.hypot(c[0] - px, c[1] - py))  # fmt: skip
+    d = np.hypot(cx - px, cy - py)
     assert d <= peak["properties"]["radius_bound"]
     summary = json.loads((out / "summary.json").read_text())["map"]
     assert summary["made"] and len(summary["isolines"]) == 2 and summary["extrema"][0]["kind"] == "max"

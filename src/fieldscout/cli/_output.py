@@ -80,8 +80,8 @@ def build_run_map(result, field):
 def draw(result, field, folder: Path, *, level=None, highlight=(), animate: str | None = None,
          fps: int = 30, the_map=None) -> list[Path]:
     """``run.png`` (and ``signals.png`` for one robot, ``map.png`` when there is a map, the
-    animation if asked); returns the files written. A batch that recorded no samples gets only its final positions drawn; its
-    animation is of robot 0."""
+    animation if asked); returns the files written. A batch that recorded no samples gets only
+    its final positions drawn; its animation is of robot 0."""
     import matplotlib
 
     matplotlib.use("Agg")

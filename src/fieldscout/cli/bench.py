@@ -8,6 +8,8 @@ from typing import Annotated
 
 import typer
 
+from ._common import friendly
+
 bench_app = typer.Typer(
     help="Run a performance workload and print its rate (see benchmarks/ for comparisons with the C references).",
     no_args_is_help=True,
@@ -45,3 +47,81 @@ def w1(
     typer.echo(f"seconds {info['seconds']:.6g}")
     typer.echo(f"compile_or_cache_load_seconds {info['compile_or_cache_load_seconds']:.3g}")
     typer.echo(f"checksum {info['checksum']:.12g}")
+
+
+@bench_app.command("recon")
+@friendly("bench recon")
+def recon(
+    fields: Annotated[list[str] | None, typer.Option("--field", "-f", help="A benchmark field (repeat for more); "
+                                                     "default: all of them.")] = None,  # fmt: skip
+    tasks: Annotated[list[str] | None, typer.Option("--task", help="maxima, ascent, isoline or reconstruction "
+                                                    "(repeat for more); default: all.")] = None,  # fmt: skip
+    variants: Annotated[list[str] | None, typer.Option("--variant", help="conservative and/or aggressive.")] = None,
+    eps: Annotated[list[float] | None, typer.Option("--eps", help="Localisation tolerance(s) of the maxima task "
+                                                    "(default: each field's own).")] = None,  # fmt: skip
+    seed: Annotated[int, typer.Option("--seed", help="Seed of every sensor and strategy.")] = 0,
+    out: Annotated[Path | None, typer.Option("--out", "-o", help="Also write OUT.csv and OUT.md.")] = None,
+    quiet: Annotated[bool, typer.Option("--quiet", "-q", help="No progress bar.")] = False,
+    as_json: Annotated[bool, typer.Option("--json", help="Print the rows as a JSON list instead of a table.")] = False,
+) -> None:
+    """Reconnaissance: the path and time each method (reconnoitre, raster, chemotaxis, extremum
+    seeking, sliding mode, the isoline law) needs to localise the maxima, climb, map an isoline
+    and reconstruct the field, as ratios to the raster scan and to the optimum.
+
+    The full table takes tens of minutes; one field and task takes seconds to a minute.
+
+    Example: fieldscout bench recon --field radial-gaussian --task ascent --task isoline
+    """
+    import sys
+
+    from rich.console import Console
+    from rich.progress import BarColumn, MofNCompleteColumn, Progress, TextColumn, TimeElapsedColumn
+
+    from ..errors import did_you_mean
+    from ..strategies.bench import SETUPS
+    from ..strategies.report import TASKS, recon_report, to_markdown
+    from ._common import fail
+
+    fields = fields or list(SETUPS)
+    tasks = tasks or list(TASKS)
+    variants = variants or ["conservative", "aggressive"]
+    for given, known, what in ((fields, SETUPS, "field"), (tasks, TASKS, "task"),
+                               (variants, ("conservative", "aggressive"), "variant")):  # fmt: skip
+        for g in given:
+            if g not in known:
+                fail(f"no {what} {g!r}{did_you_mean(g, known)}; the {what}s are "
+                     f"{', '.join(known)}.", 2)  # fmt: skip
+    if out is not None and not out.parent.exists():
+        fail(f"the folder of --out ({out.parent}) does not exist.", 2)
+    eps_list = list(eps) if eps else [None]
+    total = len(fields) * (len(tasks) + ("maxima" in tasks) * (len(eps_list) - 1))
+    bar = None
+    if not (quiet or as_json):
+        bar = Progress(TextColumn("{task.description:<32}"), BarColumn(), MofNCompleteColumn(), TimeElapsedColumn(),
+                       console=Console(file=sys.stderr), transient=True)  # fmt: skip
+    state = {"task": None, "started": 0}
+
+    def progress(message: str) -> None:
+        if bar is None:
+            return
+        if state["started"]:
+            bar.advance(state["task"])
+        state["started"] += 1
+        bar.update(state["task"], description=message)
+
+    try:
+        if bar is not None:
+            with bar:
+                state["task"] = bar.add_task("starting", total=total)
+                df = recon_report(fields, tasks=tasks, variants=variants, eps=eps_list, seed=seed, progress=progress)
+        else:
+            df = recon_report(fields, tasks=tasks, variants=variants, eps=eps_list, seed=seed)
+    except KeyboardInterrupt:
+        fail("interrupted; nothing was written.", 130)
+    if out is not None:
+        df.to_csv(out.with_suffix(".csv"), index=False)
+        out.with_suffix(".md").write_text(to_markdown(df) + "\n", encoding="utf-8")
+    if as_json:
+        typer.echo(df.to_json(orient="records"))
+        return
+    typer.echo(to_markdown(df))

@@ -27,7 +27,8 @@ from .map import plot_map
 from .run import plot_run
 from .signals import break_wraps, paper_phi, plot_phase, plot_signals
 
-__all__ = ["plot_field", "plot_run", "plot_map", "plot_signals", "plot_phase", "animate", "save", "paper_phi", "break_wraps"]
+__all__ = ["plot_field", "plot_run", "plot_map", "plot_signals", "plot_phase", "animate", "save", "paper_phi",
+           "break_wraps"]  # fmt: skip
 
 
 def save(fig, path, *, dpi: int = 150, close: bool = False) -> Path:

@@ -1,0 +1,60 @@
+"""``fieldscout bench recon``: the reconnaissance table through typer's runner, files, JSON and
+clean failures (the full table is the benchmark's business: here one fast field and task)."""
+
+from __future__ import annotations
+
+import json
+
+import pandas as pd
+import pytest
+
+from cli_helpers import assert_clean_failure, run
+
+
+@pytest.fixture(scope="module")
+def ascent_rows(tmp_path_factory):
+    out = tmp_path_factory.mktemp("recon") / "table"
+    result = run("bench", "recon", "--field", "radial-gaussian", "--task", "ascent", "--json", "--out", out)
+    assert result.exit_code == 0, result.output
+    return json.loads(result.stdout), out
+
+
+def test_ascent_rows_are_consistent(ascent_rows):
+    rows, _ = ascent_rows
+    by = {r["method"]: r for r in rows}
+    opt = by["optimum (steepest-ascent line)"]
+    # radial-gaussian: the steepest-ascent line from (2, 1) to the centre is the straight segment
+    assert opt["path"] == pytest.approx(5**0.5, rel=1e-3) and opt["ratio_optimum"] == pytest.approx(1.0)
+    climb = by["climb: reach (within 2 rho)"]
+    assert climb["path"] >= opt["path"] * 0.9  # nobody beats the straight line by more than the 2 rho reach
+    assert climb["ratio_optimum"] == pytest.approx(climb["path"] / opt["path"], rel=1e-9)
+    assert climb["quality"] < 0.05  # the maximum it claims is within eps of the true one
+    assert {r["eps"] for r in rows} == {0.05} and {r["task"] for r in rows} == {"ascent"}
+
+
+def test_writes_csv_and_markdown(ascent_rows):
+    rows, out = ascent_rows
+    df = pd.read_csv(out.with_suffix(".csv"))
+    assert len(df) == len(rows) and list(df["method"]) == [r["method"] for r in rows]
+    md = out.with_suffix(".md").read_text()
+    assert md.startswith("| field | eps | task | method |") and md.count("\n") == len(rows) + 2
+
+
+def test_text_table(tmp_path):
+    result = run("bench", "recon", "--field", "radial-gaussian", "--task", "ascent", "--variant", "aggressive")
+    assert result.exit_code == 0, result.output
+    assert "| radial-gaussian | 0.05 | ascent | optimum (steepest-ascent line) |" in result.stdout
+
+
+@pytest.mark.parametrize(("args", "needle"), [
+    (("--field", "radial-gaussain"), "did you mean 'radial-gaussian'?"),
+    (("--task", "ascnt"), "did you mean 'ascent'?"),
+    (("--variant", "bold"), "the variants are conservative, aggressive"),
+])  # fmt: skip
+def test_unknown_names_fail_cleanly(args, needle):
+    assert_clean_failure(run("bench", "recon", *args), 2, needle)
+
+
+def test_missing_output_folder(tmp_path):
+    result = run("bench", "recon", "--field", "radial-gaussian", "--task", "ascent", "--out", tmp_path / "no" / "t")
+    assert_clean_failure(result, 2, "does not exist")
