@@ -66,17 +66,9 @@ class MappedIsoline:
     @property
     def diameter(self) -> float:
         """Largest distance between two mapped points."""
-        from scipy.spatial import ConvexHull, QhullError
+        from .metrics import point_set_diameter
 
-        p = self.points
-        if len(p) < 2:
-            return 0.0
-        try:
-            h = p[ConvexHull(p).vertices]
-        except (QhullError, ValueError):
-            h = p
-        d = h[:, None, :] - h[None, :, :]
-        return float(np.sqrt(np.max(np.sum(d * d, axis=-1))))
+        return point_set_diameter(self.points)
 
     @property
     def area(self) -> float:

@@ -118,14 +118,18 @@ def isoline_hausdorff(points, closed: bool, field: Field, level: float, *, box=N
     _, B, c, cl, dA = best
     dB = cKDTree(A).query(B)[0]
     length = float(np.sum(np.hypot(*np.diff(np.vstack([c, c[:1]]) if cl else c, axis=0).T)))
-    diam = _diameter(c)
+    diam = point_set_diameter(c)
     return {"hausdorff": float(max(dA.max(), dB.max())), "accuracy": float(dA.max()), "contour_length": length,
             "contour_diameter": diam, "contour_closed": bool(cl)}  # fmt: skip
 
 
-def _diameter(p: np.ndarray) -> float:
+def point_set_diameter(p: np.ndarray) -> float:
+    """Largest distance between two of the points (over their convex hull; 0 for fewer than two)."""
     from scipy.spatial import ConvexHull, QhullError
 
+    p = np.asarray(p, dtype=float)
+    if len(p) < 2:
+        return 0.0
     try:
         h = p[ConvexHull(p).vertices]
     except (QhullError, ValueError):
