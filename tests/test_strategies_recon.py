@@ -111,3 +111,15 @@ def test_map_isoline_meets_the_isoline_target():
     assert r.params["status"] == "closed" and iso.closed
     assert hd["hausdorff"] <= 0.02 * hd["contour_diameter"]
     assert r.path_length - r.params["acquired_path"] <= 1.1 * hd["contour_length"]
+
+
+def test_aggressive_finds_every_maximum_of_hills():
+    """The seven maxima of `hills` (W1's mixture), each to within 0.05, from the benchmark's start;
+    any minimum it claims is one of the field's two."""
+    veh = fs.Unicycle(speed=0.25, max_turn_rate=6.0)
+    r = reconnoitre(load("hills"), start=(1.0, 1.5, 0.0), variant="aggressive", vehicle=veh, seed=0)
+    truth = known("hills", "max")
+    assert len(truth) == 7
+    assert np.all(match(truth, r.maxima) < 0.05)
+    if len(r.minima):
+        assert np.all(match(r.minima, known("hills", "min")) < 0.05)

@@ -369,8 +369,13 @@ class Scout:
                     lam = -2.0 * float(coef[1]) * (1.0 if up else -1.0)
                 depth = 0.5 * max(lam, 0.0) * (2.0 * self.rho) ** 2 if math.isfinite(lam) else math.inf
                 noise = 4.0 * self.r.sensor.noise_std / math.sqrt(max(int(near.sum()), 1))  # the fit's error
-                if depth < max(noise, 1e-4 * (self.y_hi - self.y_lo)):
+                if depth < max(noise, 1e-3 * (self.y_hi - self.y_lo)):
                     return "flat", None  # circling where the readings neither rise nor fall around
+                if math.isfinite(depth) and slope * self.rho > 0.5 * depth:
+                    # the ring sits on a slope steeper than the bowl it seems to be in (the tail of
+                    # a hill, where the slope and the curvature fade together): not an extremum
+                    # (around one, the ring's slope is the curvature times its offset, under rho)
+                    continue
                 if math.isfinite(lam):
                     self.M = max(lam * self.rho, self.m_floor)  # the slope on the ring: to leave it
                 f = Found(e, self.path)

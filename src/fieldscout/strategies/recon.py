@@ -55,7 +55,7 @@ from .result import StrategyResult
 __all__ = ["reconnoitre", "lobes"]
 
 VARIANTS = {
-    "conservative": {"n_levels": 4, "gain_ratio": 0.1, "counter_probes": 4, "restarts": 4},
+    "conservative": {"n_levels": 4, "gain_ratio": 0.1, "counter_probes": 4, "restarts": 4, "below_levels": 0},
     "aggressive": {"n_levels": 2, "gain_ratio": 0.35, "counter_probes": 2, "restarts": 2},
 }
 BACK_TURN = math.radians(30.0)
@@ -212,12 +212,27 @@ def _levels(S: Scout, top: float, up: bool, cfg: dict):
     if not span > 0:
         return None
     if cfg["variant"] == "aggressive":
-        level = floor + (0.3 if cfg.get("_first", True) else 0.5) * (top - floor)
+        if cfg.get("_first", True):
+            level = floor + 0.3 * (top - floor)
+        else:  # half the way to the lowest reading, but at least a sixth of the range (it may pass it)
+            level = top - s * max(0.5 * abs(top - floor), (S.y_hi - S.y_lo) / 6.0)
+        if s * (level - floor) <= 0.02 * (S.y_hi - S.y_lo):
+            cfg["_below"] = cfg.get("_below", 0) + 1
+            if cfg["_below"] > 2:
+                return None
+            cfg["_first"] = False
+            return level
     else:
         step = (S.y_hi - S.y_lo) / cfg["n_levels"]
         if cfg.get("_parent") is not None:
             step = min(step, abs(cfg["_parent"] - cfg["_value"]) / cfg["n_levels"])
         level = top - s * step
+        # below the lowest reading seen, one step at a time: readings only ever go as low as the
+        # robot went, so a ladder held above them never reaches the levels where components merge
+        if s * (level - floor) <= 0.02 * (S.y_hi - S.y_lo) and cfg.get("_below", 0) < cfg.get("below_levels", 0):
+            cfg["_below"] = cfg.get("_below", 0) + 1
+            cfg["_first"] = False
+            return level
     cfg["_first"] = False
     if s * (level - floor) <= 0.02 * (S.y_hi - S.y_lo):
         return None
@@ -226,19 +241,25 @@ def _levels(S: Scout, top: float, up: bool, cfg: dict):
 
 def _explore(S: Scout, f: Found, cfg: dict, work, info_hist) -> None:
     up = f.extremum.kind == "max"
+    s = 1.0 if up else -1.0
     diam = S.r.domain.diagonal
     level = f.extremum.value
     last_closed = None
     path0, info0 = S.path, _information(S)
     rates: list[float] = []
+    n_found = len(S.maxima) + len(S.minima)
     cfg["_first"] = True
+    cfg["_below"] = 0
     cfg["_parent"], cfg["_value"] = getattr(f, "parent_level", None), f.extremum.value
     while not S.done:
         nxt = _levels(S, level, up, cfg)
         if nxt is None:
             break
         level = nxt
+        s_below = cfg.get("_below", 0)
         st = S.cross(level, up=not up, max_path=diam, note=f"to level {level:.4g}")
+        if st == "stalled" and s_below and s * (level - S.y_lo) <= 0:
+            break  # a level below every reading, not reached: the way down faded into a flat tail
         if st == "stalled":  # the way down ended in a pit (or on a flat): settle it, a new group
             cs, g = S.climb(not up, max_path=diam, note="settle on the way")
             if cs == "new":
@@ -253,23 +274,54 @@ def _explore(S: Scout, f: Found, cfg: dict, work, info_hist) -> None:
             iso, status = _trace_then_probe(S, level, up, cfg)
         if status != "closed":
             break
-        last_closed = iso
+        if not _encloses(iso, f, up):
+            # the loop runs the other way round (it bounds a superlevel set seen from a minimum's
+            # side, or the reverse) or leaves the extremum outside: it is not this group's isoline
+            # (the extremum was a shallow pit beside a saddle, or the level passed a merge)
+            break
+        if not s_below or last_closed is None:
+            # counter-probes leave from the lowest loop above every reading seen before it: from a
+            # loop below them they would set off down the field's flat tails
+            last_closed = iso
         info = _information(S)
         gain = (info - info0) / max(S.path - path0, 1e-12)
         rates.append(gain)
         info_hist.append({"group": f"{f.extremum.kind} ({f.extremum.x:.4g}, {f.extremum.y:.4g})", "level": level,
                           "path": S.path, "information": info, "rate": gain})  # fmt: skip
         path0, info0 = S.path, info
-        if len(rates) > 1 and gain < cfg["gain_ratio"] * float(np.mean(rates)):
+        found_new = len(S.maxima) + len(S.minima) > n_found
+        n_found = len(S.maxima) + len(S.minima)
+        # a level whose lobes led to a new extremum is worth the next one whatever the metric says
+        if not found_new and len(rates) > 1 and gain < cfg["gain_ratio"] * float(np.mean(rates)):
             break
     if last_closed is not None and cfg["counter_probes"] > 0:
         _counter_probes(S, last_closed, up, cfg["counter_probes"], work)
 
 
+def _signed_area(points) -> float:
+    x, y = np.asarray(points, dtype=float).T
+    return 0.5 * float(np.sum(x * np.roll(y, -1) - np.roll(x, -1) * y))
+
+
+def _encloses(iso, f: Found, up: bool) -> bool:
+    """Is ``iso`` a loop of ``f``'s group: it turns the way the isoline law turns around that
+    kind of extremum (clockwise around a maximum: higher values on the right) and has it inside?"""
+    if iso is None or len(iso.points) < 4:
+        return False
+    a = _signed_area(iso.points)
+    if (a > 0) if up else (a < 0):
+        return False
+    return bool(iso.contains(np.asarray([f.xy]))[0])
+
+
 def _probe(S: Scout, up: bool, level: float, note: str) -> str:
     diam = S.r.domain.diagonal
     cs, _ = S.climb(up, max_path=diam, note=note)
-    back = S.cross(level, up=not up, max_path=diam, note="back to level")
+    for k in range(3):
+        back = S.cross(level, up=not up, max_path=diam, note="back to level")
+        if back != "stalled":
+            break
+        S.turn(0.5 * math.pi * (k + 1))  # stalled on a saddle (the way down met a ridge): turn, go on
     return cs if back == "ok" else "lost"
 
 
@@ -280,6 +332,7 @@ def _trace_then_probe(S: Scout, level: float, up: bool, cfg: dict):
     if status != "closed" or iso is None:
         return iso, status
     tried: list[np.ndarray] = []
+    probed: list[tuple] = []
     for _ in range(cfg["max_leads"]):
         if S.done:
             break
@@ -287,12 +340,24 @@ def _trace_then_probe(S: Scout, level: float, up: bool, cfg: dict):
         cand = [lb for lb in lobes(iso.points, up=up, turn=cfg["lobe_turn"], step=S.rho)
                 if _unexplained(lb[1], lb[2], known, S.rho)
                 and all(math.hypot(*(lb[1] - t)) > 4 * S.rho for t in tried)]
+        again = [lb for lb in probed if _unexplained(lb[1], lb[2], known, S.rho)
+                 and sum(math.hypot(*(lb[1] - t)) <= 4 * S.rho for t in tried) < 2]
+        if not cand and again:
+            # a lobe whose probe found a maximum off its centre may hold another (two hills in one
+            # bulge): probe it again from its point farthest from the maxima known
+            lb = again[0]
+            P = iso.points
+            inside = np.flatnonzero(np.hypot(*(P - lb[1]).T) < 1.2 * lb[2])
+            if len(inside):
+                far = inside[int(np.argmax([min(math.hypot(*(P[i] - f.xy)) for f in known) for i in inside]))]
+                cand = [(int(far), lb[1], lb[2], lb[3])]
         if not cand:
             break
         here = np.array(S.r.pose[:2])
         i_here = int(np.argmin(np.hypot(*(iso.points - here).T)))
         i_mid, c, r, _ = min(cand, key=lambda lb: (lb[0] - i_here) % len(iso.points))  # the next one ahead
         tried.append(c)
+        probed.append((i_mid, c, r, 0.0))
         if S.follow_to(level, iso.points[i_mid], max_path=1.2 * iso.length, note="to lobe") != "ok":
             break
         if _probe(S, up, level, "probe lobe") == "lost":
@@ -312,7 +377,9 @@ def _trace_in_flight(S: Scout, level: float, up: bool, cfg: dict):
     lobe = f"theta {sign} start.theta {'-' if up else '+'} {turn:.9g}"
     backc = f"theta {other} start.theta {'+' if up else '-'} {BACK_TURN:.9g}"
     pieces: list[MappedIsoline] = []
-    travelled, probes, first, waist = 0.0, 0, True, False
+    # the first bulge counts as a lobe without a waist before it (the ring may start on a lobe);
+    # a convex loop's quarter turns have their circle centres near the known maximum
+    travelled, probes, first, waist = 0.0, 0, True, True
     budget = 4.0 * S.r.domain.diagonal
     while not S.done and travelled < budget:
         home = near_any([anchor], tol) if travelled > 4 * tol else None
