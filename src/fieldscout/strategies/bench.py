@@ -183,8 +183,10 @@ def task_ascent(setup: Setup, seed: int) -> list[dict]:
                   budget=10 * box.diagonal)  # fmt: skip
     S = Scout(robot, rho=setup.rho if setup.rho is not None else box.diagonal / 150.0)
     S.calibrate()
+    p_cal, (xc, yc, _) = robot.path_length, robot.pose
     status, f = S.climb(True)
     L, end, _ = steepest_ascent(fld, setup.start[:2], box=box)
+    Lc, end_c, _ = steepest_ascent(fld, (xc, yc), box=box)
     rows = []
     tr = robot.trajectory()
     d = np.hypot(tr.x - end[0], tr.y - end[1])
@@ -195,6 +197,12 @@ def task_ascent(setup: Setup, seed: int) -> list[dict]:
     rows.append(_row(setup, "ascent", "climb: reach (within 2 rho)", p_reach, setup.speed, optimum=L,
                      quality=err, note=f"rho {S.rho:.3g}; calibration lap included"))  # fmt: skip
     rows.append(_row(setup, "ascent", "climb: localised (ring fitted)", p_loc, setup.speed, optimum=L, quality=err))
+    same = math.hypot(end_c[0] - end[0], end_c[1] - end[1]) < 2 * S.rho
+    rows.append(_row(setup, "ascent", "climb after the calibration lap: reach", p_reach - p_cal if same else math.inf,
+                     setup.speed, optimum=Lc, quality=err,
+                     note=f"from ({xc:.4g}, {yc:.4g}), calibrated and heading up the fitted gradient; optimum: "
+                          f"its own steepest-ascent line, {Lc:.4g}"))  # fmt: skip
+    rows.append(_fixed_gain_ascent(setup, seed, fld, box, S.rho, L, end))
     for name, fn in (("extremum seeking", extremum_seeking), ("chemotaxis", chemotaxis)):
         r = fn(fld, start=setup.start, domain=box, budget=20 * L + 10 * box.diagonal / 10, vehicle=setup.vehicle(),
                sensor=setup.sensor(seed), seed=seed)  # fmt: skip
@@ -207,6 +215,27 @@ def task_ascent(setup: Setup, seed: int) -> list[dict]:
                          note=f"claims ({r.maxima[0][0]:.4g}, {r.maxima[0][1]:.4g})" if len(r.maxima) else ""))
     rows.append(_row(setup, "ascent", "optimum (steepest-ascent line)", L, setup.speed, optimum=L))
     return rows
+
+
+def _fixed_gain_ascent(setup: Setup, seed: int, fld, box: Box, rho: float, L: float, end) -> dict:
+    """The law (27) alone with Corollary 3's gain for the start's slope, ``K2 = 1.02 / (v M0)``
+    (``M0 = |grad f|`` at the start: prior knowledge the adaptive climb measures instead), and
+    the adaptive climb's ring radius (``K1 = v / rho``); its path to within ``2 rho``."""
+    from ..sim import simulate
+
+    v = setup.speed
+    M0 = float(np.linalg.norm(fld.gradient(np.asarray(setup.start[:2], dtype=float))))
+    K1, K2 = v / rho, 1.02 / (v * M0)
+    T = 20.0 * L / v
+    tr = simulate(fld, f"ascend(K1={K1:.10g}, K2={K2:.10g}) within {T:.10g}", start=setup.start,
+                  vehicle=setup.vehicle(), sensor=setup.sensor(seed), duration=T, domain=box)  # fmt: skip
+    arc = np.r_[0.0, np.cumsum(np.hypot(np.diff(tr.x), np.diff(tr.y)))]
+    hit = np.flatnonzero(np.hypot(tr.x - end[0], tr.y - end[1]) < 2 * rho)
+    p = float(arc[hit[0]]) if len(hit) else math.inf
+    note = f"K1 {K1:.3g}, K2 {K2:.3g} (M0 {M0:.3g} from the true field)"
+    if not len(hit):
+        note += f"; ended {tr.reason} {math.hypot(tr.x[-1] - end[0], tr.y[-1] - end[1]):.3g} from that maximum"
+    return _row(setup, "ascent", "ascend, fixed gains (Corollary 3 at the start)", p, v, optimum=L, note=note)
 
 
 def task_isoline(setup: Setup, seed: int) -> list[dict]:
