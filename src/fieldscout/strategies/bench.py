@@ -13,7 +13,10 @@ For each field (a `Setup`: domain, start, vehicle, sensor, targets) and each tas
 ``ascent``
     one climb from the start: path until the robot first comes within ``2 rho`` of the maximum
     it climbs to, and until that maximum is localised within ``eps``; optimum: the
-    steepest-ascent line from the start to it (gradient flow, scipy).
+    steepest-ascent line from the start to it (gradient flow, scipy). Two more rows split the
+    cost: the same climb counted from the end of its calibration lap (against the
+    steepest-ascent line from there), and the law alone with fixed gains (Corollary 3's
+    ``K2`` for the start's true slope).
 ``isoline``
     map the component of ``{f = level}`` nearest ``level_point`` (the *target*) to Hausdorff at
     most ``hausdorff_frac`` of its diameter. The isoline followers start a tenth of its diameter
