@@ -1,4 +1,8 @@
-"""The constant-speed unicycle ``x' = v cos(theta), y' = v sin(theta), theta' = omega``."""
+"""The constant-speed unicycle ``x' = v cos(theta), y' = v sin(theta), theta' = omega``.
+
+The arc step's sines and cosines come from `fieldscout._vmath.sincos` (not libm), the same
+function the batch engine's vectorised loop uses, so both engines move robots bit for bit alike.
+"""
 
 from __future__ import annotations
 
@@ -8,6 +12,7 @@ from dataclasses import dataclass
 import numba as nb
 import numpy as np
 
+from ._vmath import sincos
 from .errors import ConfigurationError
 
 __all__ = ["Unicycle", "arc_step", "turn_rate_for_heading"]
@@ -25,11 +30,14 @@ def arc_step(x, y, theta, omega, v, dt):
     wt = omega * dt
     if abs(wt) > STRAIGHT_EPS:
         r = v / omega
-        x1 = x + r * (math.sin(theta + wt) - math.sin(theta))
-        y1 = y - r * (math.cos(theta + wt) - math.cos(theta))
+        s1, c1 = sincos(theta + wt)
+        s0, c0 = sincos(theta)
+        x1 = x + r * (s1 - s0)
+        y1 = y - r * (c1 - c0)
     else:
-        x1 = x + v * dt * math.cos(theta + 0.5 * wt)
-        y1 = y + v * dt * math.sin(theta + 0.5 * wt)
+        sm, cm = sincos(theta + 0.5 * wt)
+        x1 = x + v * dt * cm
+        y1 = y + v * dt * sm
     return x1, y1, theta + wt
 
 
@@ -43,23 +51,22 @@ def arc_step_cached(x, y, theta, sin_theta, cos_theta, omega, v, dt):
     """
     wt = omega * dt
     th1 = theta + wt
-    s1 = math.sin(th1)
-    c1 = math.cos(th1)
+    s1, c1 = sincos(th1)
     if abs(wt) > STRAIGHT_EPS:
         r = v / omega
         return x + r * (s1 - sin_theta), y - r * (c1 - cos_theta), th1, s1, c1
-    return x + v * dt * math.cos(theta + 0.5 * wt), y + v * dt * math.sin(theta + 0.5 * wt), th1, s1, c1
+    sm, cm = sincos(theta + 0.5 * wt)
+    return x + v * dt * cm, y + v * dt * sm, th1, s1, c1
 
 
 @nb.njit(cache=True, nogil=True)
 def sin_cos(theta):
-    """``sin`` and ``cos`` of an array of headings with the same libm calls as `arc_step`
-    (NumPy's vectorised versions may differ in the last bit, which chaotic runs magnify)."""
+    """``sin`` and ``cos`` of an array of headings with the same function as `arc_step`
+    (NumPy's or libm's may differ in the last bit, which chaotic runs magnify)."""
     s = np.empty_like(theta)
     c = np.empty_like(theta)
     for i in range(theta.size):
-        s[i] = math.sin(theta[i])
-        c[i] = math.cos(theta[i])
+        s[i], c[i] = sincos(theta[i])
     return s, c
 
 

@@ -1,9 +1,11 @@
 """Compiled block evaluators of fields, for the batch engine.
 
-A `BlockKernel` fills ``out[j] = f(x[j], y[j])`` for a block of robots. Exponentials are the
-cost of Gaussian fields, so those kernels compute the exponents in numba, call NumPy's
-vectorised ``exp`` on the whole block (SIMD, which numba's scalar ``math.exp`` is not), and sum
-in numba. Fields without a kernel fall back to ``Field.value`` on the block (same results).
+A `BlockKernel` fills ``out[j] = f(x[j], y[j])`` for a block of robots. Gaussian fields (sums
+of ``a_i exp(q_i)``) also describe themselves as an `exp_stage`, which the batch kernel
+evaluates in its own vectorised loops (`gauss_values`) with `fieldscout._vmath.vexp`; the
+fields' ``value_at`` (the single-robot engine) uses the same formulas, order and exponential
+(`gauss_value_at`), so both engines read the same bits. Fields without a kernel fall back to
+``Field.value`` on the block (same results).
 """
 
 from __future__ import annotations
@@ -13,7 +15,9 @@ from collections.abc import Callable
 import numba as nb
 import numpy as np
 
-__all__ = ["BlockKernel", "mixture_kernel", "radial_kernel", "numpy_kernel"]
+from .._vmath import vexp
+
+__all__ = ["BlockKernel", "mixture_kernel", "radial_kernel", "numpy_kernel", "gauss_values", "gauss_value_at"]
 
 Evaluator = Callable[[np.ndarray, np.ndarray, np.ndarray], None]
 
@@ -30,42 +34,59 @@ class BlockKernel:
         """For fields ``sum_i a_i exp(q_i(p))`` with quadratic ``q_i``: ``(kind, cx, cy, p0, p1,
         p2, amp)`` (kind 1: ``q = -|p - c|^2 / p0``; kind 2: ``q = -(p0 dx^2 + 2 p1 dx dy + p2
         dy^2) / 2``), so the batch kernel can fold the exponents and the sum into its own loop
-        and leave only NumPy's ``exp`` between two periods; None otherwise."""
+        (`gauss_values`); None otherwise."""
         return None
+
+
+# --- sums of exponentials of quadratics (the exp stage) -----------------------------------
+
+
+@nb.njit(cache=True, nogil=True, _nrt=False, error_model="numpy", inline="always")
+def gauss_values(G, x, y, m, out):
+    """``out[j] = sum_i amp_i exp(q_i(x_j, y_j))`` for an exp stage ``G = (kind, cx, cy, p0, p1,
+    p2, amp)``, summed in bump order from 0, with `vexp`; robots in the inner loops, so that
+    they vectorise."""
+    cx, cy, p0, p1, p2, amp = G[1], G[2], G[3], G[4], G[5], G[6]
+    for j in range(m):
+        out[j] = 0.0
+    for i in range(cx.size):
+        c, d, a0, a1, a2, a = cx[i], cy[i], p0[i], p1[i], p2[i], amp[i]
+        if G[0] == 1:  # tested outside the inner loop, which then vectorises
+            for j in range(m):
+                dx = x[j] - c
+                dy = y[j] - d
+                out[j] += a * vexp(-(dx * dx + dy * dy) / a0)
+        else:
+            for j in range(m):
+                dx = x[j] - c
+                dy = y[j] - d
+                out[j] += a * vexp(-0.5 * (a0 * dx * dx + 2.0 * a1 * dx * dy + a2 * dy * dy))
+
+
+@nb.njit(cache=True, nogil=True, _nrt=False, error_model="numpy")
+def _gauss_at(kind, cx, cy, p0, p1, p2, amp, x, y):
+    f = 0.0
+    for i in range(cx.size):
+        dx = x - cx[i]
+        dy = y - cy[i]
+        if kind == 1:
+            f += amp[i] * vexp(-(dx * dx + dy * dy) / p0[i])
+        else:
+            f += amp[i] * vexp(-0.5 * (p0[i] * dx * dx + 2.0 * p1[i] * dx * dy + p2[i] * dy * dy))
+    return f
+
+
+def gauss_value_at(G, x: float, y: float) -> float:
+    """The exp stage ``G`` at one point: the same bits as `gauss_values` there."""
+    return _gauss_at(G[0], G[1], G[2], G[3], G[4], G[5], G[6], float(x), float(y))
 
 
 # --- Gaussian mixtures -------------------------------------------------------------------
 
 
-@nb.njit(cache=True, nogil=True)
-def _mixture_exponents(x, y, n, cx, cy, two_w2, scratch):
-    for i in range(cx.size):
-        c = cx[i]
-        d = cy[i]
-        s = two_w2[i]
-        for j in range(n):
-            dx = x[j] - c
-            dy = y[j] - d
-            scratch[i, j] = -(dx * dx + dy * dy) / s
-
-
-@nb.njit(cache=True, nogil=True)
-def _mixture_sum(scratch, n, amp, out):
-    for j in range(n):
-        out[j] = 0.0
-    for i in range(amp.size):
-        a = amp[i]
-        for j in range(n):
-            out[j] += a * scratch[i, j]
-
-
-@nb.njit(cache=True, nogil=True)
-def _aniso_exponents(x, y, n, cx, cy, pxx, pxy, pyy, scratch):
-    for i in range(cx.size):
-        for j in range(n):
-            dx = x[j] - cx[i]
-            dy = y[j] - cy[i]
-            scratch[i, j] = -0.5 * (pxx[i] * dx * dx + 2.0 * pxy[i] * dx * dy + pyy[i] * dy * dy)
+@nb.njit(cache=True, nogil=True, _nrt=False, error_model="numpy")
+def _gauss_block(G, x, y, m, out):
+    gauss_values(G, x, y, m, out)
 
 
 class _MixtureKernel(BlockKernel):
@@ -88,17 +109,10 @@ class _MixtureKernel(BlockKernel):
         return (2, self.cx, self.cy, self.pxx, self.pxy, self.pyy, self.amp)
 
     def bind(self, n: int) -> Evaluator:
-        scratch = np.empty((self.cx.size, n))
+        G = self.exp_stage()
 
         def evaluate(x, y, out):
-            m = x.size
-            if self.isotropic:
-                _mixture_exponents(x, y, m, self.cx, self.cy, self.two_w2, scratch)
-            else:
-                _aniso_exponents(x, y, m, self.cx, self.cy, self.pxx, self.pxy, self.pyy, scratch)
-            view = scratch[:, :m]
-            np.exp(view, out=view)
-            _mixture_sum(scratch, m, self.amp, out)
+            _gauss_block(G, x, y, x.size, out)
 
         return evaluate
 
@@ -118,9 +132,7 @@ def _radial_eval(x, y, n, cx, cy, kind, a, b, out):
         dx = x[j] - cx
         dy = y[j] - cy
         r2 = dx * dx + dy * dy
-        if kind == _GAUSSIAN:
-            out[j] = -r2 / b  # exponent; the caller exponentiates the block
-        elif kind == _INVQUAD:
+        if kind == _INVQUAD:
             out[j] = a / (1.0 + r2 / b)
         else:
             out[j] = b + 0.5 * a * r2
@@ -138,13 +150,14 @@ class _RadialKernel(BlockKernel):
         return (1, one(self.cx), one(self.cy), one(self.b), one(self.b), one(self.b), one(self.a))
 
     def bind(self, n: int) -> Evaluator:
+        G = self.exp_stage()
+
         def evaluate(x, y, out):
             m = x.size
-            _radial_eval(x, y, m, self.cx, self.cy, self.kind, self.a, self.b, out)
-            if self.kind == _GAUSSIAN:
-                view = out[:m]
-                np.exp(view, out=view)
-                view *= self.a
+            if G is not None:
+                _gauss_block(G, x, y, m, out)
+            else:
+                _radial_eval(x, y, m, self.cx, self.cy, self.kind, self.a, self.b, out)
 
         return evaluate
 

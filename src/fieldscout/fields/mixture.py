@@ -93,13 +93,14 @@ class GaussianMixture(Field):
         return self._terms(p)[2].sum(axis=-1)
 
     def value_at(self, x: float, y: float) -> float:
-        if self.isotropic:
-            # Same operation order as the compiled kernel and w1_ref.c.
-            dx = x - self.centers[:, 0]
-            dy = y - self.centers[:, 1]
-            terms = self.amplitudes * np.exp(-(dx * dx + dy * dy) / (2 * self.widths**2))
-            return float(np.sum(terms))
-        return float(self.value(np.array([x, y])))
+        # The batch kernel's formulas, order and exponential (fields._kernels.gauss_value_at):
+        # both engines read the same bits.
+        from ._kernels import gauss_value_at, mixture_kernel
+
+        stage = self.__dict__.get("_stage")
+        if stage is None:
+            stage = self.__dict__["_stage"] = mixture_kernel(self).exp_stage()
+        return gauss_value_at(stage, x, y)
 
     def gradient(self, p):
         _, q, e = self._terms(p)

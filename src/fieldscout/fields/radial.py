@@ -239,6 +239,13 @@ class Radial(Field):
         return self.profile.F(self.radius(p))
 
     def value_at(self, x: float, y: float) -> float:
+        if isinstance(self.profile, Gaussian):  # the batch kernel's formula and exponential
+            from ._kernels import gauss_value_at, radial_kernel
+
+            stage = self.__dict__.get("_stage")
+            if stage is None:
+                stage = self.__dict__["_stage"] = radial_kernel(self).exp_stage()
+            return gauss_value_at(stage, x, y)
         return float(self.profile.F(np.hypot(x - self.center[0], y - self.center[1])))
 
     def gradient(self, p):

@@ -1,10 +1,10 @@
-"""The compiled inner loop of the batch engine: one control period for a block of robots.
+"""The compiled inner loops of the batch engine: control periods for a block of robots.
 
-For each robot: sensor model on the true value, the mission runtime (``robot_step``, the same
-code the `Executive` runs), the stop rules of `simulate` (done, error, left domain, no data,
-duration, in that order), recording, and the exact arc step. The field values come in
-``fvals`` (the caller evaluates the field for the whole block first, with a compiled
-`BlockKernel` or the NumPy fallback).
+Each period: the field values for the whole block (`gauss_values`, vectorised, for Gaussian
+fields; otherwise the caller evaluates them), then for each robot the sensor model, the mission
+runtime (``robot_step``, the same code the `Executive` runs), the stop rules of `simulate`
+(done, error, left domain, no data, duration, in that order) and recording, and last the arc
+steps of the whole block (`arc_moves`, vectorised). `run_periods` runs many periods per call.
 """
 
 from __future__ import annotations
@@ -17,7 +17,9 @@ import numpy as np
 from ..mdl import _state as st
 from ..mdl import runtime as rt
 from ..sensor import apply_sensor_model
-from ..vehicle import arc_step_cached, clip_turn_rate
+from .._vmath import SINCOS_LIMIT, sincos_reduced
+from ..fields._kernels import gauss_values
+from ..vehicle import STRAIGHT_EPS, arc_step_cached, clip_turn_rate
 
 # stop codes (index into ``mdl.executive.STOP_REASONS``); RUNNING while the robot goes on
 S_RUNNING, S_DURATION, S_LEFT, S_NODATA, S_ERROR, S_DONE = -1, 0, 1, 2, 3, 4
@@ -33,61 +35,52 @@ LS_COLS = 8
 LI_COLS = 6
 
 
-@nb.njit(cache=True, nogil=True, _nrt=False, inline="always")
-def exp_sums(G, m, out):
-    """``out[j] = sum_i amp_i S[i, j]``: the mixture kernel's sum, same order; over robots
-    in the inner loop so that it vectorises."""
-    amp, S = G[6], G[7]
+#: compile options of the block kernel: no refcounting (see mdl/runtime.py); IEEE division
+#: (no zero check, which would stop the loops over robots from vectorising)
+_KJIT = {"cache": True, "nogil": True, "_nrt": False, "error_model": "numpy"}
+
+
+@nb.njit(**_KJIT, inline="always")
+def arc_moves(m, x, y, th, sin_th, cos_th, wv, speed, dt):
+    """The arc steps `control_period` deferred (``wv[j]`` not NaN), as one vectorised loop:
+    `arc_step_cached`'s arithmetic, with `sincos_reduced` (the deferral guarantees
+    ``|theta + omega dt| <= SINCOS_LIMIT`` and a real arc); resets ``wv`` to NaN."""
     for j in range(m):
-        out[j] = 0.0
-    for i in range(amp.size):
-        a = amp[i]
-        for j in range(m):
-            out[j] += a * S[i, j]
+        w = wv[j]
+        go = w == w
+        wt = w * dt
+        th1 = th[j] + wt
+        s1, c1 = sincos_reduced(th1)
+        r = speed[j] / (w if go else 1.0)
+        xn = x[j] + r * (s1 - sin_th[j])
+        yn = y[j] - r * (c1 - cos_th[j])
+        if go:
+            x[j] = xn
+            y[j] = yn
+            th[j] = th1
+            sin_th[j] = s1
+            cos_th[j] = c1
+        wv[j] = np.nan
 
 
-@nb.njit(cache=True, nogil=True, _nrt=False, inline="always")
-def exponents(G, x, y, m):
-    """The exponents at every robot's position into the scratch (the mixture kernel's formulas,
-    robots in the inner loop so that it vectorises)."""
-    cx, cy, p0, p1, p2, S = G[1], G[2], G[3], G[4], G[5], G[7]
-    for i in range(cx.size):
-        c, d, a0, a1, a2 = cx[i], cy[i], p0[i], p1[i], p2[i]
-        if G[0] == 1:  # tested outside the inner loop, which then vectorises
-            for j in range(m):
-                dx = x[j] - c
-                dy = y[j] - d
-                S[i, j] = -(dx * dx + dy * dy) / a0
-        else:
-            for j in range(m):
-                dx = x[j] - c
-                dy = y[j] - d
-                S[i, j] = -0.5 * (a0 * dx * dx + 2.0 * a1 * dx * dy + a2 * dy * dy)
-
-
-@nb.njit(cache=True, nogil=True, _nrt=False)
-def all_exponents(G, x, y, m):
-    exponents(G, x, y, m)
-
-
-@nb.njit(cache=True, nogil=True, _nrt=False)  # no refcounting: see mdl/runtime.py
-def control_block(
-    m, k, n_steps, dt, fvals, x, y, th, sin_th, cos_th,
+@nb.njit(**_KJIT, inline="always")
+def control_period(
+    m, k, n_steps, dt, fvals, x, y, th, sin_th, cos_th, wv,
     noise, drop, col, sensor_p,
     P, R, speed, wmax, box, stop_rules,
-    every, rec_f, rec_i, last_f, last_i, robot0, G,
+    every, rec_f, rec_i, last_f, last_i, robot0,
 ):  # fmt: skip
-    """Advance robots ``0..m-1`` of a block by one period (sample ``k``); returns how many
-    are still running.
+    """Advance robots ``0..m-1`` of a block by one period (sample ``k``) given the field values
+    ``fvals``; returns how many are still running.
 
     ``noise``/``drop`` hold this chunk's standard-normal and uniform draws (column ``col``);
     ``sensor_p = (bias, noise_std, quantum, dropout)``; ``box = (xmin, xmax, ymin, ymax)``;
     ``stop_rules = (stop on exit, stop on no data)``; ``every`` > 0 records samples
     ``0, every, 2 every, ...`` into ``rec_f[:, row, j]`` (x y theta Y f ydot omega) and
     ``rec_i[:, row, j]`` (atom, received).
-    ``G = (kind, cx, cy, p0, p1, p2, amp, S)`` (see `BlockKernel.exp_stage`): with kind > 0 the
-    field values are summed from the exponentiated scratch ``S`` into ``fvals`` first, and the
-    exponents of the new positions are left in ``S`` for the next period.
+    Arc steps with ``|omega dt| > STRAIGHT_EPS`` and ``|theta + omega dt| <= SINCOS_LIMIT``
+    (all of them, in practice) are deferred to `arc_moves` (``wv[j] = omega``); the others
+    run here with the scalar `arc_step_cached` (same arithmetic, same bits).
     """
     F, I = R[0], R[1]
     bias, sigma, quantum, pdrop = sensor_p[0], sensor_p[1], sensor_p[2], sensor_p[3]
@@ -96,8 +89,6 @@ def control_block(
     rec_row = -1
     if every > 0 and k % every == 0:
         rec_row = k // every
-    if G[0] != 0:
-        exp_sums(G, m, fvals)
     for j in range(m):
         if last_i[j, LI_STOP] != S_RUNNING:
             continue
@@ -154,8 +145,46 @@ def control_block(
             last_i[j, LI_ERR] = I[j, st.I_ERR]
             last_i[j, LI_ERRNODE] = I[j, st.I_ERRNODE]
             continue
-        x[j], y[j], th[j], sin_th[j], cos_th[j] = arc_step_cached(xj, yj, tj, sin_th[j], cos_th[j], w, speed[j], dt)
+        wt = w * dt
+        if abs(wt) > STRAIGHT_EPS and abs(tj + wt) <= SINCOS_LIMIT:
+            wv[j] = w
+        else:
+            x[j], y[j], th[j], sin_th[j], cos_th[j] = arc_step_cached(xj, yj, tj, sin_th[j], cos_th[j], w, speed[j], dt)
         running += 1
-    if G[0] != 0:  # the next period's exponents (the caller exponentiates them)
-        exponents(G, x, y, m)
+    arc_moves(m, x, y, th, sin_th, cos_th, wv, speed, dt)
     return running
+
+
+@nb.njit(**_KJIT)
+def run_periods(
+    k0, k1, chunk, keep_events, per_step, m, n_steps, dt, fvals, x, y, th, sin_th, cos_th, wv,
+    noise, drop, sensor_p,
+    P, R, speed, wmax, box, stop_rules,
+    every, rec_f, rec_i, last_f, last_i, robot0, G,
+):  # fmt: skip
+    """Periods ``k0 .. k1 - 1`` of a block in one call (no GIL, no Python between periods).
+
+    ``G = (kind, cx, cy, p0, p1, p2, amp)`` (see `BlockKernel.exp_stage`): with kind > 0 the
+    field values are computed here each period (`gauss_values`); with kind 0 the caller filled
+    ``fvals`` and passes ``k1 = k0 + 1``. Noise column ``k % chunk``. Returns ``(k, running)``:
+    the next period to run and how many robots still run; it returns early (``k < k1``) when
+    every robot has stopped, or before a period when the event buffer could overflow (the
+    caller empties it and calls again).
+    """
+    ev, ev_n = R[5], R[6]
+    running = 0
+    for k in range(k0, k1):
+        if keep_events:
+            if ev.shape[0] - ev_n[0] < per_step:
+                return k, -1
+        else:
+            ev_n[0] = 0
+        if G[0] != 0:
+            gauss_values(G, x, y, m, fvals)
+        running = control_period(
+            m, k, n_steps, dt, fvals, x, y, th, sin_th, cos_th, wv, noise, drop, k % chunk, sensor_p,
+            P, R, speed, wmax, box, stop_rules, every, rec_f, rec_i, last_f, last_i, robot0,
+        )  # fmt: skip
+        if running == 0:
+            return k + 1, 0
+    return k1, running

@@ -1,10 +1,12 @@
 """`simulate_batch`: N robots, exactly the semantics of `simulate`, near the CPU limit.
 
-Robots run in blocks (``block_size``). For each control period of a block: evaluate the field
-for the whole block (a compiled `BlockKernel`, or ``Field.value`` as the fallback), then one
-compiled call (``_batch_kernel.control_block``) does sensor, mission, stop rules, recording and
-motion for every robot in it. Blocks are independent, so ``threads`` workers take blocks from a
-queue (the compiled code and NumPy's ufuncs release the GIL).
+Robots run in blocks (``block_size``). One compiled call (``_batch_kernel.run_periods``) runs
+periods of a block: field values for the whole block, then sensor, mission, stop rules and
+recording robot by robot, then the arc steps of the whole block. Gaussian fields are evaluated
+inside the kernel, so a call runs up to `PERIODS_PER_CALL` periods; other fields are evaluated
+between periods (a compiled `BlockKernel`, or ``Field.value`` as the fallback), one period a
+call. Blocks are independent, so ``threads`` workers take blocks from a queue (the compiled
+code releases the GIL).
 """
 
 from __future__ import annotations
@@ -45,6 +47,9 @@ __all__ = ["simulate_batch", "RECORD_MODES"]
 RECORD_MODES = ("final", "events", "all")
 #: steps of noise drawn at a time per robot (bounds memory for long noisy runs)
 NOISE_CHUNK = 512
+#: periods per compiled call when the field is evaluated in the kernel (Gaussian fields): the
+#: call returns to Python (and takes the GIL) only this often
+PERIODS_PER_CALL = 128
 #: refuse to keep more than this many bytes of samples in memory (stream with ``out=`` instead)
 MAX_MEMORY_SAMPLES = 8 * 2**30
 
@@ -250,39 +255,44 @@ class _Job:
         chunks = []
         stack = np.zeros(self.program.max_stack)
         fvals = np.empty(m)
+        wv = np.full(m, np.nan)
         stage = self.kernel.exp_stage()
-        if stage is not None:  # exponents and sum folded into the control kernel (see exp_stage)
-            S = np.empty((len(stage[1]), m))
-            G = (*stage, S)
-            bk.all_exponents(G, x, y, m)
+        if stage is not None:  # the field is evaluated inside the kernel, many periods per call
+            G = stage
         else:
             evaluate = self.kernel.bind(m)
             empty = np.zeros(0)
-            G = (0, empty, empty, empty, empty, empty, empty, np.zeros((1, 1)))
+            G = (0, empty, empty, empty, empty, empty, empty)
         R = (F, I, params, self.layout.vector, stack, ev, ev_n)
         streams = [self.sensor.stream(s) for s in self.seqs[a:b]] if self.seqs is not None else None
         noise = np.zeros((m, 1))
         drop = np.zeros((m, 1))
+        chunk = NOISE_CHUNK if streams is not None else 1
+        drawn = -1
         done_steps = 0
-        for k in range(self.n_steps + 1):
-            col = k % NOISE_CHUNK
-            if streams is not None and col == 0:
-                noise, drop = draw_noise(streams, min(NOISE_CHUNK, self.n_steps + 1 - k), m)
+        k = 0
+        last = self.n_steps + 1
+        while k < last:
+            if streams is not None and k // NOISE_CHUNK != drawn:
+                drawn = k // NOISE_CHUNK
+                noise, drop = draw_noise(streams, min(NOISE_CHUNK, last - k), m)
             if self.keep_events and len(ev) - ev_n[0] < per_step:  # flush before it could overflow
                 chunks.append(ev[: ev_n[0]].copy())
                 ev_n[0] = 0
-            elif not self.keep_events:
-                ev_n[0] = 0
-            if stage is not None:
-                np.exp(S, out=S)
-            else:
+            if stage is None:
                 evaluate(x, y, fvals)
-            running = bk.control_block(
-                m, k, self.n_steps, self.dt, fvals, x, y, th, sin_th, cos_th, noise, drop, col, self.sensor_p,
-                self.P, R, speed, self.wmax, self.box, self.stop_rules, self.every, rec_f, rec_i, last_f, last_i, a, G,
+                k1 = k + 1
+            else:
+                k1 = min(last, k + PERIODS_PER_CALL)
+                if streams is not None:
+                    k1 = min(k1, (drawn + 1) * NOISE_CHUNK)
+            k, running = bk.run_periods(
+                k, k1, chunk, self.keep_events, per_step, m, self.n_steps, self.dt, fvals, x, y, th, sin_th,
+                cos_th, wv, noise, drop, self.sensor_p, self.P, R, speed, self.wmax, self.box, self.stop_rules,
+                self.every, rec_f, rec_i, last_f, last_i, a, G,
             )  # fmt: skip
             if k - done_steps >= 64 or running == 0:
-                bar.advance(m * (k - done_steps) / (self.n_steps + 1))
+                bar.advance(m * (k - done_steps) / last)
                 done_steps = k
             if running == 0:
                 break
