@@ -32,9 +32,10 @@ class BlockKernel:
 
     def exp_stage(self):
         """For fields ``sum_i a_i exp(q_i(p))`` with quadratic ``q_i``: ``(kind, cx, cy, p0, p1,
-        p2, amp)`` (kind 1: ``q = -|p - c|^2 / p0``; kind 2: ``q = -(p0 dx^2 + 2 p1 dx dy + p2
-        dy^2) / 2``), so the batch kernel can fold the exponents and the sum into its own loop
-        (`gauss_values`); None otherwise."""
+        p2, amp)`` (kind 1: ``q = |p - c|^2 p0``, ``p0 = -1 / (2 w^2)``, a product rather than
+        w1_ref.c's quotient: a vector division costs more than the whole exponential; kind 2:
+        ``q = -(p0 dx^2 + 2 p1 dx dy + p2 dy^2) / 2``), so that the batch kernel evaluates the
+        field in its own loops (`gauss_values`); None otherwise."""
         return None
 
 
@@ -55,7 +56,7 @@ def gauss_values(G, x, y, m, out):
             for j in range(m):
                 dx = x[j] - c
                 dy = y[j] - d
-                out[j] += a * vexp(-(dx * dx + dy * dy) / a0)
+                out[j] += a * vexp((dx * dx + dy * dy) * a0)
         else:
             for j in range(m):
                 dx = x[j] - c
@@ -70,7 +71,7 @@ def _gauss_at(kind, cx, cy, p0, p1, p2, amp, x, y):
         dx = x - cx[i]
         dy = y - cy[i]
         if kind == 1:
-            f += amp[i] * vexp(-(dx * dx + dy * dy) / p0[i])
+            f += amp[i] * vexp((dx * dx + dy * dy) * p0[i])
         else:
             f += amp[i] * vexp(-0.5 * (p0[i] * dx * dx + 2.0 * p1[i] * dx * dy + p2[i] * dy * dy))
     return f
@@ -105,7 +106,8 @@ class _MixtureKernel(BlockKernel):
 
     def exp_stage(self):
         if self.isotropic:
-            return (1, self.cx, self.cy, self.two_w2, self.two_w2, self.two_w2, self.amp)
+            g = -1.0 / self.two_w2
+            return (1, self.cx, self.cy, g, g, g, self.amp)
         return (2, self.cx, self.cy, self.pxx, self.pxy, self.pyy, self.amp)
 
     def bind(self, n: int) -> Evaluator:
@@ -147,7 +149,8 @@ class _RadialKernel(BlockKernel):
         if self.kind != _GAUSSIAN:
             return None
         one = lambda v: np.array([float(v)])  # noqa: E731
-        return (1, one(self.cx), one(self.cy), one(self.b), one(self.b), one(self.b), one(self.a))
+        g = one(-1.0 / self.b)
+        return (1, one(self.cx), one(self.cy), g, g, g, one(self.a))
 
     def bind(self, n: int) -> Evaluator:
         G = self.exp_stage()
