@@ -43,7 +43,8 @@ RNG = np.random.default_rng(7)
 
 def test_exp_within_one_ulp_over_the_whole_range():
     x = np.concatenate([-RNG.uniform(0, 1, 200_000), -RNG.uniform(0, 60, 200_000), -RNG.uniform(0, 708, 200_000),
-                        RNG.uniform(0, 709.7, 100_000), -np.logspace(-300, 2.8, 20_000), -RNG.uniform(708, 745, 10_000)])  # fmt: skip
+                        RNG.uniform(0, 709.7, 100_000), -np.logspace(-300, 2.8, 20_000),
+                        -RNG.uniform(708, 745, 10_000)])  # fmt: skip
     out = np.empty_like(x)
     _exp_loop(x, out)
     want = np.exp(x)

@@ -7,7 +7,7 @@ them for the same quantities (the Gaussian fields' exponentials, the arc step's 
 so the single-robot and batch engines agree bit for bit; they differ from libm/NumPy by at most
 a couple of ulp (tests/test_vmath.py).
 
-- `vexp`: Cody-Waite reduction by ln 2, degree-13 Taylor polynomial on |r| <= ln2/2, scaling
+- `vexp`: Cody-Waite reduction by ln 2, degree-11 polynomial on |r| <= ln2/2, scaling
   by 2^n in two steps (so that subnormal results and overflow come out right).
 - `sincos_reduced`: reduction by pi/2 with a three-part constant (exact products for
   |n| < 2^20), fdlibm's sin/cos kernels on |r| <= pi/4, branch-free choice of the quadrant.
@@ -57,7 +57,11 @@ _LOG2E = 1.4426950408889634
 _LN2_HI = 6.93147180369123816490e-01  # fdlibm: n * LN2_HI is exact for |n| < 2^11
 _LN2_LO = 1.90821492927058770002e-10
 _SHIFTER = 6755399441055744.0  # 1.5 * 2^52: adding it rounds to an integer
-_INV_FACT = tuple(1.0 / math.factorial(k) for k in range(14))
+#: exp(r) = 1 + r + r^2 q(r) on |r| <= ln2/2, q of degree 9: Chebyshev fit (mpmath), relative
+#: error of the approximation 1.6e-17 (0.07 ulp)
+_Q = (0.5000000000000001, 0.16666666666666669, 0.041666666666624164, 0.008333333333330065,
+      0.0013888888917196719, 0.00019841269863040545, 2.4801521322368692e-05, 2.7557268480310024e-06,
+      2.7620075879983367e-07, 2.5100375832561234e-08)  # fmt: skip
 
 
 @nb.njit(**_OPT)
@@ -76,18 +80,16 @@ def vexp(x):
         xc = 710.0
     fn = fma(xc, _LOG2E, _SHIFTER) - _SHIFTER
     r = fma(fn, -_LN2_LO, fma(fn, -_LN2_HI, xc))
-    c = _INV_FACT
-    p = fma(c[13], r, c[12])
-    p = fma(p, r, c[11])
-    p = fma(p, r, c[10])
-    p = fma(p, r, c[9])
-    p = fma(p, r, c[8])
+    c = _Q
+    p = fma(c[9], r, c[8])
     p = fma(p, r, c[7])
     p = fma(p, r, c[6])
     p = fma(p, r, c[5])
     p = fma(p, r, c[4])
     p = fma(p, r, c[3])
     p = fma(p, r, c[2])
+    p = fma(p, r, c[1])
+    p = fma(p, r, c[0])
     p = fma(fma(p, r, 1.0), r, 1.0)
     n = nb.int64(fn)
     n1 = n >> 1

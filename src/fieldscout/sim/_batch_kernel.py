@@ -14,11 +14,11 @@ import math
 import numba as nb
 import numpy as np
 
+from .._vmath import SINCOS_LIMIT, sincos_reduced
+from ..fields._kernels import gauss_values
 from ..mdl import _state as st
 from ..mdl import runtime as rt
 from ..sensor import apply_sensor_model
-from .._vmath import SINCOS_LIMIT, sincos_reduced
-from ..fields._kernels import gauss_values
 from ..vehicle import STRAIGHT_EPS, arc_step_cached, clip_turn_rate
 
 # stop codes (index into ``mdl.executive.STOP_REASONS``); RUNNING while the robot goes on
