@@ -103,9 +103,9 @@ def filter_push(F, I, r, et, ey, i_count, i_head, window, t, y):
     if n < 2:
         return 0.0
     last = head - 1 if head >= 1 else window - 1
-    if window == 2:
+    if window == 2:  # the newest sample is (t, y) itself: no reload of what was just stored
         prev = last - 1 if last >= 1 else window - 1
-        return (F[r, ey + last] - F[r, ey + prev]) / (F[r, et + last] - F[r, et + prev])
+        return (y - F[r, ey + prev]) / (t - F[r, et + prev])
     # least squares slope, times centred on the newest sample for conditioning
     t0 = F[r, et + last]
     st = 0.0
