@@ -90,3 +90,23 @@ def test_benchmark_yardsticks():
     assert shortest_tour((0, 0), pts) >= np.max(np.hypot(*pts.T)) - 1e-9
     got = first_within([(0, 0), (5, 5)], [(0.01, 0), (5, 5.2), (5, 5.01)], [3.0, 1.0, 7.0], eps=0.05)
     assert list(got) == [3.0, 7.0]
+
+
+def test_raster_by_its_samples_finds_a_maximum_only_when_a_lane_passes_near_it():
+    """The samples-only yardstick: lanes 0.1 apart (one within 0.05 of the centre) find the
+    maximum of radial-gaussian to 0.05; lanes 0.4 apart from y = -0.9 pass 0.1 from the centre
+    at best and never do, however many readings they take."""
+    from fieldscout.strategies._bench_tasks import raster_samples_found_at
+
+    fld, box = load("radial-gaussian"), Box(-1.0, 1.0, -1.0, 1.0)
+    target = np.array([[0.0, 0.0]])
+    fine = raster(fld, domain=box, spacing=0.1, vehicle=fs.Unicycle(speed=0.25), sensor=fs.PointSensor(rate=50))
+    at, err = raster_samples_found_at(fine.trajectory, target, 0.05, 0.1)
+    assert math.isfinite(at[0]) and err[0] <= 0.05
+    assert at[0] < fine.path_length  # before the scan ends: at the first lane end past the centre
+    lanes_y = np.unique(np.round(fine.trajectory.y[np.abs(np.nan_to_num(fine.trajectory.omega)) < 1e-12], 6))
+    assert np.min(np.abs(lanes_y)) <= 0.05
+    coarse = raster(fld, domain=box, spacing=0.4, offset=0.25, vehicle=fs.Unicycle(speed=0.25),
+                    sensor=fs.PointSensor(rate=50))  # fmt: skip
+    at, err = raster_samples_found_at(coarse.trajectory, target, 0.05, 0.4)
+    assert math.isinf(at[0]) and math.isinf(err[0])

@@ -14,7 +14,8 @@ from ..mapping import critical_points, true_contours
 from ..mapping.metrics import grid_extrema
 from ..mapping.reconstruct import Samples, reconstruct
 
-__all__ = ["true_extrema", "steepest_ascent", "shortest_tour", "raster_found_at", "contour_component",
+__all__ = ["true_extrema", "steepest_ascent", "shortest_tour", "raster_found_at", "raster_samples_found_at",
+           "contour_component",
            "first_within", "raster_isoline_at", "rmse_at", "hausdorff_to"]
 
 
@@ -138,6 +139,35 @@ def raster_found_at(traj, targets, eps: float, spacing: float, kind: str = "max"
             if len(ext) and np.min(np.hypot(*(ext - t).T)) <= eps:
                 out[i] = traj.t[e] * v
                 err[i] = float(np.min(np.hypot(*(ext - t).T)))
+                break
+    return out, err
+
+
+def raster_samples_found_at(traj, targets, eps: float, spacing: float, kind: str = "max"):
+    """Per target: the path at the first lane end after which the raster's own samples place it,
+    with no model of the field: the best reading (highest for ``max``) among the samples within
+    3 spacings (and at least 3 ``eps``) of the target lies within ``eps`` of it; and that
+    sample's distance to the target (inf, inf: never). A scan finds a maximum this way only
+    when a lane passes within about ``eps`` of it."""
+    P, Y = traj.points, np.where(np.isfinite(traj.Y), traj.Y, np.nan)
+    sgn = 1.0 if kind == "max" else -1.0
+    v = float(traj.meta.get("speed", 1.0))
+    ends = np.r_[_lane_ends(traj), len(traj) - 1]
+    out = np.full(len(targets), np.inf)
+    err = np.full(len(targets), np.inf)
+    for i, t in enumerate(np.asarray(targets, dtype=float).reshape(-1, 2)):
+        d = np.hypot(P[:, 0] - t[0], P[:, 1] - t[1])
+        near = (d < max(3.0 * spacing, 3.0 * eps)) & np.isfinite(Y)
+        idx = np.flatnonzero(near)
+        if not len(idx):
+            continue
+        best = np.maximum.accumulate(sgn * Y[idx])  # the best reading so far among the near samples
+        where = idx[np.r_[0, np.flatnonzero(np.diff(best) > 0) + 1]]  # samples that set a new best
+        for e in ends[ends >= idx[0]]:
+            j = where[where <= e][-1]
+            if d[j] <= eps:
+                out[i] = traj.t[e] * v
+                err[i] = float(d[j])
                 break
     return out, err
 

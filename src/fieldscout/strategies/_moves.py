@@ -39,6 +39,7 @@ __all__ = ["Scout", "Found"]
 
 #: when the law held its designed climb rate, the slope is taken to be at least this times M_bar
 HELD_GROW = 1.3
+BOWL_FLOOR = 0.01  # least lambda rho / M_top of a ring that is an extremum (see `climb`)
 #: half-lap segments on a small ring after which a ring that will not hold still is taken as is
 MAX_RING_SEGMENTS = 16
 #: a ring is steady when its centre moved less than this many rho over the last half lap
@@ -371,6 +372,12 @@ class Scout:
                 noise = 4.0 * self.r.sensor.noise_std / math.sqrt(max(int(near.sum()), 1))  # the fit's error
                 if depth < max(noise, 1e-3 * (self.y_hi - self.y_lo)):
                     return "flat", None  # circling where the readings neither rise nor fall around
+                if math.isfinite(lam) and lam * self.rho < BOWL_FLOOR * self.M_top:
+                    # a bowl so shallow that the slope it gives on the ring, lambda rho, is under 1%
+                    # of the steepest slope met: the far tail of a hill (hills' tail at (-4.9,
+                    # -0.5): lambda rho = 0.007 M_top), not an extremum (those of the catalogue
+                    # fields give 0.05 M_top and more)
+                    return "flat", None
                 if math.isfinite(depth) and slope * self.rho > 0.5 * depth:
                     # the ring sits on a slope steeper than the bowl it seems to be in (the tail of
                     # a hill, where the slope and the curvature fade together): not an extremum

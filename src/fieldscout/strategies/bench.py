@@ -9,7 +9,10 @@ For each field (a `Setup`: domain, start, vehicle, sensor, targets) and each tas
     reconstruction places each of them within ``eps`` (`raster_found_at`), averaged over three
     lane offsets, for the cheapest of the spacings tried (every raster figure is such a mean).
     Optimum: the shortest open tour from the start through the maxima (a lower bound for any
-    method).
+    method). A second raster judges the scan by its samples alone (`raster_samples_found_at`:
+    the best reading near each maximum must lie within ``eps`` of it, which needs lanes about
+    ``2 eps`` apart), the way a point sensor with no model of the field finds a maximum;
+    ``ratio_raster_samples`` is the path over that raster's.
 ``ascent``
     one climb from the start: path until the robot first comes within ``2 rho`` of the maximum
     it climbs to, and until that maximum is localised within ``eps``; optimum: the
@@ -48,6 +51,7 @@ from ._bench_tasks import (
     hausdorff_to,
     raster_found_at,
     raster_isoline_at,
+    raster_samples_found_at,
     rmse_at,
     shortest_tour,
     steepest_ascent,
@@ -115,7 +119,7 @@ def _row(setup, task, method, path, speed, *, raster=None, optimum=None, quality
 RASTER_OFFSETS = (0.3, 0.5, 0.7)
 
 
-def _best_raster(setup, seed, judge):
+def _best_raster(setup, seed, judge, spacings=None):
     """Try the spacings; for each, the mean over lane offsets ``RASTER_OFFSETS`` (where the lanes
     fall relative to the features is luck) of ``judge(result, spacing) -> (path, quality)``
     (inf if any offset fails); the cheapest spacing that succeeds (and the full list)."""
@@ -123,7 +127,7 @@ def _best_raster(setup, seed, judge):
 
     fld = load(setup.field)
     tried = []
-    for s in setup.spacings:
+    for s in spacings if spacings is not None else setup.spacings:
         paths, qs = [], []
         for off in RASTER_OFFSETS:
             r = raster(fld, domain=setup.box, spacing=s, vehicle=setup.vehicle(), sensor=setup.sensor(seed),
@@ -153,6 +157,17 @@ def task_maxima(setup: Setup, seed: int, variants) -> list[dict]:
     rows = [_row(setup, "maxima", f"raster (spacing {s:g})", rpath, setup.speed, raster=rpath, optimum=opt,
                  quality=rq, found=f"{len(true)}/{len(true)}" if math.isfinite(rpath) else "",
                  note=f"full scan {full:.4g}; tried " + ", ".join(f"{a:g}: {b:.4g}" for a, b, _, _ in tried))]
+
+    def judge_samples(r, s):
+        fa, err = raster_samples_found_at(r.trajectory, true, setup.eps, s)
+        return (float(fa.max()) if len(fa) else 0.0), float(err.max()) if len(err) else 0.0
+
+    (s2, spath, sq, sfull), stried = _best_raster(setup, seed, judge_samples,
+                                                  spacings=tuple(k * setup.eps for k in (2.0, 1.5)))
+    rows.append(_row(setup, "maxima", f"raster, samples only (spacing {s2:g})", spath, setup.speed, raster=rpath,
+                     optimum=opt, quality=sq, found=f"{len(true)}/{len(true)}" if math.isfinite(spath) else "",
+                     note=f"the best reading near each maximum within eps, no model of the field; full scan "
+                          f"{sfull:.4g}; tried " + ", ".join(f"{a:g}: {b:.4g}" for a, b, _, _ in stried)))  # fmt: skip
     for variant in variants:
         r = reconnoitre(fld, start=setup.start, domain=box, variant=variant, vehicle=setup.vehicle(),
                         sensor=setup.sensor(seed), seed=seed, rho=setup.rho, budget=setup.budget)  # fmt: skip
@@ -167,6 +182,8 @@ def task_maxima(setup: Setup, seed: int, variants) -> list[dict]:
                               f"claimed; {len(r.map.isolines)} isolines"))  # fmt: skip
     rows.append(_row(setup, "maxima", "optimum (tour through the maxima)", opt, setup.speed, raster=rpath,
                      optimum=opt, found=f"{len(true)}"))  # fmt: skip
+    for r_ in rows:
+        r_["ratio_raster_samples"] = r_["path"] / spath if math.isfinite(spath) else math.nan
     return rows
 
 

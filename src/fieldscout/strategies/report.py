@@ -11,8 +11,8 @@ from .bench import SETUPS, recon_table
 __all__ = ["recon_report", "to_markdown", "TASKS", "COLUMNS"]
 
 TASKS = ("maxima", "ascent", "isoline", "reconstruction")
-COLUMNS = ("field", "eps", "task", "method", "path", "time", "ratio_raster", "ratio_optimum", "quality", "found",
-           "note")  # fmt: skip
+COLUMNS = ("field", "eps", "task", "method", "path", "time", "ratio_raster", "ratio_raster_samples", "ratio_optimum",
+           "quality", "found", "note")  # fmt: skip
 
 
 def recon_report(fields=tuple(SETUPS), *, tasks=TASKS, variants=("conservative", "aggressive"), eps=(None,),
