@@ -123,3 +123,23 @@ def test_aggressive_finds_every_maximum_of_hills():
     assert np.all(match(truth, r.maxima) < 0.05)
     if len(r.minima):
         assert np.all(match(r.minima, known("hills", "min")) < 0.05)
+
+
+def test_map_isoline_maps_the_jacksboro_contour():
+    """The benchmark's rough-terrain isoline: the 950 m contour of the `jacksboro` DEM (bends
+    tighter than the vehicle's minimum turn radius), judged against the contour of the raster."""
+    from fieldscout.mapping import isoline_hausdorff
+    from fieldscout.strategies._bench_tasks import contour_component, hausdorff_to
+    from fieldscout.strategies.bench import SETUPS, _near_level_start
+
+    s = SETUPS["jacksboro"]
+    f, box = load(s.field), s.box
+    comp, closed = contour_component(f, s.level, s.level_point, box)
+    ref = isoline_hausdorff(comp, closed, f, s.level, box=box)
+    r = map_isoline(f, start=_near_level_start(f, s, box), level=s.level, domain=box, vehicle=s.vehicle(),
+                    sensor=s.sensor(0), seed=0)  # fmt: skip
+    isos = [i for i in r.map.isolines if math.isfinite(i.level)]
+    iso = max(isos, key=lambda i: len(i.points))
+    assert r.params["status"] == "closed" and iso.closed
+    assert hausdorff_to(iso.points, iso.closed, comp, closed) <= s.hausdorff_frac * ref["contour_diameter"]
+    assert r.path_length - r.params["acquired_path"] <= 1.1 * ref["contour_length"]

@@ -5,6 +5,17 @@ Calibrate the gains on one lap (`Scout.calibrate`), ascend or descend until the 
 ``correct_bias`` the mapping atom aims off by the offset the settling atom read (the isoline
 law settles on ``fd + v^2 kappa_f / K1``, Corollary 1); off by default, as the settling atom is
 too short to read the offset well (in our runs the correction made the mapped level worse).
+
+The isoline gains are made for a bandwidth of 2.2 v / rho (the `Scout` default, used by
+`reconnoitre`, is 1.6): the Corollary 1 offset, ``v^2 kappa / wn^2`` ~ ``0.2 rho^2 kappa`` instead
+of ``0.4 rho^2 kappa``, is what a map of a rough contour pays where the contour bends tighter
+than rho (on `jacksboro` the 950 m contour has bends of radius 0.45 rho, below the vehicle's
+minimum turn radius, where the slope is also 0.6x the calibrated one, softening the gains
+further). Measured (`fieldscout bench recon --task isoline`): Hausdorff / diameter on
+`jacksboro` 0.024 -> 0.020, on `hills` 0.016 -> 0.009; `twin-peaks` and `radial-gaussian` stay
+under 0.006; path after acquisition 0.98-1.01x the contour's length. Higher bandwidths or more
+damping (``zeta``) help `jacksboro` a little more but cost `twin-peaks` (2.5 v / rho with
+``zeta = 1.5``: 0.019 there).
 """
 
 from __future__ import annotations
@@ -19,8 +30,8 @@ __all__ = ["map_isoline"]
 
 
 def map_isoline(field, *, start, level: float, domain=None, budget: float | None = None, vehicle=None,
-                sensor=None, seed=None, rho: float | None = None, isoline_bandwidth: float = 1.6,
-                correct_bias: bool = False, estimator=None) -> StrategyResult:
+                sensor=None, seed=None, rho: float | None = None, isoline_bandwidth: float = 2.2,
+                zeta: float = 1.2, correct_bias: bool = False, estimator=None) -> StrategyResult:
     """Map the isoline ``f = level`` that the robot reaches from ``start`` (see the module doc).
 
     ``params["acquired_path"]`` is the path travelled before the mapping atom started (calibration,
@@ -30,7 +41,8 @@ def map_isoline(field, *, start, level: float, domain=None, budget: float | None
     budget = float(budget) if budget is not None else 20.0 * box.diagonal
     robot = Robot(field, start, vehicle=vehicle, sensor=sensor, domain=box, budget=budget, seed=seed,
                   estimator=estimator if estimator is not None else noise_tolerant(sensor))  # fmt: skip
-    S = Scout(robot, rho=rho if rho is not None else box.diagonal / 150.0, isoline_bandwidth=isoline_bandwidth)
+    S = Scout(robot, rho=rho if rho is not None else box.diagonal / 150.0, isoline_bandwidth=isoline_bandwidth,
+              zeta=zeta)
     S.calibrate()
     y0 = S.y_hi if robot.parts else level
     last = robot.parts[-1].Y if robot.parts else None
