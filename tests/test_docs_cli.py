@@ -32,9 +32,11 @@ def test_readme_test_command_is_the_ci_command():
     assert any(b.endswith("pip install -e . && fieldscout demo") for b in bash)
 
 
-def test_readme_picture_is_a_png():
-    (src,) = re.findall(r"!\[[^\]]*\]\(([^)]+)\)", README)
-    assert (ROOT / src).read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+def test_readme_pictures_are_pngs():
+    pictures = re.findall(r"!\[[^\]]*\]\(([^)]+)\)", README)
+    assert pictures == ["docs/images/demo.png", "docs/images/demo_map.png"]
+    for src in pictures:
+        assert (ROOT / src).read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
 
 
 def test_readme_python_example_runs_and_prints_what_it_says(tmp_path, monkeypatch):
