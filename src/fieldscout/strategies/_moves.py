@@ -206,6 +206,31 @@ class Scout:
             self.r.run(f"ascend(K1={_g(self.K1a)}, K2=1e-9) within {_g(T)}", [{"kind": "other"}],
                        within=T + 2 * self.r.dt, note="turn")  # fmt: skip
 
+    def head_to(self, point, *, max_path: float, note: str = "head to") -> str:
+        """Turn (on the ascent circle) to face ``point``, then run straight at it: an ascent with
+        negligible gains, until within ``rho`` of it or out of the domain (from inside):
+        ``"ok"|"edge"|"budget"``. The robot steers by its own pose only."""
+        x, y, th = self.r.pose
+        px, py = point
+        self.turn((math.atan2(py - y, px - x) - th) % (2.0 * math.pi))
+        if self.done:
+            return "budget"
+        x, y, _ = self.r.pose
+        d = math.hypot(px - x, py - y)
+        T = min(d, max_path) / self.v
+        if T <= 2 * self.r.dt:
+            return "ok"
+        inside = self.r.domain.contains_xy(x, y)
+        until = [near_any([point], self.rho)] + (["left_domain"] if inside else [])
+        part = self.r.run(f"ascend(K1=1e-9, K2=1e-9) until {' or '.join(until)}", [{"kind": "transit"}],
+                          within=T + 2 * self.r.dt, note=note)  # fmt: skip
+        if part is None:
+            return "budget"
+        self._seen(part)
+        if inside and not self.r.domain.contains_xy(*self.r.pose[:2]):
+            return "edge"
+        return "budget" if self.done else "ok"
+
     def gains_iso(self) -> tuple[float, float]:
         """``(K1, K2)`` of the isoline law for the current slope estimate (at least 5% of the
         steepest slope met: gains made for a near-flat would spin the robot on the spot)."""
@@ -291,8 +316,10 @@ class Scout:
             return max(0.9 * M, self.m_floor), M, max(M_max, M)
         return 1.25 * M_bar, math.nan, M_max
 
-    def climb(self, up: bool = True, *, max_path: float | None = None, note: str = "") -> tuple[str, Found | None]:
+    def climb(self, up: bool = True, *, max_path: float | None = None, note: str = "",
+              min_rise: float = 0.0) -> tuple[str, Found | None]:
         """Ascend (descend) to an extremum: ``("new"|"known"|"edge"|"flat"|"budget", found)``.
+        ``min_rise``: a ring is claimed only if the readings of the whole climb span at least this.
 
         Climbs in half-lap atoms, retuning ``K2 = 1/(v M_bar)`` after each (`_adapt`); stops when
         the last 1.25 laps turned a full circle over readings that hardly change (the plane fit
@@ -370,7 +397,9 @@ class Scout:
                     lam = -2.0 * float(coef[1]) * (1.0 if up else -1.0)
                 depth = 0.5 * max(lam, 0.0) * (2.0 * self.rho) ** 2 if math.isfinite(lam) else math.inf
                 noise = 4.0 * self.r.sensor.noise_std / math.sqrt(max(int(near.sum()), 1))  # the fit's error
-                if depth < max(noise, 1e-3 * (self.y_hi - self.y_lo)):
+                rise = float(np.ptp(Yall[np.isfinite(Yall)])) if np.isfinite(Yall).any() else 0.0
+                if depth < max(noise, 1e-3 * (self.y_hi - self.y_lo)) or rise < min_rise:
+                    # (or the readings hardly moved on the whole climb: a far, flat tail)
                     return "flat", None  # circling where the readings neither rise nor fall around
                 if math.isfinite(lam) and lam * self.rho < BOWL_FLOOR * self.M_top:
                     # a bowl so shallow that the slope it gives on the ring, lambda rho, is under 1%

@@ -30,7 +30,19 @@ minimum is the same with up and down swapped):
    the isoline's diameter: a descent that ends at a minimum opens a new group.
 5. **Restarts.** When no group is left and budget remains, the robot turns a quarter (more at
    each miss) and climbs the other way than the last group (descends after maxima); a new
-   extremum opens a group; ``restarts`` misses in a row (conservative 4, aggressive 2) end the run.
+   extremum opens a group; ``restarts`` misses in a row (conservative 4, aggressive 2) end this
+   phase.
+6. **Re-entries.** Then, while some point of the domain lies farther than ``reentry_gap`` (0.12)
+   domain diagonals from the path travelled (the robot's own record of its poses; at most
+   ``reentries``, 12, times), the robot turns to face the farthest such point, runs straight at
+   it (an ascent with negligible gains) and climbs from there; a climb whose readings span less
+   than 1e-3 of the range seen claims nothing (a far, flat tail); a new extremum opens a group
+   and the restarts count again from zero.
+7. **Rough ground.** A group whose levels never gave a closed isoline (on real terrain the first
+   one runs out of the domain; the group's top is often a small bump beside a higher one) is not
+   dropped: ``aggressive`` first retries up to ``edge_retries`` (2) levels halfway back to the top;
+   then both variants climb again from ``hops`` (4) points on a circle of ``hop_radius`` (6) rho
+   around the extremum, each reached straight; a climb that ends elsewhere opens a new group.
 
 Every move is a mission of the language (`fieldscout.strategies._moves`); the gains come from
 the readings only (``rho``, the ring radius of the ascent law, is the one length to choose).
@@ -55,8 +67,10 @@ from .result import StrategyResult
 __all__ = ["reconnoitre", "lobes"]
 
 VARIANTS = {
-    "conservative": {"n_levels": 4, "gain_ratio": 0.1, "counter_probes": 4, "restarts": 4, "below_levels": 0},
-    "aggressive": {"n_levels": 2, "gain_ratio": 0.35, "counter_probes": 2, "restarts": 2},
+    "conservative": {"n_levels": 4, "gain_ratio": 0.1, "counter_probes": 4, "restarts": 4, "below_levels": 0,
+                     "reentries": 12, "reentry_gap": 0.12, "edge_retries": 0, "hops": 4, "hop_radius": 6.0},
+    "aggressive": {"n_levels": 2, "gain_ratio": 0.35, "counter_probes": 2, "restarts": 2, "reentries": 12,
+                   "reentry_gap": 0.12, "edge_retries": 2, "hops": 4, "hop_radius": 6.0},
 }
 BACK_TURN = math.radians(30.0)
 
@@ -98,22 +112,40 @@ def reconnoitre(field, *, start, domain=None, budget: float | None = None, varia
     work = deque([first] if first is not None else [])
     info_hist: list[dict] = []
     misses, last_up = 0, first is None or first.extremum.kind == "max"
-    while not S.done and misses < cfg["restarts"]:
+    reentries = 0
+    while not S.done:
         while work and not S.done:
             g = work.popleft()
             last_up = g.extremum.kind == "max"
             _explore(S, g, cfg, work, info_hist)
         if S.done:
             break
-        # nothing left to explore and budget left: set off again, the other way, turned a quarter
-        S.turn(0.5 * math.pi * (misses + 1))
-        status, g = S.climb(not last_up, max_path=S.r.domain.diagonal, note="restart")
+        if misses < cfg["restarts"]:
+            # nothing left to explore and budget left: set off again, the other way, turned a quarter
+            S.turn(0.5 * math.pi * (misses + 1))
+            status, g = S.climb(not last_up, max_path=S.r.domain.diagonal, note="restart")
+            if status == "new":
+                work.append(g)
+                misses = 0
+                continue
+            misses += 1
+            last_up = not last_up
+            continue
+        # restarts spent: head for the part of the domain farthest from the
+        # path so far and climb from there, while some of it lies far from every point visited
+        target, gap = _least_visited(S)
+        if reentries >= cfg["reentries"] or gap < cfg["reentry_gap"] * S.r.domain.diagonal:
+            break
+        reentries += 1
+        if S.head_to(target, max_path=S.r.domain.diagonal, note="re-enter") == "budget":
+            break
+        # from a far, flat tail the readings hardly move: no claim without a rise (1e-3 of the range)
+        status, g = S.climb(True, max_path=S.r.domain.diagonal, note="re-entry climb",
+                            min_rise=1e-3 * (S.y_hi - S.y_lo))
+        last_up = True
         if status == "new":
             work.append(g)
             misses = 0
-        else:
-            misses += 1
-            last_up = not last_up
     traj = robot.trajectory()
     m = build_map(traj, domain=box)
     m.isolines = _stitched_map_isolines(m.isolines, S.isolines)
@@ -124,6 +156,21 @@ def reconnoitre(field, *, start, domain=None, budget: float | None = None, varia
         found_at={"max": np.array([f.path for f in S.maxima]), "min": np.array([f.path for f in S.minima])},
         params={**cfg, "rho": S.rho, "budget": budget, "information_by_level": info_hist},
     )  # fmt: skip
+
+
+def _least_visited(S: Scout, n: int = 24):
+    """``(point, distance)``: the point of an ``n x n`` grid over the domain farthest from the
+    path travelled so far (the robot's own record of its poses)."""
+    from scipy.spatial import cKDTree
+
+    b = S.r.domain
+    P = np.vstack([p.points for p in S.r.parts])
+    step = max(1, int(len(P) // 20000))
+    gx, gy = np.meshgrid(np.linspace(b.xmin, b.xmax, n + 2)[1:-1], np.linspace(b.ymin, b.ymax, n + 2)[1:-1])
+    G = np.column_stack([gx.ravel(), gy.ravel()])
+    d, _ = cKDTree(P[::step]).query(G)
+    i = int(np.argmax(d))
+    return G[i], float(d[i])
 
 
 def _xy(found) -> np.ndarray:
@@ -251,13 +298,24 @@ def _explore(S: Scout, f: Found, cfg: dict, work, info_hist) -> None:
     cfg["_first"] = True
     cfg["_below"] = 0
     cfg["_parent"], cfg["_value"] = getattr(f, "parent_level", None), f.extremum.value
+    retry, edges = None, 0
     while not S.done:
-        nxt = _levels(S, level, up, cfg)
-        if nxt is None:
-            break
-        level = nxt
-        s_below = cfg.get("_below", 0)
-        st = S.cross(level, up=not up, max_path=diam, note=f"to level {level:.4g}")
+        if retry is not None:  # back up to a level nearer the top, after one that left the domain
+            level, retry = retry, None
+            st = S.cross(level, up=up, max_path=diam, note=f"up to level {level:.4g}")
+            s_below = cfg.get("_below", 0)
+        else:
+            nxt = _levels(S, level, up, cfg)
+            if nxt is None:
+                break
+            level = nxt
+            s_below = cfg.get("_below", 0)
+            st = S.cross(level, up=not up, max_path=diam, note=f"to level {level:.4g}")
+        if st == "edge" and edges < cfg["edge_retries"] and last_closed is None:
+            # the level's component runs out of the domain: try one halfway to the top instead
+            edges += 1
+            retry = f.extremum.value - s * 0.5 * abs(f.extremum.value - level)
+            continue
         if st == "stalled" and s_below and s * (level - S.y_lo) <= 0:
             break  # a level below every reading, not reached: the way down faded into a flat tail
         if st == "stalled":  # the way down ended in a pit (or on a flat): settle it, a new group
@@ -272,6 +330,10 @@ def _explore(S: Scout, f: Found, cfg: dict, work, info_hist) -> None:
             iso, status = _trace_in_flight(S, level, up, cfg)
         else:
             iso, status = _trace_then_probe(S, level, up, cfg)
+        if status == "edge" and edges < cfg["edge_retries"] and last_closed is None:
+            edges += 1
+            retry = f.extremum.value - s * 0.5 * abs(f.extremum.value - level)
+            continue
         if status != "closed":
             break
         if not _encloses(iso, f, up):
@@ -296,6 +358,29 @@ def _explore(S: Scout, f: Found, cfg: dict, work, info_hist) -> None:
             break
     if last_closed is not None and cfg["counter_probes"] > 0:
         _counter_probes(S, last_closed, up, cfg["counter_probes"], work)
+    if (last_closed is None or cfg.get("hop_all")) and cfg["hops"] > 0:
+        _hops(S, f, up, cfg["hops"], cfg["hop_radius"] * S.rho, work)
+
+
+def _hops(S: Scout, f: Found, up: bool, k: int, radius: float, work) -> None:
+    """No closed isoline around ``f`` (its levels ran out of the domain): climb again from ``k``
+    points spread on a circle of ``radius`` around it, reached straight from where the robot is;
+    a climb that ends on another extremum opens a new group (rough ground: a small bump beside a
+    higher one)."""
+    x, y, _ = S.r.pose
+    a0 = math.atan2(y - f.xy[1], x - f.xy[0])
+    for j in range(k):
+        if S.done:
+            return
+        a = a0 + 2.0 * math.pi * j / k
+        p = (f.xy[0] + radius * math.cos(a), f.xy[1] + radius * math.sin(a))
+        if not S.r.domain.contains_xy(*p):
+            continue
+        if S.head_to(p, max_path=3.0 * radius, note="hop") != "ok":
+            continue
+        cs, g = S.climb(up, max_path=S.r.domain.diagonal, note="hop climb")
+        if cs == "new":
+            work.append(g)
 
 
 def _signed_area(points) -> float:
