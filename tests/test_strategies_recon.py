@@ -143,3 +143,15 @@ def test_map_isoline_maps_the_jacksboro_contour():
     assert r.params["status"] == "closed" and iso.closed
     assert hausdorff_to(iso.points, iso.closed, comp, closed) <= s.hausdorff_frac * ref["contour_diameter"]
     assert r.path_length - r.params["acquired_path"] <= 1.1 * ref["contour_length"]
+
+
+def test_rough_ground_does_not_end_the_run_early():
+    """On the `jacksboro` DEM the restarts used to leave the domain and end the run at path 23.7
+    with no target found; the re-entries and hops go on exploring and find one within 150."""
+    from fieldscout.strategies.bench import SETUPS
+
+    s = SETUPS["jacksboro"]
+    r = reconnoitre(load(s.field), start=s.start, domain=s.box, variant="aggressive", vehicle=s.vehicle(),
+                    sensor=s.sensor(0), seed=0, budget=150)  # fmt: skip
+    assert r.path_length >= 0.95 * 150
+    assert match([(10.387, 12.389)], r.maxima)[0] < 0.05  # a maximum of persistence >= 40 m
