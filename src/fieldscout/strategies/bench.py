@@ -249,9 +249,8 @@ def _fixed_gain_ascent(setup: Setup, seed: int, fld, box: Box, rho: float, L: fl
     T = 20.0 * L / v
     tr = simulate(fld, f"ascend(K1={K1:.10g}, K2={K2:.10g}) within {T:.10g}", start=setup.start,
                   vehicle=setup.vehicle(), sensor=setup.sensor(seed), duration=T, domain=box)  # fmt: skip
-    arc = np.r_[0.0, np.cumsum(np.hypot(np.diff(tr.x), np.diff(tr.y)))]
     hit = np.flatnonzero(np.hypot(tr.x - end[0], tr.y - end[1]) < 2 * rho)
-    p = float(arc[hit[0]]) if len(hit) else math.inf
+    p = float(tr.t[hit[0]] * v) if len(hit) else math.inf  # constant speed: path = v t, as the other rows
     note = f"K1 {K1:.3g}, K2 {K2:.3g} (M0 {M0:.3g} from the true field)"
     if not len(hit):
         note += f"; ended {tr.reason} {math.hypot(tr.x[-1] - end[0], tr.y[-1] - end[1]):.3g} from that maximum"
