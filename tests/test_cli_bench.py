@@ -24,10 +24,18 @@ def test_ascent_rows_are_consistent(ascent_rows):
     by = {r["method"]: r for r in rows}
     opt = by["optimum (steepest-ascent line)"]
     # radial-gaussian: the steepest-ascent line from (2, 1) to the centre is the straight segment
-    assert opt["path"] == pytest.approx(5**0.5, rel=1e-3) and opt["ratio_optimum"] == pytest.approx(1.0)
+    # (length sqrt 5); the optimum is its part until within 2 rho of the centre
+    rho = float(by["climb: reach (within 2 rho)"]["note"].split("rho ")[1].split(";")[0])
+    assert opt["path"] == pytest.approx(5**0.5 - 2 * rho, abs=0.01) and opt["ratio_optimum"] == pytest.approx(1.0)
+    assert "the whole line 2.236" in opt["note"]
     climb = by["climb: reach (within 2 rho)"]
-    assert climb["path"] >= opt["path"] * 0.9  # nobody beats the straight line by more than the 2 rho reach
+    assert climb["path"] >= opt["path"]  # nothing beats the straight line to the same circle
     assert climb["ratio_optimum"] == pytest.approx(climb["path"] / opt["path"], rel=1e-9)
+    assert by["climb: localised (ring fitted)"]["ratio_optimum"] == pytest.approx(
+        by["climb: localised (ring fitted)"]["path"] / 5**0.5, rel=1e-3)
+    many = by["climb after the calibration lap: reach, many starts"]
+    counted = int(many["note"].split(" of ")[0])
+    assert 1 <= counted <= 8 and many["ratio_optimum"] >= 1.0  # from anywhere, no shorter than the lines
     assert climb["quality"] < 0.05  # the maximum it claims is within eps of the true one
     assert {r["eps"] for r in rows} == {0.05} and {r["task"] for r in rows} == {"ascent"}
 

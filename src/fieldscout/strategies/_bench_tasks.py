@@ -14,9 +14,9 @@ from ..mapping import critical_points, true_contours
 from ..mapping.metrics import grid_extrema
 from ..mapping.reconstruct import Samples, reconstruct
 
-__all__ = ["true_extrema", "steepest_ascent", "shortest_tour", "raster_found_at", "raster_samples_found_at",
-           "contour_component",
-           "first_within", "raster_isoline_at", "rmse_at", "hausdorff_to"]
+__all__ = ["true_extrema", "steepest_ascent", "shortest_tour", "length_until_within", "ascent_starts",
+           "raster_found_at", "raster_samples_found_at", "contour_component", "first_within", "raster_isoline_at",
+           "rmse_at", "hausdorff_to"]
 
 
 @functools.lru_cache(maxsize=32)
@@ -57,6 +57,26 @@ def steepest_ascent(field, p0, *, up: bool = True, box=None, stop_slope: float =
     sol = solve_ivp(rhs, (0.0, 10.0 * box.diagonal), np.asarray(p0, dtype=float), events=[flat, out],
                     max_step=box.diagonal / 2000.0, rtol=1e-9, atol=1e-12)  # fmt: skip
     return float(sol.t[-1]), sol.y[:, -1], sol.y.T
+
+
+def length_until_within(path, point, r: float) -> float:
+    """Length of the polyline ``path`` up to its first vertex within ``r`` of ``point`` (its
+    whole length if it never comes that close)."""
+    path = np.asarray(path, dtype=float)
+    seg = np.hypot(*np.diff(path, axis=0).T)
+    near = np.flatnonzero(np.hypot(path[:, 0] - point[0], path[:, 1] - point[1]) < r)
+    return float(seg[: near[0]].sum()) if len(near) else float(seg.sum())
+
+
+def ascent_starts(box, n: int, seed: int, first=None) -> list[tuple[float, float, float]]:
+    """``n`` starts ``(x, y, theta)`` for ascents: ``first`` (if given), then uniform in the box
+    with uniform headings, from a generator of its own (same seed, same starts)."""
+    rng = np.random.default_rng(seed)
+    out = [tuple(float(v) for v in first)] if first is not None else []
+    while len(out) < n:
+        out.append((float(rng.uniform(box.xmin, box.xmax)), float(rng.uniform(box.ymin, box.ymax)),
+                    float(rng.uniform(0.0, 2.0 * math.pi))))  # fmt: skip
+    return out
 
 
 def shortest_tour(start, points) -> float:

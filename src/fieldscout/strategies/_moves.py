@@ -3,12 +3,14 @@
 `Scout` wraps a `Robot` with what the strategy knows (extrema found, isolines mapped, the range
 of readings, a gradient scale) and offers:
 
-- ``climb(up)``: ascend (descend) until ``stalled`` or near a known extremum, then judge the
-  last lap: a ring whose readings vary less than ``rho M_bar`` is an extremum (Corollary 3);
-  otherwise the slope was gentler than the ``M_bar`` the gain ``K2 = 1/(v M_bar)`` was made for,
-  so ``M_bar`` is re-estimated from the lap (``dY / 2 rho``) and the climb goes on (until the
-  slope is below ``M_floor``: a flat);
-- ``cross(level, up)``: ascend/descend until the reading crosses ``level``;
+- ``climb(up)``: ascend (descend) in short atoms (1/8 of a lap of the ring), retuning the gain
+  ``K2 = 1/(v M_bar)`` after each from the readings' increments (`_adapt_heading`: the law
+  settles at ``cos phi = M_bar / M``, so ``M_bar`` is kept just under the slope, alternating
+  between two angles right of the gradient so the next fit still sees it); once circling on a
+  small ring, judge the last lap: a ring whose readings hardly vary is an extremum (Corollary
+  3); a ring on readings that never rose is a flat;
+- ``cross(level, up)``: ascend/descend until the reading crosses ``level`` (half-lap atoms,
+  retuned by `_adapt`);
 - ``trace(level, ...)``: follow the isoline until it closes (or an extra condition fires);
 - ``follow_to(level, point)``: follow the isoline until near ``point``.
 
@@ -30,6 +32,7 @@ from dataclasses import dataclass, replace
 
 import numpy as np
 
+from ..errors import ConfigurationError, did_you_mean
 from ..mapping._source import activations
 from ..mapping.extrema import Extremum, extremum_from_samples, fit_circle
 from ..mapping.isolines import MappedIsoline, isoline_from_activation
@@ -40,10 +43,28 @@ __all__ = ["Scout", "Found"]
 #: when the law held its designed climb rate, the slope is taken to be at least this times M_bar
 HELD_GROW = 1.3
 BOWL_FLOOR = 0.01  # least lambda rho / M_top of a ring that is an extremum (see `climb`)
-#: half-lap segments on a small ring after which a ring that will not hold still is taken as is
-MAX_RING_SEGMENTS = 16
+#: laps on a small ring after which a ring that will not hold still is taken as is
+MAX_RING_LAPS = 8
 #: a ring is steady when its centre moved less than this many rho over the last half lap
 STEADY = 0.03
+#: how a climb retunes its gain: "heading" (`Scout._adapt_heading`, atoms of SEGMENT laps) or
+#: "lap" (`Scout._adapt`, half-lap atoms: the rule the reconnaissance's extremum tests were tuned on)
+CLIMB_RULES = ("heading", "lap")
+#: climb atoms, as a fraction of a lap of the ring (``2 pi / K1``): short, so that a robot
+#: turning past the gradient is caught before the law's unstable side takes it round a loop
+SEGMENT = 0.125
+#: growth of M_bar per segment while the law holds its designed rate (the probe)
+PROBE = 1.15
+#: least minor/major ratio of the headings' spread for a fit of the gradient from the increments
+SPREAD = 0.01
+#: the two angles (right of the gradient) the heading-adaptive climb alternates between
+DITHER = (math.radians(15.0), math.radians(40.0))
+#: path (in rho) over which the heading-adaptive climb fits the gradient
+WINDOW = 1.5
+#: least M_bar of the heading-adaptive climb, as a fraction of the steepest slope met on it
+FLOOR = 0.2
+#: left of the gradient, the gain is made for M_bar = RECOVER cos(phi) M, so the law turns back right
+RECOVER = 0.6
 
 
 def gradient_fit(P, Y, at=None) -> tuple[np.ndarray, float]:
@@ -139,7 +160,11 @@ class Found:
 
 class Scout:
     def __init__(self, robot: Robot, *, rho: float, isoline_bandwidth: float = 1.6, zeta: float = 1.2,
-                 m_floor: float | None = None):
+                 m_floor: float | None = None, climb_rule: str = "heading"):
+        if climb_rule not in CLIMB_RULES:
+            raise ConfigurationError(f"climb_rule must be one of {', '.join(map(repr, CLIMB_RULES))}, got "
+                                     f"{climb_rule!r}{did_you_mean(str(climb_rule), CLIMB_RULES)}")
+        self.climb_rule = climb_rule
         self.r = robot
         self.v = robot.speed
         wmax = robot.vehicle.turn_limit
@@ -316,17 +341,65 @@ class Scout:
             return max(0.9 * M, self.m_floor), M, max(M_max, M)
         return 1.25 * M_bar, math.nan, M_max
 
+    def _adapt_heading(self, buf: list, M_bar: float, M_max: float, sign: float = 1.0):
+        """New ``(M_bar, M, M_max)`` from the increments of the readings over the last path of
+        about ``WINDOW`` rho: ``dY = g . dr`` sample by sample gives a least-squares gradient
+        ``g`` when the headings spread enough to see it. The law (27) settles where
+        ``cos phi = M_bar / M`` (``phi`` the heading from the gradient), stably on the right of
+        the gradient only; the gain alternates between two such angles (``DITHER``), so the
+        headings keep spreading and the next fit sees the gradient. A robot left of the gradient
+        gets ``M_bar = RECOVER cos(phi) M``, under which the law turns it back right."""
+        D, dY = [], []
+        need = WINDOW * self.rho
+        got = 0.0
+        for p in reversed(buf):
+            d, y = np.diff(p.points, axis=0), np.diff(p.Y)
+            ok = np.isfinite(y)
+            D.append(d[ok])
+            dY.append(y[ok])
+            got += float(np.hypot(*d[ok].T).sum())
+            if got >= need:
+                break
+        D, dY = np.vstack(D), np.concatenate(dY)
+        self._dither = 1 - getattr(self, "_dither", 0)
+        target = DITHER[self._dither]
+        if len(dY) < 4:
+            return max(PROBE * M_bar, FLOOR * M_max), math.nan, M_max
+        lam = np.linalg.eigvalsh(D.T @ D)
+        if not (lam[1] > 0 and lam[0] / lam[1] > SPREAD):
+            # no lateral view (a straight stretch): the law held cos phi = M_bar / M at an angle
+            # we cannot see; probe the gain up, faster the longer it holds (a slope that keeps
+            # steepening, as in a far tail, outruns a fixed step)
+            self._held = getattr(self, "_held", 0) + 1
+            return max(min(PROBE**self._held, 2.0) * M_bar, FLOOR * M_max), math.nan, M_max
+        self._held = 0
+        g, *_ = np.linalg.lstsq(D, dY, rcond=None)
+        M = max(float(np.hypot(*g)), self.m_floor)
+        phi = (buf[-1].theta[-1] - math.atan2(sign * g[1], sign * g[0]) + math.pi) % (2 * math.pi) - math.pi
+        ratio = math.cos(target)
+        if 0.0 < phi < 0.5 * math.pi:
+            ratio = min(ratio, RECOVER * math.cos(phi))
+        self.M = M
+        self.M_top = max(self.M_top, M)
+        M_max = max(M_max, M)
+        # near the top the slope fades: a gain made for it would hold the robot on an isoline
+        # around the top (Y' = 1/K2 ~ 0); a floor keeps the law circling in (Corollary 3)
+        return max(ratio * M, FLOOR * M_max, self.m_floor), M, M_max
+
     def climb(self, up: bool = True, *, max_path: float | None = None, note: str = "",
               min_rise: float = 0.0) -> tuple[str, Found | None]:
         """Ascend (descend) to an extremum: ``("new"|"known"|"edge"|"flat"|"budget", found)``.
         ``min_rise``: a ring is claimed only if the readings of the whole climb span at least this.
 
-        Climbs in half-lap atoms, retuning ``K2 = 1/(v M_bar)`` after each (`_adapt`); stops when
+        Climbs in atoms of ``SEGMENT`` laps, retuning ``K2 = 1/(v M_bar)`` after each
+        (`_adapt_heading`; with ``climb_rule="lap"`` half-lap atoms and `_adapt`); stops when
         the last 1.25 laps turned a full circle over readings that hardly change (the plane fit
         of that lap below 15% of the steepest slope met on the way): the limit cycle."""
         kind = "max" if up else "min"
         prim = "ascend" if up else "descend"
         self._recent_M = []
+        self._held = self._dither = 0
+        seg = SEGMENT if self.climb_rule == "heading" else 0.5
         M_bar = 0.9 * self.M if math.isfinite(self.M) else 1.0
         M_max = self.M if math.isfinite(self.M) else 0.0
         start_path = self.path
@@ -343,7 +416,7 @@ class Scout:
             known = self.known_xy(kind)
             if known:
                 until.append(near_any(known, 2.5 * self.rho))
-            part = self._segment(prim, M_bar, until, min(0.5 * lap, left / self.v), prim, note or f"climb {kind}")
+            part = self._segment(prim, M_bar, until, min(seg * lap, left / self.v), prim, note or f"climb {kind}")
             if part is None:
                 return "budget", None
             buf.append(part)
@@ -363,6 +436,8 @@ class Scout:
                 cx, cy, rr, _ = fit_circle(ring[0][i0:])
             if circling and rr <= 2.5 * self.rho:
                 M = math.nan  # on the limit cycle: keep the gains (Corollary 3), let the ring settle
+            elif self.climb_rule == "heading":
+                M_bar, M, M_max = self._adapt_heading(buf, M_bar, M_max, 1.0 if up else -1.0)
             else:
                 M_bar, M, M_max = self._adapt(buf, M_bar, M_max, 1.0 if up else -1.0)
             if not circling:
@@ -378,7 +453,7 @@ class Scout:
                 c1, c0 = fit_circle(P[i0:]), fit_circle(prev[0][j0:])
                 steady = math.hypot(c1[0] - c0[0], c1[1] - c0[1]) < STEADY * self.rho
             ringing = ringing + 1 if small else 0
-            settled = steady or ringing >= MAX_RING_SEGMENTS  # (after 8 laps take it as it is)
+            settled = steady or ringing * seg >= MAX_RING_LAPS
             if M_max > 0 and slope < 0.15 * M_max and settled and small:
                 allP = np.vstack([p.points for p in buf])
                 e = extremum_from_samples(allP, np.concatenate([p.Y for p in buf]),

@@ -15,11 +15,12 @@ For each field (a `Setup`: domain, start, vehicle, sensor, targets) and each tas
     ``ratio_raster_samples`` is the path over that raster's.
 ``ascent``
     one climb from the start: path until the robot first comes within ``2 rho`` of the maximum
-    it climbs to, and until that maximum is localised within ``eps``; optimum: the
-    steepest-ascent line from the start to it (gradient flow, scipy). Two more rows split the
-    cost: the same climb counted from the end of its calibration lap (against the
-    steepest-ascent line from there), and the law alone with fixed gains (Corollary 3's
-    ``K2`` for the start's true slope).
+    it climbs to (optimum: the steepest-ascent line from the start, gradient flow by scipy,
+    until it comes within ``2 rho`` of that maximum), and until the maximum is localised
+    within ``eps`` (optimum: the whole line). More rows split the cost: the same climb counted
+    from the end of its calibration lap (against the line from there), the same from
+    `ASCENT_STARTS` starts (sums of paths and optima, each start's ratio in the note), and the
+    law alone with fixed gains (Corollary 3's ``K2`` for the start's true slope).
 ``isoline``
     map the component of ``{f = level}`` nearest ``level_point`` (the *target*) to Hausdorff at
     most ``hausdorff_frac`` of its diameter. The isoline followers start a tenth of its diameter
@@ -46,9 +47,11 @@ from ..mapping import isoline_hausdorff
 from ..sensor import PointSensor
 from ..vehicle import Unicycle
 from ._bench_tasks import (
+    ascent_starts,
     contour_component,
     first_within,
     hausdorff_to,
+    length_until_within,
     raster_found_at,
     raster_isoline_at,
     raster_samples_found_at,
@@ -194,47 +197,97 @@ def _errors(true, claims) -> np.ndarray:
 
 
 def task_ascent(setup: Setup, seed: int) -> list[dict]:
-    from ._driver import Robot
-    from ._moves import Scout
     from .baselines import chemotaxis, extremum_seeking
 
     fld, box = load(setup.field), setup.box
-    robot = Robot(fld, setup.start, vehicle=setup.vehicle(), sensor=setup.sensor(seed), domain=box, seed=seed,
+    one = _climb_from(setup, seed, fld, box, setup.start)
+    S, robot, f, p_cal, (xc, yc) = one["scout"], one["robot"], one["found"], one["p_cal"], one["after_lap"]
+    r2 = 2.0 * S.rho
+    L, end, line = steepest_ascent(fld, setup.start[:2], box=box)
+    L2 = length_until_within(line, end, r2)
+    Lc2, end_c = one["optimum"], one["end"]
+    rows = []
+    p_reach = _reach(robot.trajectory(), end, r2, setup.speed)
+    err = math.hypot(f.extremum.x - end[0], f.extremum.y - end[1]) if f is not None else math.inf
+    p_loc = f.path if f is not None and err <= setup.eps else math.inf
+    rows.append(_row(setup, "ascent", "climb: reach (within 2 rho)", p_reach, setup.speed, optimum=L2,
+                     quality=err, note=f"rho {S.rho:.3g}; calibration lap included; optimum: the steepest-ascent "
+                                       f"line until within 2 rho of its maximum"))  # fmt: skip
+    rows.append(_row(setup, "ascent", "climb: localised (ring fitted)", p_loc, setup.speed, optimum=L, quality=err,
+                     note="optimum: the whole steepest-ascent line"))  # fmt: skip
+    same = math.hypot(end_c[0] - end[0], end_c[1] - end[1]) < r2
+    rows.append(_row(setup, "ascent", "climb after the calibration lap: reach", p_reach - p_cal if same else math.inf,
+                     setup.speed, optimum=Lc2, quality=err,
+                     note=f"from ({xc:.4g}, {yc:.4g}), calibrated and heading up the fitted gradient; optimum: "
+                          f"its own steepest-ascent line until within 2 rho, {Lc2:.4g}"))  # fmt: skip
+    rows.append(_ascent_from_many(setup, seed, fld, box))
+    rows.append(_fixed_gain_ascent(setup, seed, fld, box, S.rho, L2, end))
+    for name, fn in (("extremum seeking", extremum_seeking), ("chemotaxis", chemotaxis)):
+        r = fn(fld, start=setup.start, domain=box, budget=20 * L + 10 * box.diagonal / 10, vehicle=setup.vehicle(),
+               sensor=setup.sensor(seed), seed=seed)  # fmt: skip
+        p = _reach(r.trajectory, end, r2, setup.speed)
+        e = float(np.min(np.hypot(*(r.maxima - end).T))) if len(r.maxima) else math.inf
+        rows.append(_row(setup, "ascent", f"{name}: reach (within 2 rho)", p, setup.speed, optimum=L2, quality=e,
+                         note=f"claims ({r.maxima[0][0]:.4g}, {r.maxima[0][1]:.4g})" if len(r.maxima) else ""))
+    rows.append(_row(setup, "ascent", "optimum (steepest-ascent line)", L2, setup.speed, optimum=L2,
+                     note=f"until within 2 rho of the maximum; the whole line {L:.4g}"))  # fmt: skip
+    return rows
+
+
+#: how many starts the many-starts ascent row climbs from (the setup's start, then seeded ones)
+ASCENT_STARTS = 8
+
+
+def _reach(traj, point, r: float, speed: float) -> float:
+    """Path (``speed t``) at which ``traj`` first comes within ``r`` of ``point`` (inf: never)."""
+    hit = np.flatnonzero(np.hypot(traj.x - point[0], traj.y - point[1]) < r)
+    return float(traj.t[hit[0]] * speed) if len(hit) else math.inf
+
+
+def _climb_from(setup: Setup, seed: int, fld, box: Box, start, *, max_path=None) -> dict:
+    """Calibrate at ``start`` and climb once; with the steepest-ascent line from where the
+    calibration lap ended (its length until within ``2 rho`` of its maximum, and that maximum)."""
+    from ._driver import Robot
+    from ._moves import Scout
+
+    robot = Robot(fld, start, vehicle=setup.vehicle(), sensor=setup.sensor(seed), domain=box, seed=seed,
                   budget=10 * box.diagonal)  # fmt: skip
     S = Scout(robot, rho=setup.rho if setup.rho is not None else box.diagonal / 150.0)
     S.calibrate()
     p_cal, (xc, yc, _) = robot.path_length, robot.pose
-    status, f = S.climb(True)
-    L, end, _ = steepest_ascent(fld, setup.start[:2], box=box)
-    Lc, end_c, _ = steepest_ascent(fld, (xc, yc), box=box)
-    rows = []
-    tr = robot.trajectory()
-    d = np.hypot(tr.x - end[0], tr.y - end[1])
-    reach = np.flatnonzero(d < 2 * S.rho)
-    p_reach = float(tr.t[reach[0]] * setup.speed) if len(reach) else math.inf
-    err = math.hypot(f.extremum.x - end[0], f.extremum.y - end[1]) if f is not None else math.inf
-    p_loc = f.path if f is not None and err <= setup.eps else math.inf
-    rows.append(_row(setup, "ascent", "climb: reach (within 2 rho)", p_reach, setup.speed, optimum=L,
-                     quality=err, note=f"rho {S.rho:.3g}; calibration lap included"))  # fmt: skip
-    rows.append(_row(setup, "ascent", "climb: localised (ring fitted)", p_loc, setup.speed, optimum=L, quality=err))
-    same = math.hypot(end_c[0] - end[0], end_c[1] - end[1]) < 2 * S.rho
-    rows.append(_row(setup, "ascent", "climb after the calibration lap: reach", p_reach - p_cal if same else math.inf,
-                     setup.speed, optimum=Lc, quality=err,
-                     note=f"from ({xc:.4g}, {yc:.4g}), calibrated and heading up the fitted gradient; optimum: "
-                          f"its own steepest-ascent line, {Lc:.4g}"))  # fmt: skip
-    rows.append(_fixed_gain_ascent(setup, seed, fld, box, S.rho, L, end))
-    for name, fn in (("extremum seeking", extremum_seeking), ("chemotaxis", chemotaxis)):
-        r = fn(fld, start=setup.start, domain=box, budget=20 * L + 10 * box.diagonal / 10, vehicle=setup.vehicle(),
-               sensor=setup.sensor(seed), seed=seed)  # fmt: skip
-        t = r.trajectory
-        dd = np.hypot(t.x - end[0], t.y - end[1])
-        hit = np.flatnonzero(dd < 2 * S.rho)
-        p = float(t.t[hit[0]] * setup.speed) if len(hit) else math.inf
-        e = float(np.min(np.hypot(*(r.maxima - end).T))) if len(r.maxima) else math.inf
-        rows.append(_row(setup, "ascent", f"{name}: reach (within 2 rho)", p, setup.speed, optimum=L, quality=e,
-                         note=f"claims ({r.maxima[0][0]:.4g}, {r.maxima[0][1]:.4g})" if len(r.maxima) else ""))
-    rows.append(_row(setup, "ascent", "optimum (steepest-ascent line)", L, setup.speed, optimum=L))
-    return rows
+    Lc, end_c, line_c = steepest_ascent(fld, (xc, yc), box=box)
+    out = {"scout": S, "robot": robot, "p_cal": p_cal, "after_lap": (xc, yc), "end": end_c, "line": Lc,
+           "optimum": length_until_within(line_c, end_c, 2.0 * S.rho)}  # fmt: skip
+    lim = None if max_path is None else max_path(out["optimum"], S.rho)
+    out["status"], out["found"] = S.climb(True, max_path=lim)
+    return out
+
+
+def _ascent_from_many(setup: Setup, seed: int, fld, box: Box) -> dict:
+    """The climb after its calibration lap from `ASCENT_STARTS` starts (the setup's, then
+    uniform ones of a seeded generator). A start counts when its steepest-ascent line ends at
+    a maximum inside the domain at least ``8 rho`` away (shorter climbs are mostly the lap's
+    business). Path and optimum are sums over the starts counted (so the ratio is the overall
+    one); the note gives each start's ratio."""
+    ratios, paths, opts = [], [], []
+    for st in ascent_starts(box, ASCENT_STARTS, seed + 1, first=setup.start):
+        one = _climb_from(setup, seed, fld, box, st, max_path=lambda L, rho: 6.0 * L + 20.0 * rho)
+        rho, end = one["scout"].rho, one["end"]
+        inner = min(end[0] - box.xmin, box.xmax - end[0], end[1] - box.ymin, box.ymax - end[1]) > rho
+        if not inner or one["optimum"] < 8.0 * rho:
+            continue
+        p = _reach(one["robot"].trajectory(), end, 2.0 * rho, setup.speed) - one["p_cal"]
+        ratios.append(p / one["optimum"])
+        paths.append(p)
+        opts.append(one["optimum"])
+    q = np.array(ratios)
+    if not len(q):
+        return _row(setup, "ascent", "climb after the calibration lap: reach, many starts", math.inf, setup.speed,
+                    note="no start counted")  # fmt: skip
+    note = (f"{len(q)} of {ASCENT_STARTS} starts counted; median ratio {np.median(q):.3g}, worst {q.max():.3g}, "
+            f"{int(np.sum(q <= 1.3))}/{len(q)} within 1.3; each: " + ", ".join(f"{v:.3g}" for v in q))
+    return _row(setup, "ascent", "climb after the calibration lap: reach, many starts", float(np.sum(paths)),
+                setup.speed, optimum=float(np.sum(opts)), quality=float(np.median(q)), note=note)  # fmt: skip
 
 
 def _fixed_gain_ascent(setup: Setup, seed: int, fld, box: Box, rho: float, L: float, end) -> dict:

@@ -78,7 +78,8 @@ BACK_TURN = math.radians(30.0)
 def reconnoitre(field, *, start, domain=None, budget: float | None = None, variant: str = "conservative",
                 vehicle=None, sensor=None, seed=None, rho: float | None = None, n_levels: int | None = None,
                 gain_ratio: float | None = None, counter_probes: int | None = None, lobe_turn: float = 0.5 * math.pi,
-                max_leads: int = 8, isoline_bandwidth: float = 1.6, estimator=None) -> StrategyResult:
+                max_leads: int = 8, isoline_bandwidth: float = 1.6, estimator=None,
+                climb_rule: str = "lap") -> StrategyResult:
     """Find the extrema of an unknown field in ``domain`` and map isolines around them.
 
     Parameters
@@ -92,6 +93,11 @@ def reconnoitre(field, *, start, domain=None, budget: float | None = None, varia
     rho
         Ring radius ``v/K1`` of the ascent law (default: 1/150 of the domain's diagonal, at least
         1.25 minimum turn radii).
+    climb_rule
+        How each climb retunes the ascent gain: ``"lap"`` (half-lap atoms, the default: the
+        extremum tests were tuned on it) or ``"heading"`` (short atoms, the gain kept just under
+        the slope fitted from the readings' increments; the straighter climb of the ascent
+        benchmark, which here still claims spurious extrema on some fields: see docs/mapping.md).
     """
     if variant not in VARIANTS:
         raise ConfigurationError(f"variant must be 'conservative' or 'aggressive', got {variant!r}")
@@ -104,7 +110,8 @@ def reconnoitre(field, *, start, domain=None, budget: float | None = None, varia
     budget = float(budget) if budget is not None else 60.0 * box.diagonal
     robot = Robot(field, start, vehicle=vehicle, sensor=sensor, domain=box, budget=budget, seed=seed,
                   estimator=estimator if estimator is not None else noise_tolerant(sensor))  # fmt: skip
-    S = Scout(robot, rho=rho if rho is not None else box.diagonal / 150.0, isoline_bandwidth=isoline_bandwidth)
+    S = Scout(robot, rho=rho if rho is not None else box.diagonal / 150.0, isoline_bandwidth=isoline_bandwidth,
+              climb_rule=climb_rule)
     S.calibrate()
     _, first = S.climb(True, note="first climb")
     if first is None:

@@ -1,0 +1,76 @@
+"""The climb move (`Scout.climb`): the ascent law (27) with its gain retuned from the readings.
+
+The law settles where ``cos phi = M_bar / M`` (``phi`` the heading from the gradient), so its
+path per rise is ``M / M_bar`` times the gradient line's: these tests check the retuning keeps
+that ratio small where the answer is known exactly (a plane: the gradient line is straight) and
+on a catalogue hill against the steepest-ascent line (gradient flow, scipy)."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+
+import fieldscout as fs
+from fieldscout.fields.expression import Expression
+from fieldscout.strategies._bench_tasks import ascent_starts, length_until_within, steepest_ascent
+from fieldscout.strategies._driver import Robot
+from fieldscout.strategies._moves import Scout
+
+VEHICLE = fs.Unicycle(speed=0.25, max_turn_rate=6.0)
+
+
+def _calibrated(field, start, box, rho):
+    robot = Robot(field, start, vehicle=VEHICLE, domain=box, seed=0, budget=60)
+    S = Scout(robot, rho=rho)
+    S.calibrate()
+    return robot, S
+
+
+def test_on_a_plane_the_climb_runs_within_a_few_percent_of_the_gradient_line():
+    """f = 0.3 x + 0.1 y: the gradient line is straight, the rise per path along it is |grad f|.
+    The retuned climb (after its calibration lap) pays at most 10% more path per rise; a gain
+    kept at the calibration's slope estimate would too, but the retuning must not lose it (the
+    half-lap rule it replaced paid 70% more here, mostly in probing loops)."""
+    F = Expression("0.3*x + 0.1*y", bounds=(-4, 4, -4, 4))
+    robot, S = _calibrated(F, (-3.0, -3.0, 0.3), (-4, 4, -4, 4), rho=0.08)
+    p0, n0 = robot.path_length, sum(len(p.t) for p in robot.parts)
+    status, found = S.climb(True)
+    assert status == "edge" and found is None  # a plane has no top: the climb leaves the domain
+    tr = robot.trajectory()
+    rise = tr.Y[-1] - tr.Y[n0]
+    ratio = (robot.path_length - p0) / (rise / math.hypot(0.3, 0.1))
+    assert 1.0 <= ratio <= 1.1
+    phi = (tr.theta[n0:] - math.atan2(0.1, 0.3) + math.pi) % (2 * math.pi) - math.pi
+    assert np.all(np.abs(phi) < math.radians(60))  # never a loop, never across the slope
+
+
+def test_climb_on_radial_gaussian_is_within_1_3_of_the_steepest_ascent_line():
+    """From the benchmark's start (2, 1): after the calibration lap, the path until within 2 rho
+    of the top is at most 1.3 x the steepest-ascent line from the same point to the same circle,
+    and the ring localises the maximum (0, 0) to 0.05."""
+    F = fs.fields.load("radial-gaussian")
+    box = F.bounds
+    robot, S = _calibrated(F, (2.0, 1.0, 0.0), box, rho=box.diagonal / 150.0)
+    p_cal, (xc, yc, _) = robot.path_length, robot.pose
+    status, found = S.climb(True)
+    assert status == "new" and math.hypot(found.extremum.x, found.extremum.y) < 0.05
+    L, end, line = steepest_ascent(F, (xc, yc), box=box)
+    assert np.hypot(*end) < 1e-3
+    opt = length_until_within(line, end, 2 * S.rho)
+    assert opt == pytest.approx(math.hypot(xc, yc) - 2 * S.rho, abs=0.01)  # the line is the radius
+    tr = robot.trajectory()
+    hit = np.flatnonzero(np.hypot(tr.x, tr.y) < 2 * S.rho)[0]
+    assert (tr.t[hit] * VEHICLE.speed - p_cal) <= 1.3 * opt
+
+
+def test_ascent_yardsticks():
+    line = np.array([[0.0, 0.0], [1.0, 0.0], [2.0, 0.0], [3.0, 0.0]])
+    assert length_until_within(line, (3.0, 0.0), 1.5) == pytest.approx(2.0)
+    assert length_until_within(line, (9.0, 9.0), 0.1) == pytest.approx(3.0)  # never that close: all of it
+    box = fs.Box(0.0, 2.0, 0.0, 1.0)
+    a, b = ascent_starts(box, 5, seed=3, first=(0.5, 0.5, 0.0)), ascent_starts(box, 5, seed=3, first=(0.5, 0.5, 0.0))
+    assert a == b and a[0] == (0.5, 0.5, 0.0) and len(a) == 5
+    assert all(box.contains_xy(x, y) and 0 <= th < 2 * math.pi for x, y, th in a)
+    assert ascent_starts(box, 5, seed=4) != ascent_starts(box, 5, seed=3)
