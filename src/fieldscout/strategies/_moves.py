@@ -48,7 +48,7 @@ MAX_RING_LAPS = 8
 #: a ring is steady when its centre moved less than this many rho over the last half lap
 STEADY = 0.03
 #: how a climb retunes its gain: "heading" (`Scout._adapt_heading`, atoms of SEGMENT laps) or
-#: "lap" (`Scout._adapt`, half-lap atoms: the rule the reconnaissance's extremum tests were tuned on)
+#: "lap" (`Scout._adapt`, half-lap atoms, fits over the last lap: the earlier rule, kept to compare)
 CLIMB_RULES = ("heading", "lap")
 #: climb atoms, as a fraction of a lap of the ring (``2 pi / K1``): short, so that a robot
 #: turning past the gradient is caught before the law's unstable side takes it round a loop
@@ -61,10 +61,12 @@ SPREAD = 0.01
 DITHER = (math.radians(15.0), math.radians(40.0))
 #: path (in rho) over which the heading-adaptive climb fits the gradient
 WINDOW = 1.5
-#: least M_bar of the heading-adaptive climb, as a fraction of the steepest slope met on it
-FLOOR = 0.2
+#: least M_bar while a climb turns hard, as a fraction of the steepest slope met on it
+RING_FLOOR = 0.2
+#: ... of the slopes fitted over this many laps of path
+RING_MEMORY = 2.0
 #: left of the gradient, the gain is made for M_bar = RECOVER cos(phi) M, so the law turns back right
-RECOVER = 0.6
+RECOVER = 0.5
 
 
 def gradient_fit(P, Y, at=None) -> tuple[np.ndarray, float]:
@@ -125,6 +127,24 @@ def _recent(buf, seconds: float):
     P, Y, th, t = np.vstack(P), np.concatenate(Y), np.concatenate(th), np.concatenate(t)
     keep = t >= t[-1] - seconds
     return P[keep], Y[keep], th[keep], t[keep]
+
+
+def _saddle_like(P, Y, up: bool, tol: float = 0.25) -> bool:
+    """Whether a quadratic fitted to readings ``Y`` at offsets ``P`` from a ring's centre curves
+    the wrong way (for a maximum: up; for a minimum: down) along one principal direction by
+    more than ``tol`` of its curvature along the other; False when the offsets do not spread
+    in 2-D enough to tell."""
+    P = np.asarray(P, dtype=float)
+    if len(P) < 12:
+        return False
+    ev = np.linalg.eigvalsh(np.cov(P.T))
+    if not (ev[1] > 0 and ev[0] / ev[1] > 0.1):
+        return False
+    x, y = P[:, 0], P[:, 1]
+    A = np.column_stack([np.ones(len(P)), x, y, x * x, x * y, y * y])
+    c, *_ = np.linalg.lstsq(A, np.asarray(Y, dtype=float), rcond=None)
+    curv = np.linalg.eigvalsh(np.array([[2 * c[3], c[4]], [c[4], 2 * c[5]]])) * (-1.0 if up else 1.0)
+    return bool(curv.max() > 0 and curv.min() < -tol * curv.max())
 
 
 def _g(v: float) -> str:
@@ -364,17 +384,26 @@ class Scout:
         self._dither = 1 - getattr(self, "_dither", 0)
         target = DITHER[self._dither]
         if len(dY) < 4:
-            return max(PROBE * M_bar, FLOOR * M_max), math.nan, M_max
+            return PROBE * M_bar, math.nan, M_max
         lam = np.linalg.eigvalsh(D.T @ D)
         if not (lam[1] > 0 and lam[0] / lam[1] > SPREAD):
             # no lateral view (a straight stretch): the law held cos phi = M_bar / M at an angle
             # we cannot see; probe the gain up, faster the longer it holds (a slope that keeps
             # steepening, as in a far tail, outruns a fixed step)
             self._held = getattr(self, "_held", 0) + 1
-            return max(min(PROBE**self._held, 2.0) * M_bar, FLOOR * M_max), math.nan, M_max
+            return min(PROBE**self._held, 2.0) * M_bar, math.nan, M_max
         self._held = 0
         g, *_ = np.linalg.lstsq(D, dY, rcond=None)
         M = max(float(np.hypot(*g)), self.m_floor)
+        last = buf[-1]
+        ok = np.isfinite(last.Y)
+        if ok.sum() > 4 and last.duration > 0 and M < M_bar:
+            rate = float(np.polyfit(last.t[ok], last.Y[ok], 1)[0]) * sign
+            if abs(rate - self.v * M_bar) < 0.35 * self.v * M_bar:
+                # the law held its designed rate, so the slope is at least M_bar (cos phi <= 1):
+                # a fit that says less has been fooled by a gradient turning along the path
+                # (orbiting a top on an isoline, where every increment is ~0); probe up
+                return PROBE * M_bar, math.nan, M_max
         phi = (buf[-1].theta[-1] - math.atan2(sign * g[1], sign * g[0]) + math.pi) % (2 * math.pi) - math.pi
         ratio = math.cos(target)
         if 0.0 < phi < 0.5 * math.pi:
@@ -382,9 +411,17 @@ class Scout:
         self.M = M
         self.M_top = max(self.M_top, M)
         M_max = max(M_max, M)
-        # near the top the slope fades: a gain made for it would hold the robot on an isoline
-        # around the top (Y' = 1/K2 ~ 0); a floor keeps the law circling in (Corollary 3)
-        return max(ratio * M, FLOOR * M_max, self.m_floor), M, M_max
+        self._fits = [(p, m) for p, m in self._fits if p > self.path - RING_MEMORY * 2 * math.pi * self.rho]
+        self._fits.append((self.path, M))
+        floor = self.m_floor
+        if abs(last.theta[-1] - last.theta[0]) > 0.5 * self.K1a * last.duration:
+            # turning hard (circling in on a top, where the gradient turns along the path and a
+            # fit of a constant one reads too little): a gain made for the fit would hold the
+            # robot on an isoline around the top (Y' = 1/K2 ~ 0); keep the law ringing in, with
+            # a gain for a share of the steepest slope fitted over the last laps (not the whole
+            # climb's: a descent into a long tail must be free to follow the slope down)
+            floor = max(floor, RING_FLOOR * max(m for _, m in self._fits))
+        return max(ratio * M, floor), M, M_max
 
     def climb(self, up: bool = True, *, max_path: float | None = None, note: str = "",
               min_rise: float = 0.0) -> tuple[str, Found | None]:
@@ -399,6 +436,7 @@ class Scout:
         prim = "ascend" if up else "descend"
         self._recent_M = []
         self._held = self._dither = 0
+        self._fits: list[tuple[float, float]] = []
         seg = SEGMENT if self.climb_rule == "heading" else 0.5
         M_bar = 0.9 * self.M if math.isfinite(self.M) else 1.0
         M_max = self.M if math.isfinite(self.M) else 0.0
@@ -446,7 +484,8 @@ class Scout:
             g, spread = gradient_fit(P[i0:], Yr[i0:], at=(cx, cy))
             slope = float(np.hypot(*g))
             small = rr <= 2.5 * self.rho
-            prev = _recent(buf[:-1], 1.05 * lap)
+            back = max(1, round(0.5 / seg))  # the atoms of the last half lap
+            prev = _recent(buf[:-back], 1.05 * lap) if len(buf) > back else None
             steady = False
             if prev is not None and abs(prev[2][-1] - prev[2][0]) >= 2 * math.pi:
                 j0 = int(np.flatnonzero(np.abs(prev[2] - prev[2][-1]) >= 2 * math.pi)[-1])
@@ -470,6 +509,10 @@ class Scout:
                     A = np.column_stack([np.ones(near.sum()), d[near] ** 2])
                     coef, *_ = np.linalg.lstsq(A, Yall[near], rcond=None)
                     lam = -2.0 * float(coef[1]) * (1.0 if up else -1.0)
+                if math.isfinite(lam) and _saddle_like(allP[near] - (e.x, e.y), Yall[near], up):
+                    # around the ring the readings curve the wrong way across one direction (the
+                    # tail of a hill, convex along the slope but concave around it): no extremum
+                    return "flat", None
                 depth = 0.5 * max(lam, 0.0) * (2.0 * self.rho) ** 2 if math.isfinite(lam) else math.inf
                 noise = 4.0 * self.r.sensor.noise_std / math.sqrt(max(int(near.sum()), 1))  # the fit's error
                 rise = float(np.ptp(Yall[np.isfinite(Yall)])) if np.isfinite(Yall).any() else 0.0

@@ -79,7 +79,7 @@ def reconnoitre(field, *, start, domain=None, budget: float | None = None, varia
                 vehicle=None, sensor=None, seed=None, rho: float | None = None, n_levels: int | None = None,
                 gain_ratio: float | None = None, counter_probes: int | None = None, lobe_turn: float = 0.5 * math.pi,
                 max_leads: int = 8, isoline_bandwidth: float = 1.6, estimator=None,
-                climb_rule: str = "lap") -> StrategyResult:
+                climb_rule: str = "heading") -> StrategyResult:
     """Find the extrema of an unknown field in ``domain`` and map isolines around them.
 
     Parameters
@@ -94,10 +94,9 @@ def reconnoitre(field, *, start, domain=None, budget: float | None = None, varia
         Ring radius ``v/K1`` of the ascent law (default: 1/150 of the domain's diagonal, at least
         1.25 minimum turn radii).
     climb_rule
-        How each climb retunes the ascent gain: ``"lap"`` (half-lap atoms, the default: the
-        extremum tests were tuned on it) or ``"heading"`` (short atoms, the gain kept just under
-        the slope fitted from the readings' increments; the straighter climb of the ascent
-        benchmark, which here still claims spurious extrema on some fields: see docs/mapping.md).
+        How each climb retunes the ascent gain: ``"heading"`` (the default: 1/8-lap atoms, the
+        gain kept just under the slope fitted from the readings' increments) or ``"lap"``
+        (half-lap atoms, fits over the last lap; climbs less straight). See docs/mapping.md.
     """
     if variant not in VARIANTS:
         raise ConfigurationError(f"variant must be 'conservative' or 'aggressive', got {variant!r}")
