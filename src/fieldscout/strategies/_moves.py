@@ -200,6 +200,9 @@ class Scout:
         self.isolines: list[MappedIsoline] = []
         self.y_lo, self.y_hi = math.inf, -math.inf
         self.notes: list[str] = []
+        # the heading rule's state within one climb (reset by `climb`)
+        self._held = self._dither = 0
+        self._fits: list[tuple[float, float]] = []
 
     # --- what we know ---------------------------------------------------------------------------
     def _seen(self, part):
@@ -368,7 +371,10 @@ class Scout:
         ``cos phi = M_bar / M`` (``phi`` the heading from the gradient), stably on the right of
         the gradient only; the gain alternates between two such angles (``DITHER``), so the
         headings keep spreading and the next fit sees the gradient. A robot left of the gradient
-        gets ``M_bar = RECOVER cos(phi) M``, under which the law turns it back right."""
+        gets ``M_bar = RECOVER cos(phi) M``, under which the law turns it back right. Without a
+        usable fit, or with one that contradicts a held rate, ``M_bar`` is probed up
+        (``PROBE``); while the robot turns hard it stays at least ``RING_FLOOR`` times the
+        steepest slope fitted over the last ``RING_MEMORY`` laps."""
         D, dY = [], []
         need = WINDOW * self.rho
         got = 0.0
@@ -381,7 +387,7 @@ class Scout:
             if got >= need:
                 break
         D, dY = np.vstack(D), np.concatenate(dY)
-        self._dither = 1 - getattr(self, "_dither", 0)
+        self._dither = 1 - self._dither
         target = DITHER[self._dither]
         if len(dY) < 4:
             return PROBE * M_bar, math.nan, M_max
@@ -390,7 +396,7 @@ class Scout:
             # no lateral view (a straight stretch): the law held cos phi = M_bar / M at an angle
             # we cannot see; probe the gain up, faster the longer it holds (a slope that keeps
             # steepening, as in a far tail, outruns a fixed step)
-            self._held = getattr(self, "_held", 0) + 1
+            self._held += 1
             return min(PROBE**self._held, 2.0) * M_bar, math.nan, M_max
         self._held = 0
         g, *_ = np.linalg.lstsq(D, dY, rcond=None)
@@ -436,7 +442,7 @@ class Scout:
         prim = "ascend" if up else "descend"
         self._recent_M = []
         self._held = self._dither = 0
-        self._fits: list[tuple[float, float]] = []
+        self._fits = []
         seg = SEGMENT if self.climb_rule == "heading" else 0.5
         M_bar = 0.9 * self.M if math.isfinite(self.M) else 1.0
         M_max = self.M if math.isfinite(self.M) else 0.0
