@@ -4,6 +4,7 @@ clean failures (the full table is the benchmark's business: here one fast field 
 from __future__ import annotations
 
 import json
+import math
 
 import pandas as pd
 import pytest
@@ -29,13 +30,18 @@ def test_ascent_rows_are_consistent(ascent_rows):
     assert opt["path"] == pytest.approx(5**0.5 - 2 * rho, abs=0.01) and opt["ratio_optimum"] == pytest.approx(1.0)
     assert "the whole line 2.236" in opt["note"]
     climb = by["climb: reach (within 2 rho)"]
-    assert climb["path"] >= opt["path"]  # nothing beats the straight line to the same circle
     assert climb["ratio_optimum"] == pytest.approx(climb["path"] / opt["path"], rel=1e-9)
+    after = by["climb after the calibration lap: reach"]
+    assert 1.0 <= after["ratio_optimum"] <= 1.3  # the target; nothing beats the radius to the same circle
+    lap = 2 * math.pi * rho
+    assert after["path"] + lap <= climb["path"] <= after["path"] + 2 * lap  # the lap, and the turn up the slope
     assert by["climb: localised (ring fitted)"]["ratio_optimum"] == pytest.approx(
         by["climb: localised (ring fitted)"]["path"] / 5**0.5, rel=1e-3)
     many = by["climb after the calibration lap: reach, many starts"]
-    counted = int(many["note"].split(" of ")[0])
-    assert 1 <= counted <= 8 and many["ratio_optimum"] >= 1.0  # from anywhere, no shorter than the lines
+    assert many["note"].startswith("8 of 8 starts counted")  # every line on a radial hill ends at its top
+    each = [float(v) for v in many["note"].split("each: ")[1].split(", ")]
+    # on a radial hill every steepest-ascent line is a radius: no climb beats it to the circle
+    assert all(1.0 <= v <= 1.3 for v in each) and 1.0 <= many["ratio_optimum"] <= 1.3
     assert climb["quality"] < 0.05  # the maximum it claims is within eps of the true one
     assert {r["eps"] for r in rows} == {0.05} and {r["task"] for r in rows} == {"ascent"}
 

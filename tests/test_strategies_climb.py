@@ -30,9 +30,8 @@ def _calibrated(field, start, box, rho):
 
 def test_on_a_plane_the_climb_runs_within_a_few_percent_of_the_gradient_line():
     """f = 0.3 x + 0.1 y: the gradient line is straight, the rise per path along it is |grad f|.
-    The retuned climb (after its calibration lap) pays at most 10% more path per rise; a gain
-    kept at the calibration's slope estimate would too, but the retuning must not lose it (the
-    half-lap rule it replaced paid 70% more here, mostly in probing loops)."""
+    The retuned climb (after its calibration lap) pays at most 10% more path per rise (it pays
+    4.7%: the dither between 15 and 40 degrees off the gradient, transients included)."""
     F = Expression("0.3*x + 0.1*y", bounds=(-4, 4, -4, 4))
     robot, S = _calibrated(F, (-3.0, -3.0, 0.3), (-4, 4, -4, 4), rho=0.08)
     p0, n0 = robot.path_length, sum(len(p.t) for p in robot.parts)
@@ -44,6 +43,56 @@ def test_on_a_plane_the_climb_runs_within_a_few_percent_of_the_gradient_line():
     assert 1.0 <= ratio <= 1.1
     phi = (tr.theta[n0:] - math.atan2(0.1, 0.3) + math.pi) % (2 * math.pi) - math.pi
     assert np.all(np.abs(phi) < math.radians(60))  # never a loop, never across the slope
+
+
+def test_the_half_lap_rule_leans_off_the_gradient_on_the_same_plane():
+    """The earlier rule (``climb_rule="lap"``) on the plane above: it probes its gain up by
+    30% per half lap while the law holds its rate, overshoots the slope and loops, paying
+    over 50% more path per rise; the heading rule exists because of this."""
+    F = Expression("0.3*x + 0.1*y", bounds=(-4, 4, -4, 4))
+    robot = Robot(F, (-3.0, -3.0, 0.3), vehicle=VEHICLE, domain=(-4, 4, -4, 4), seed=0, budget=60)
+    S = Scout(robot, rho=0.08, climb_rule="lap")
+    S.calibrate()
+    p0, n0 = robot.path_length, sum(len(p.t) for p in robot.parts)
+    assert S.climb(True)[0] == "edge"
+    tr = robot.trajectory()
+    assert (robot.path_length - p0) / ((tr.Y[-1] - tr.Y[n0]) / math.hypot(0.3, 0.1)) > 1.5
+
+
+def test_a_bad_climb_rule_is_refused_with_a_suggestion():
+    robot = Robot(fs.fields.load("radial-gaussian"), (1.0, 0.0, 0.0), vehicle=VEHICLE, seed=0, budget=5)
+    with pytest.raises(fs.errors.ConfigurationError, match="did you mean 'heading'"):
+        Scout(robot, rho=0.1, climb_rule="headin")
+
+
+def test_descent_into_a_bowl_localises_its_minimum():
+    """The heading rule for a descent (the law ``omega = K1 (1 + K2 Y')``, the gradient's sign
+    flipped): on an inverted Gaussian the climb down ends in a ring around the minimum."""
+    F = Expression("-exp(-(x*x + y*y) / 2)", bounds=(-3, 3, -3, 3))
+    robot, S = _calibrated(F, (2.0, 1.0, 0.0), (-3, 3, -3, 3), rho=0.06)
+    status, found = S.climb(False)
+    assert status == "new" and found.extremum.kind == "min"
+    assert math.hypot(found.extremum.x, found.extremum.y) < 0.03
+
+
+def test_with_a_noisy_sensor_the_climb_still_arrives_and_localises():
+    """Readings with noise 0.002 (the slope over a 1/8-lap atom reads about 0.02 per step):
+    the fit runs over 3 rho and through a median of three; the climb from the benchmark's start
+    on radial-gaussian reaches the top within 1.5 x the line and rings within 0.05 of it."""
+    from fieldscout.strategies._moves import noise_tolerant
+
+    F = fs.fields.load("radial-gaussian")
+    sensor = fs.PointSensor(rate=50, noise_std=0.002, seed=0)
+    robot = Robot(F, (2.0, 1.0, 0.0), vehicle=VEHICLE, sensor=sensor, domain=F.bounds, seed=0, budget=60,
+                  estimator=noise_tolerant(sensor))  # fmt: skip
+    S = Scout(robot, rho=F.bounds.diagonal / 150.0)
+    S.calibrate()
+    p_cal, (xc, yc, _) = robot.path_length, robot.pose
+    status, found = S.climb(True)
+    assert status == "new" and math.hypot(found.extremum.x, found.extremum.y) < 0.05
+    tr = robot.trajectory()
+    hit = np.flatnonzero((np.hypot(tr.x, tr.y) < 2 * S.rho) & (tr.t * VEHICLE.speed >= p_cal))[0]
+    assert tr.t[hit] * VEHICLE.speed - p_cal <= 1.5 * (math.hypot(xc, yc) - 2 * S.rho)
 
 
 def test_climb_on_radial_gaussian_is_within_1_3_of_the_steepest_ascent_line():

@@ -48,7 +48,8 @@ MAX_RING_LAPS = 8
 #: a ring is steady when its centre moved less than this many rho over the last half lap
 STEADY = 0.03
 #: how a climb retunes its gain: "heading" (`Scout._adapt_heading`, atoms of SEGMENT laps) or
-#: "lap" (`Scout._adapt`, half-lap atoms, fits over the last lap: the earlier rule, kept to compare)
+#: "lap" (`Scout._adapt`, half-lap atoms, fits over the last lap: the earlier rule, kept to compare;
+#: the ring's claim tests, `_saddle_like` among them, are the same for both)
 CLIMB_RULES = ("heading", "lap")
 #: climb atoms, as a fraction of a lap of the ring (``2 pi / K1``): short, so that a robot
 #: turning past the gradient is caught before the law's unstable side takes it round a loop
@@ -59,8 +60,9 @@ PROBE = 1.15
 SPREAD = 0.01
 #: the two angles (right of the gradient) the heading-adaptive climb alternates between
 DITHER = (math.radians(15.0), math.radians(40.0))
-#: path (in rho) over which the heading-adaptive climb fits the gradient
+#: path (in rho) over which the heading-adaptive climb fits the gradient (with a noisy sensor)
 WINDOW = 1.5
+NOISY_WINDOW = 3.0
 #: least M_bar while a climb turns hard, as a fraction of the steepest slope met on it
 RING_FLOOR = 0.2
 #: ... of the slopes fitted over this many laps of path
@@ -376,7 +378,8 @@ class Scout:
         (``PROBE``); while the robot turns hard it stays at least ``RING_FLOOR`` times the
         steepest slope fitted over the last ``RING_MEMORY`` laps."""
         D, dY = [], []
-        need = WINDOW * self.rho
+        noisy = self.r.sensor.noise_std > 0
+        need = (NOISY_WINDOW if noisy else WINDOW) * self.rho  # increments double the noise: fit over more
         got = 0.0
         for p in reversed(buf):
             d, y = np.diff(p.points, axis=0), np.diff(p.Y)
@@ -401,6 +404,11 @@ class Scout:
         self._held = 0
         g, *_ = np.linalg.lstsq(D, dY, rcond=None)
         M = max(float(np.hypot(*g)), self.m_floor)
+        if noisy:
+            # robust to noisy fits, as `_adapt`: the median of the last three, at most x2 per atom
+            self._recent_M = (self._recent_M + [M])[-3:]
+            M = float(np.median(self._recent_M)) if len(self._recent_M) == 3 else M
+            M = min(max(M, 0.5 * M_bar), 2.0 * M_bar)
         last = buf[-1]
         ok = np.isfinite(last.Y)
         if ok.sum() > 4 and last.duration > 0 and M < M_bar:

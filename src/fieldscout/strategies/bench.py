@@ -221,7 +221,8 @@ def task_ascent(setup: Setup, seed: int) -> list[dict]:
     rows.append(_row(setup, "ascent", "climb: localised (ring fitted)", p_loc, setup.speed, optimum=L, quality=err,
                      note="optimum: the whole steepest-ascent line"))  # fmt: skip
     same = math.hypot(end_c[0] - end[0], end_c[1] - end[1]) < r2
-    rows.append(_row(setup, "ascent", "climb after the calibration lap: reach", p_reach - p_cal if same else math.inf,
+    p_after = _reach(robot.trajectory(), end, r2, setup.speed, after=p_cal) - p_cal
+    rows.append(_row(setup, "ascent", "climb after the calibration lap: reach", p_after if same else math.inf,
                      setup.speed, optimum=Lc2, quality=err,
                      note=f"from ({xc:.4g}, {yc:.4g}), calibrated and heading up the fitted gradient; optimum: "
                           f"its own steepest-ascent line until within 2 rho, {Lc2:.4g}"))  # fmt: skip
@@ -243,9 +244,10 @@ def task_ascent(setup: Setup, seed: int) -> list[dict]:
 ASCENT_STARTS = 8
 
 
-def _reach(traj, point, r: float, speed: float) -> float:
-    """Path (``speed t``) at which ``traj`` first comes within ``r`` of ``point`` (inf: never)."""
-    hit = np.flatnonzero(np.hypot(traj.x - point[0], traj.y - point[1]) < r)
+def _reach(traj, point, r: float, speed: float, after: float = 0.0) -> float:
+    """Path (``speed t``) at which ``traj`` first comes within ``r`` of ``point``, from path
+    ``after`` on (inf: never)."""
+    hit = np.flatnonzero((np.hypot(traj.x - point[0], traj.y - point[1]) < r) & (traj.t * speed >= after))
     return float(traj.t[hit[0]] * speed) if len(hit) else math.inf
 
 
@@ -261,19 +263,22 @@ def _climb_from(setup: Setup, seed: int, fld, box: Box, start, *, max_path=None)
     S.calibrate()
     p_cal, (xc, yc, _) = robot.path_length, robot.pose
     Lc, end_c, line_c = steepest_ascent(fld, (xc, yc), box=box)
-    out = {"scout": S, "robot": robot, "p_cal": p_cal, "after_lap": (xc, yc), "end": end_c, "line": Lc,
+    out = {"scout": S, "robot": robot, "p_cal": p_cal, "after_lap": (xc, yc), "end": end_c,
            "optimum": length_until_within(line_c, end_c, 2.0 * S.rho)}  # fmt: skip
     lim = None if max_path is None else max_path(out["optimum"], S.rho)
-    out["status"], out["found"] = S.climb(True, max_path=lim)
+    _, out["found"] = S.climb(True, max_path=lim)
     return out
 
 
 def _ascent_from_many(setup: Setup, seed: int, fld, box: Box) -> dict:
     """The climb after its calibration lap from `ASCENT_STARTS` starts (the setup's, then
     uniform ones of a seeded generator). A start counts when its steepest-ascent line ends at
-    a maximum inside the domain at least ``8 rho`` away (shorter climbs are mostly the lap's
-    business). Path and optimum are sums over the starts counted (so the ratio is the overall
-    one); the note gives each start's ratio."""
+    a maximum more than ``rho`` inside the domain and its length until within ``2 rho`` of it is
+    at least ``8 rho`` (shorter climbs are mostly the lap's business); which starts count
+    depends on the field only, not on how the climb went (a climb that never arrives counts,
+    as inf). Path and optimum are sums over the starts counted (so the ratio is the overall
+    one); the note gives the median and each start's ratio (the line is not a lower bound: a
+    climb may cut the corner of a curving one)."""
     ratios, paths, opts = [], [], []
     for st in ascent_starts(box, ASCENT_STARTS, seed + 1, first=setup.start):
         one = _climb_from(setup, seed, fld, box, st, max_path=lambda L, rho: 6.0 * L + 20.0 * rho)
@@ -281,7 +286,7 @@ def _ascent_from_many(setup: Setup, seed: int, fld, box: Box) -> dict:
         inner = min(end[0] - box.xmin, box.xmax - end[0], end[1] - box.ymin, box.ymax - end[1]) > rho
         if not inner or one["optimum"] < 8.0 * rho:
             continue
-        p = _reach(one["robot"].trajectory(), end, 2.0 * rho, setup.speed) - one["p_cal"]
+        p = _reach(one["robot"].trajectory(), end, 2.0 * rho, setup.speed, after=one["p_cal"]) - one["p_cal"]
         ratios.append(p / one["optimum"])
         paths.append(p)
         opts.append(one["optimum"])
@@ -292,7 +297,7 @@ def _ascent_from_many(setup: Setup, seed: int, fld, box: Box) -> dict:
     note = (f"{len(q)} of {ASCENT_STARTS} starts counted; median ratio {np.median(q):.3g}, worst {q.max():.3g}, "
             f"{int(np.sum(q <= 1.3))}/{len(q)} within 1.3; each: " + ", ".join(f"{v:.3g}" for v in q))
     return _row(setup, "ascent", "climb after the calibration lap: reach, many starts", float(np.sum(paths)),
-                setup.speed, optimum=float(np.sum(opts)), quality=float(np.median(q)), note=note)  # fmt: skip
+                setup.speed, optimum=float(np.sum(opts)), note=note)  # fmt: skip
 
 
 def _fixed_gain_ascent(setup: Setup, seed: int, fld, box: Box, rho: float, L: float, end) -> dict:
