@@ -306,6 +306,15 @@ class Scout:
             self._seen(part)
         return part
 
+    def _held_rate(self, part, M_bar: float, sign: float) -> bool:
+        """Whether ``part``'s readings rose (``sign`` -1: fell) at the law's designed rate
+        ``v M_bar``, within 35% (a straight-line fit of the readings on time)."""
+        ok = np.isfinite(part.Y)
+        if ok.sum() <= 4 or part.duration <= 0:
+            return False
+        rate = float(np.polyfit(part.t[ok], part.Y[ok], 1)[0]) * sign
+        return abs(rate - self.v * M_bar) < 0.35 * self.v * M_bar
+
     def _adapt(self, buf: list, M_bar: float, M_max: float, sign: float = 1.0) -> tuple[float, float, float]:
         """New ``(M_bar, M, M_max)`` from the readings of the last segments.
 
@@ -321,14 +330,9 @@ class Scout:
         says (a path creeping along an isoline reads constant values and fits as flat): ``M`` is
         then at least 1.3 ``M_bar / 0.9``. The next gain is made for ``M_bar = 0.9 M``."""
         last = buf[-1]
-        T = last.duration
-        yl = last.Y
-        ok = np.isfinite(yl)
         held = False
-        if T > 0 and ok.sum() > 4:
-            rate = float(np.polyfit(last.t[ok], yl[ok], 1)[0]) * sign
-            turning = abs(last.theta[-1] - last.theta[0]) / T
-            held = abs(rate - self.v * M_bar) < 0.35 * self.v * M_bar and turning < 0.5 * self.K1a
+        if last.duration > 0 and self._held_rate(last, M_bar, sign):
+            held = abs(last.theta[-1] - last.theta[0]) / last.duration < 0.5 * self.K1a
         P = np.vstack([p.points for p in buf[-2:]])
         Y = np.concatenate([p.Y for p in buf[-2:]])
         here = P[-1]
@@ -410,15 +414,12 @@ class Scout:
             M = float(np.median(self._recent_M)) if len(self._recent_M) == 3 else M
             M = min(max(M, 0.5 * M_bar), 2.0 * M_bar)
         last = buf[-1]
-        ok = np.isfinite(last.Y)
-        if ok.sum() > 4 and last.duration > 0 and M < M_bar:
-            rate = float(np.polyfit(last.t[ok], last.Y[ok], 1)[0]) * sign
-            if abs(rate - self.v * M_bar) < 0.35 * self.v * M_bar:
-                # the law held its designed rate, so the slope is at least M_bar (cos phi <= 1):
-                # a fit that says less has been fooled by a gradient turning along the path
-                # (orbiting a top on an isoline, where every increment is ~0); probe up
-                return PROBE * M_bar, math.nan, M_max
-        phi = (buf[-1].theta[-1] - math.atan2(sign * g[1], sign * g[0]) + math.pi) % (2 * math.pi) - math.pi
+        if M < M_bar and self._held_rate(last, M_bar, sign):
+            # the law held its designed rate, so the slope is at least M_bar (cos phi <= 1): a
+            # fit that says less has been fooled by a gradient turning along the path (orbiting
+            # a top on an isoline, where every increment is ~0); probe up
+            return PROBE * M_bar, math.nan, M_max
+        phi = (last.theta[-1] - math.atan2(sign * g[1], sign * g[0]) + math.pi) % (2 * math.pi) - math.pi
         ratio = math.cos(target)
         if 0.0 < phi < 0.5 * math.pi:
             ratio = min(ratio, RECOVER * math.cos(phi))
