@@ -212,7 +212,8 @@ def task_ascent(setup: Setup, seed: int) -> list[dict]:
     L2 = length_until_within(line, end, r2)
     Lc2, end_c = one["optimum"], one["end"]
     rows = []
-    p_reach = _reach(robot.trajectory(), end, r2, setup.speed)
+    tr = robot.trajectory()
+    p_reach = _reach(tr, end, r2, setup.speed)
     err = math.hypot(f.extremum.x - end[0], f.extremum.y - end[1]) if f is not None else math.inf
     p_loc = f.path if f is not None and err <= setup.eps else math.inf
     rows.append(_row(setup, "ascent", "climb: reach (within 2 rho)", p_reach, setup.speed, optimum=L2,
@@ -221,7 +222,7 @@ def task_ascent(setup: Setup, seed: int) -> list[dict]:
     rows.append(_row(setup, "ascent", "climb: localised (ring fitted)", p_loc, setup.speed, optimum=L, quality=err,
                      note="optimum: the whole steepest-ascent line"))  # fmt: skip
     same = math.hypot(end_c[0] - end[0], end_c[1] - end[1]) < r2
-    p_after = _reach(robot.trajectory(), end, r2, setup.speed, after=p_cal) - p_cal
+    p_after = _reach(tr, end, r2, setup.speed, after=p_cal) - p_cal
     rows.append(_row(setup, "ascent", "climb after the calibration lap: reach", p_after if same else math.inf,
                      setup.speed, optimum=Lc2, quality=err,
                      note=f"from ({xc:.4g}, {yc:.4g}), calibrated and heading up the fitted gradient; optimum: "
@@ -262,7 +263,7 @@ def _climb_from(setup: Setup, seed: int, fld, box: Box, start, *, max_path=None)
     S = Scout(robot, rho=setup.rho if setup.rho is not None else box.diagonal / 150.0)
     S.calibrate()
     p_cal, (xc, yc, _) = robot.path_length, robot.pose
-    Lc, end_c, line_c = steepest_ascent(fld, (xc, yc), box=box)
+    _, end_c, line_c = steepest_ascent(fld, (xc, yc), box=box)
     out = {"scout": S, "robot": robot, "p_cal": p_cal, "after_lap": (xc, yc), "end": end_c,
            "optimum": length_until_within(line_c, end_c, 2.0 * S.rho)}  # fmt: skip
     lim = None if max_path is None else max_path(out["optimum"], S.rho)
@@ -312,10 +313,9 @@ def _fixed_gain_ascent(setup: Setup, seed: int, fld, box: Box, rho: float, L: fl
     T = 20.0 * L / v
     tr = simulate(fld, f"ascend(K1={K1:.10g}, K2={K2:.10g}) within {T:.10g}", start=setup.start,
                   vehicle=setup.vehicle(), sensor=setup.sensor(seed), duration=T, domain=box)  # fmt: skip
-    hit = np.flatnonzero(np.hypot(tr.x - end[0], tr.y - end[1]) < 2 * rho)
-    p = float(tr.t[hit[0]] * v) if len(hit) else math.inf  # constant speed: path = v t, as the other rows
+    p = _reach(tr, end, 2 * rho, v)  # constant speed: path = v t, as the other rows
     note = f"K1 {K1:.3g}, K2 {K2:.3g} (M0 {M0:.3g} from the true field)"
-    if not len(hit):
+    if math.isinf(p):
         note += f"; ended {tr.reason} {math.hypot(tr.x[-1] - end[0], tr.y[-1] - end[1]):.3g} from that maximum"
     return _row(setup, "ascent", "ascend, fixed gains (Corollary 3 at the start)", p, v, optimum=L, note=note)
 
