@@ -118,16 +118,16 @@ def _recent(buf, seconds: float):
     total = sum(p.duration for p in buf)
     if total < seconds:
         return None
-    P, Y, th, t = [], [], [], []
-    t0 = 0.0
-    for p in buf:
-        P.append(p.points)
-        Y.append(p.Y)
-        th.append(p.theta)
-        t.append(p.t + t0)
-        t0 += p.duration
-    P, Y, th, t = np.vstack(P), np.concatenate(Y), np.concatenate(th), np.concatenate(t)
-    keep = t >= t[-1] - seconds
+    offsets = np.cumsum([0.0] + [p.duration for p in buf[:-1]])  # each part's start on the joint clock
+    cut = buf[-1].t[-1] + offsets[-1] - seconds
+    # only the parts that reach past the cut are joined (a long climb has hundreds of atoms)
+    first = next(i for i in range(len(buf)) if buf[i].t[-1] + offsets[i] >= cut)
+    tail = buf[first:]
+    P = np.vstack([p.points for p in tail])
+    Y = np.concatenate([p.Y for p in tail])
+    th = np.concatenate([p.theta for p in tail])
+    t = np.concatenate([p.t + t0 for p, t0 in zip(tail, offsets[first:], strict=True)])
+    keep = t >= cut
     return P[keep], Y[keep], th[keep], t[keep]
 
 
