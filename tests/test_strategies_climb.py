@@ -140,3 +140,27 @@ def test_saddle_like_tells_a_tail_from_a_top():
     assert not _saddle_like(P, 1 - x**2 + 0.1 * y**2, up=True)  # within the tolerance: a ridge-like top
     line = np.column_stack([np.linspace(-1, 1, 50), np.zeros(50)])
     assert not _saddle_like(line, -(line[:, 0] ** 2), up=True)
+
+
+@pytest.mark.parametrize("start", [(-1.5, 1.5, 2.36), (-1.0, 1.5, 2.0), (1.5, 1.5, 0.8), (-1.5, -1.5, -2.3)])
+def test_a_bowls_minimum_is_claimed_after_a_climb_to_its_steep_edge(start, monkeypatch):
+    """`bowl` = (x - 0.5)^2 + 2 (y + 0.25)^2 on [-2, 2]^2: a climb first runs up to the edge
+    (readings up to 16, slopes up to 10), then a descent rings on the minimum. Its bowl over
+    2 rho is shallow next to what the run met (depth 8e-4 of the range, slope lambda rho 0.8%
+    of the steepest), which the two run-relative tests alone would take for a far tail; its
+    flat centre (`CENTRE_FLAT`) says it is an extremum. Without that exemption all four fail."""
+    from fieldscout.strategies import _moves
+
+    F = fs.fields.load("bowl")
+
+    def descend_after_climb():
+        robot = Robot(F, start, vehicle=VEHICLE, domain=F.bounds, seed=1, budget=120)
+        S = Scout(robot, rho=F.bounds.diagonal / 150)
+        S.calibrate()
+        assert S.climb(True)[0] == "edge" and S.M_top > 8
+        return S.climb(False)
+
+    status, found = descend_after_climb()
+    assert status == "new" and math.hypot(found.xy[0] - 0.5, found.xy[1] + 0.25) < 0.01
+    monkeypatch.setattr(_moves, "CENTRE_FLAT", -1.0)  # no exemption: the run-relative tests reject it
+    assert descend_after_climb() == ("flat", None)

@@ -42,6 +42,16 @@ __all__ = ["Scout", "Found"]
 
 #: when the law held its designed climb rate, the slope is taken to be at least this times M_bar
 HELD_GROW = 1.3
+#: a settled ring's centre is flat when the slope fitted there, times rho, is under this share of
+#: its bowl's depth over 2 rho (0.001-0.01 at the catalogue fields' extrema, 0.34-0.43 on rings in
+#: hills' far tails); such a ring is exempt from the two tests that judge a bowl by the rest of
+#: the run (`SHALLOW`, `BOWL_FLOOR`: `bowl`'s minimum, reached after a climb to its steep corner,
+#: fails both)
+CENTRE_FLAT = 0.03
+#: least depth of a ring's bowl over 2 rho, as a share of the range of readings met (a plateau's
+#: is nil); for a ring with a flat centre ``FLAT_DEPTH``
+SHALLOW = 1e-3
+FLAT_DEPTH = 1e-5
 BOWL_FLOOR = 0.01  # least lambda rho / M_top of a ring that is an extremum (see `climb`)
 #: laps on a small ring after which a ring that will not hold still is taken as is
 MAX_RING_LAPS = 8
@@ -69,6 +79,9 @@ RING_FLOOR = 0.2
 RING_MEMORY = 2.0
 #: left of the gradient, the gain is made for M_bar = RECOVER cos(phi) M, so the law turns back right
 RECOVER = 0.5
+#: least minor/major ratio of the increments' spread that ends `Scout.acquire`'s arc (0.03: an
+#: arc of about 40 degrees; the first atom's 45 pass)
+ACQUIRE_SPREAD = 0.03
 
 
 def gradient_fit(P, Y, at=None) -> tuple[np.ndarray, float]:
@@ -101,6 +114,33 @@ def gradient_fit(P, Y, at=None) -> tuple[np.ndarray, float]:
     A = np.column_stack([np.ones(len(Q)), Q])
     c, *_ = np.linalg.lstsq(A, Y, rcond=None)
     return c[1:], spread
+
+
+def increments_fit(parts, min_spread: float, path: float = math.inf):
+    """``(g, status)``: the least-squares gradient of the readings' increments, ``dY = g . dr``
+    sample by sample, over the last ``path`` of ``parts`` (whole parts, newest first, until that
+    much path is in). ``status``: ``"few"`` (under 4 increments: ``g`` None), ``"straight"`` (the
+    steps' directions spread less than ``min_spread``, minor over major eigenvalue: the lateral
+    component cannot be seen; ``g`` None) or ``"ok"``. Increments, not a plane fit of the readings
+    on positions: along a climb the path is nearly straight and the field curves, and a plane
+    over a window of increments follows the gradient where it is."""
+    D, dY, got = [], [], 0.0
+    for p in reversed(parts):
+        d, y = np.diff(p.points, axis=0), np.diff(p.Y)
+        ok = np.isfinite(y)
+        D.append(d[ok])
+        dY.append(y[ok])
+        got += float(np.hypot(*d[ok].T).sum())
+        if got >= path:
+            break
+    D, dY = np.vstack(D), np.concatenate(dY)
+    if len(dY) < 4:
+        return None, "few"
+    lam = np.linalg.eigvalsh(D.T @ D)
+    if not (lam[1] > 0 and lam[0] / lam[1] > min_spread):
+        return None, "straight"
+    g, *_ = np.linalg.lstsq(D, dY, rcond=None)
+    return g, "ok"
 
 
 def noise_tolerant(sensor):
@@ -147,6 +187,21 @@ def _saddle_like(P, Y, up: bool, tol: float = 0.25) -> bool:
     c, *_ = np.linalg.lstsq(A, np.asarray(Y, dtype=float), rcond=None)
     curv = np.linalg.eigvalsh(np.array([[2 * c[3], c[4]], [c[4], 2 * c[5]]])) * (-1.0 if up else 1.0)
     return bool(curv.max() > 0 and curv.min() < -tol * curv.max())
+
+
+def _angle_from(heading: float, up) -> float:
+    """The heading's angle from the direction ``up`` (counter-clockwise positive, in (-pi, pi])."""
+    return (heading - math.atan2(up[1], up[0]) + math.pi) % (2 * math.pi) - math.pi
+
+
+def _gain_ratio(phi: float, target: float) -> float:
+    """``M_bar / M`` for a robot at angle ``phi`` from the uphill (downhill, for a descent)
+    direction: ``cos(target)``, the law's equilibrium ``target`` right of it; left of it
+    (``0 < phi < 90`` degrees) at most ``RECOVER cos(phi)``, under which the law turns it back."""
+    ratio = math.cos(target)
+    if 0.0 < phi < 0.5 * math.pi:
+        ratio = min(ratio, RECOVER * math.cos(phi))
+    return ratio
 
 
 def _g(v: float) -> str:
@@ -205,6 +260,7 @@ class Scout:
         # the heading rule's state within one climb (reset by `climb`)
         self._held = self._dither = 0
         self._fits: list[tuple[float, float]] = []
+        self._g0 = None  # the gradient `acquire` fitted, for the next climb's first gain
 
     # --- what we know ---------------------------------------------------------------------------
     def _seen(self, part):
@@ -242,11 +298,55 @@ class Scout:
         self.M_top = max(self.M_top, self.M)
         if self.m_floor is None:
             self.m_floor = 1e-3 * self.M + 3.0 * self.r.sensor.noise_std / max(self.rho * math.sqrt(len(part)), 1e-300)
-        if align and self.M > self.m_floor:
+        if not align:
+            self._g0 = g  # the next climb turns the short way up from here
+        elif self.M > self.m_floor:
             turn = (math.atan2(g[1], g[0]) - self.r.pose[2]) % (2.0 * math.pi)
             if turn * self.v / self.K1a > 2 * self.v * self.r.dt:
                 self.r.run(f"ascend(K1={_g(self.K1a)}, K2=1e-9) within {_g(turn / self.K1a)}", [{"kind": "other"}],
                            within=turn / self.K1a + 2 * self.r.dt, note="align")  # fmt: skip
+
+    def acquire(self, max_laps: float = 1.0) -> None:
+        """Find which way is up on a short arc instead of a lap, and face up.
+
+        Turn (an ascent with a negligible K2, at the vehicle's top turn rate: the tightest arc
+        costs the least path) in atoms of ``SEGMENT`` of a turn until the readings' increments
+        spread enough to fit the gradient (`increments_fit`, ``ACQUIRE_SPREAD``: one atom, 45
+        degrees), at most ``max_laps`` turns. Then, unless the gradient lies less than 90 degrees
+        to the right, go on turning (counter-clockwise, the only way this turn goes) until the
+        robot faces it; the next `climb` starts with the gain the heading rule gives for the
+        robot's angle to that gradient, which turns it the rest of the short way (clockwise, by
+        `RECOVER`, when the gradient is to its right). With a noisy sensor the increments of so
+        short an arc are mostly noise: a full lap (`calibrate`, without aligning) instead, whose
+        plane fit serves the climb the same way."""
+        if self.r.sensor.noise_std > 0:
+            self.calibrate(align=False)
+            return
+        wmax = self.r.vehicle.turn_limit
+        rate = wmax if math.isfinite(wmax) else self.K1a
+        seg = SEGMENT * 2.0 * math.pi / rate
+        parts, g = [], None
+        while len(parts) * SEGMENT < max_laps and not self.done:
+            part = self.r.run(f"ascend(K1={_g(rate)}, K2=1e-9) within {_g(seg)}", [{"kind": "other"}],
+                              within=seg + 2 * self.r.dt, note="acquire")  # fmt: skip
+            if part is None:
+                break
+            self._seen(part)
+            parts.append(part)
+            g, status = increments_fit(parts, ACQUIRE_SPREAD)
+            if status == "ok":
+                break
+        if g is None:
+            return
+        self.M = max(float(np.hypot(*g)), 1e-12)
+        self.M_top = max(self.M_top, self.M)
+        if self.m_floor is None:
+            self.m_floor = 1e-3 * self.M
+        self._g0 = g
+        left = (math.atan2(g[1], g[0]) - self.r.pose[2]) % (2.0 * math.pi)  # counter-clockwise to face up
+        if left < 1.5 * math.pi and left / rate > 2 * self.r.dt:
+            self.r.run(f"ascend(K1={_g(rate)}, K2=1e-9) within {_g(left / rate)}", [{"kind": "other"}],
+                       within=left / rate + 2 * self.r.dt, note="face up")  # fmt: skip
 
     def turn(self, angle: float) -> None:
         """Turn on the spot's circle (radius rho) by ``angle`` (counter-clockwise): an ascent with a
@@ -381,32 +481,20 @@ class Scout:
         usable fit, or with one that contradicts a held rate, ``M_bar`` is probed up
         (``PROBE``); while the robot turns hard it stays at least ``RING_FLOOR`` times the
         steepest slope fitted over the last ``RING_MEMORY`` laps."""
-        D, dY = [], []
         noisy = self.r.sensor.noise_std > 0
         need = (NOISY_WINDOW if noisy else WINDOW) * self.rho  # increments double the noise: fit over more
-        got = 0.0
-        for p in reversed(buf):
-            d, y = np.diff(p.points, axis=0), np.diff(p.Y)
-            ok = np.isfinite(y)
-            D.append(d[ok])
-            dY.append(y[ok])
-            got += float(np.hypot(*d[ok].T).sum())
-            if got >= need:
-                break
-        D, dY = np.vstack(D), np.concatenate(dY)
+        g, status = increments_fit(buf, SPREAD, need)
         self._dither = 1 - self._dither
         target = DITHER[self._dither]
-        if len(dY) < 4:
+        if status == "few":
             return PROBE * M_bar, math.nan, M_max
-        lam = np.linalg.eigvalsh(D.T @ D)
-        if not (lam[1] > 0 and lam[0] / lam[1] > SPREAD):
+        if status == "straight":
             # no lateral view (a straight stretch): the law held cos phi = M_bar / M at an angle
             # we cannot see; probe the gain up, faster the longer it holds (a slope that keeps
             # steepening, as in a far tail, outruns a fixed step)
             self._held += 1
             return min(PROBE**self._held, 2.0) * M_bar, math.nan, M_max
         self._held = 0
-        g, *_ = np.linalg.lstsq(D, dY, rcond=None)
         M = max(float(np.hypot(*g)), self.m_floor)
         if noisy:
             # robust to noisy fits, as `_adapt`: the median of the last three, at most x2 per atom
@@ -419,10 +507,7 @@ class Scout:
             # fit that says less has been fooled by a gradient turning along the path (orbiting
             # a top on an isoline, where every increment is ~0); probe up
             return PROBE * M_bar, math.nan, M_max
-        phi = (last.theta[-1] - math.atan2(sign * g[1], sign * g[0]) + math.pi) % (2 * math.pi) - math.pi
-        ratio = math.cos(target)
-        if 0.0 < phi < 0.5 * math.pi:
-            ratio = min(ratio, RECOVER * math.cos(phi))
+        ratio = _gain_ratio(_angle_from(last.theta[-1], sign * g), target)
         self.M = M
         self.M_top = max(self.M_top, M)
         M_max = max(M_max, M)
@@ -454,6 +539,9 @@ class Scout:
         self._fits = []
         seg = SEGMENT if self.climb_rule == "heading" else 0.5
         M_bar = 0.9 * self.M if math.isfinite(self.M) else 1.0
+        if self._g0 is not None and self.climb_rule == "heading":  # fresh from `acquire`: turn the short way
+            M_bar = _gain_ratio(_angle_from(self.r.pose[2], (1.0 if up else -1.0) * self._g0), DITHER[0]) * self.M
+        self._g0 = None
         M_max = self.M if math.isfinite(self.M) else 0.0
         start_path = self.path
         limit = max_path if max_path is not None else math.inf
@@ -531,10 +619,12 @@ class Scout:
                 depth = 0.5 * max(lam, 0.0) * (2.0 * self.rho) ** 2 if math.isfinite(lam) else math.inf
                 noise = 4.0 * self.r.sensor.noise_std / math.sqrt(max(int(near.sum()), 1))  # the fit's error
                 rise = float(np.ptp(Yall[np.isfinite(Yall)])) if np.isfinite(Yall).any() else 0.0
-                if depth < max(noise, 1e-3 * (self.y_hi - self.y_lo)) or rise < min_rise:
+                flat_centre = math.isfinite(depth) and slope * self.rho <= CENTRE_FLAT * depth
+                shallow = depth < (FLAT_DEPTH if flat_centre else SHALLOW) * (self.y_hi - self.y_lo)
+                if depth < noise or shallow or rise < min_rise:
                     # (or the readings hardly moved on the whole climb: a far, flat tail)
                     return "flat", None  # circling where the readings neither rise nor fall around
-                if math.isfinite(lam) and lam * self.rho < BOWL_FLOOR * self.M_top:
+                if not flat_centre and math.isfinite(lam) and lam * self.rho < BOWL_FLOOR * self.M_top:
                     # a bowl so shallow that the slope it gives on the ring, lambda rho, is under 1%
                     # of the steepest slope met: the far tail of a hill (hills' tail at (-4.9,
                     # -0.5): lambda rho = 0.007 M_top), not an extremum (those of the catalogue
