@@ -13,10 +13,12 @@ from .isoline import map_isoline
 from .raster import raster
 from .recon import reconnoitre
 from .result import StrategyResult
+from .seek import seek_extremum
 
 __all__ = [
     "reconnoitre",
     "map_isoline",
+    "seek_extremum",
     "raster",
     "chemotaxis",
     "extremum_seeking",

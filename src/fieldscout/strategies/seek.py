@@ -1,0 +1,71 @@
+"""`seek_extremum`: climb (descend) from anywhere to the nearest maximum (minimum), with the
+gradient primitive alone, knowing nothing of the field.
+
+First find which way is up. With ``acquisition="arc"`` (the default, `Scout.acquire`): a 45
+degree arc at the vehicle's top turn rate, whose readings' increments give the gradient, then a
+turn to face it unless it lies less than 90 degrees to the right (the climb's first gain turns
+the robot that short way). With ``"lap"``: a full calibration lap of radius rho and a turn up the
+fitted gradient (`Scout.calibrate`, as `reconnoitre` and `map_isoline` start). Then climb in
+atoms of 1/8 lap, retuning the gain after each (`Scout.climb`, the heading rule), until the
+robot rings on the limit cycle and the ring's centre is claimed (Corollary 3).
+
+The lap and its turn cost ``2 pi rho`` and on average another ``pi rho``; the arc and its turn
+about a tenth of that on `hills`, where the benchmark's ascent from its start drops from 1.89x
+to 1.4x the steepest-ascent line (`docs/mapping.md`).
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from ..errors import ConfigurationError, did_you_mean
+from ..fields import Box
+from ..mapping import build_map
+from ._driver import Robot
+from ._moves import Scout, noise_tolerant
+from .result import StrategyResult
+
+__all__ = ["seek_extremum"]
+
+ACQUISITIONS = ("arc", "lap")
+
+
+def seek_extremum(field, *, start, up: bool = True, domain=None, budget: float | None = None, vehicle=None,
+                  sensor=None, seed=None, rho: float | None = None, acquisition: str = "arc",
+                  climb_rule: str = "heading", estimator=None) -> StrategyResult:
+    """Ascend (``up``; else descend) from ``start`` to an extremum (see the module doc).
+
+    ``maxima`` (``minima``) holds the one extremum claimed, if any; ``found_at`` the path at which
+    it was claimed. ``params["status"]`` says how the climb ended: ``"new"`` (claimed),
+    ``"edge"`` (left the domain), ``"flat"`` (ringing where the readings do not rise: a plateau,
+    a far tail) or ``"budget"``; ``params["acquired_path"]`` is the path of the acquisition,
+    ``params["extremum"]`` the claimed `Extremum` (with its ring's uncertainty) or None.
+    ``budget`` (default 10 domain diagonals) is the most path it may travel.
+    """
+    if acquisition not in ACQUISITIONS:
+        raise ConfigurationError(f"acquisition must be one of {', '.join(map(repr, ACQUISITIONS))}, got "
+                                 f"{acquisition!r}{did_you_mean(str(acquisition), ACQUISITIONS)}")
+    box = Box.of(domain) or field.bounds
+    budget = float(budget) if budget is not None else 10.0 * box.diagonal
+    robot = Robot(field, start, vehicle=vehicle, sensor=sensor, domain=box, budget=budget, seed=seed,
+                  estimator=estimator if estimator is not None else noise_tolerant(sensor))  # fmt: skip
+    S = Scout(robot, rho=rho if rho is not None else box.diagonal / 150.0, climb_rule=climb_rule)
+    if acquisition == "arc":
+        S.acquire()
+    else:
+        S.calibrate()
+    acquired = robot.path_length
+    status, found = S.climb(up, note="seek " + ("max" if up else "min"))
+    traj = robot.trajectory()
+    m = build_map(traj, domain=box)
+    m.meta.update(strategy="seek_extremum", up=up)
+    xy = np.array([found.xy]) if found is not None else np.zeros((0, 2))
+    at = np.array([found.path]) if found is not None else np.zeros(0)
+    empty = np.zeros((0, 2))
+    return StrategyResult(
+        name="seek_extremum", maxima=xy if up else empty, minima=empty if up else xy, path_length=robot.path_length,
+        duration=robot.t, trajectory=traj, map=m, log=robot.log,
+        found_at={"max": at if up else np.zeros(0), "min": np.zeros(0) if up else at},
+        params={"status": status, "acquired_path": acquired, "rho": S.rho, "acquisition": acquisition,
+                "climb_rule": climb_rule, "extremum": found.extremum if found is not None else None},
+    )  # fmt: skip

@@ -1,0 +1,104 @@
+"""`seek_extremum`: a climb from anywhere, which finds which way is up on a short arc (45 degrees
+at the top turn rate, `Scout.acquire`) instead of a calibration lap, then turns the short way up.
+
+Where the answer is known exactly: on a plane the increments of the readings give its gradient
+exactly and the gradient line is straight; on the radial hill every steepest-ascent line is a
+radius; the bowl's minimum is at (0.5, -0.25)."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+
+import fieldscout as fs
+from fieldscout.errors import ConfigurationError
+from fieldscout.fields.expression import Expression
+from fieldscout.strategies import seek_extremum
+from fieldscout.strategies._moves import increments_fit
+
+VEHICLE = fs.Unicycle(speed=0.25, max_turn_rate=6.0)
+PLANE = Expression("0.3*x", bounds=(-4, 4, -4, 4))  # gradient (0.3, 0): uphill is heading 0
+
+
+def test_the_increments_of_readings_on_a_plane_give_its_gradient_exactly():
+    tr = fs.simulate(Expression("0.3*x - 0.2*y"), "ascend(K1=3, K2=1e-9) within 0.3", start=(0, 0, 1.0),
+                     vehicle=VEHICLE, duration=0.3)  # fmt: skip  # a 52-degree arc
+    g, status = increments_fit([tr], 0.03)
+    assert status == "ok" and np.allclose(g, (0.3, -0.2), atol=1e-9)
+    straight = fs.simulate(Expression("0.3*x - 0.2*y"), "ascend(K1=1e-9, K2=1e-9) within 0.3", start=(0, 0, 1.0),
+                           vehicle=VEHICLE, duration=0.3)  # fmt: skip
+    assert increments_fit([straight], 0.03) == (None, "straight")  # along a line only g . u is seen
+    short = fs.simulate(Expression("0.3*x"), "ascend(K1=3, K2=1e-9) within 0.06", start=(0, 0, 1.0), vehicle=VEHICLE,
+                        duration=0.06)  # fmt: skip
+    assert len(short.t) <= 4 and increments_fit([short], 0.03) == (None, "few")
+
+
+def _heading_from_uphill(r):
+    return np.degrees(np.unwrap(r.trajectory.theta))
+
+
+def test_with_the_gradient_to_its_right_the_robot_turns_back_clockwise_not_round_a_loop():
+    """Heading 20 degrees left of uphill: the arc turns it a further 45 degrees left; the
+    gradient is then 65 degrees to its right, so there is no turn to face it, and the climb's
+    first gain (`RECOVER`) turns it clockwise back onto the slope: the heading never passes 90
+    degrees (a counter-clockwise way round would take it through 360)."""
+    r = seek_extremum(PLANE, start=(-3.0, 0.0, math.radians(20)), vehicle=VEHICLE, rho=0.08, seed=0)
+    assert r.params["status"] == "edge"  # a plane has no top: it leaves the domain uphill
+    h = _heading_from_uphill(r)
+    assert h.max() < 90 and h.min() > -60
+    assert r.trajectory.x[-1] > 3.9  # left by the uphill side
+    rise = r.trajectory.Y[-1] - r.trajectory.Y[0]
+    assert rise / 0.3 / r.path_length > 0.9  # path per rise within 11% of the gradient line's
+
+
+def test_the_arc_and_the_turn_up_cost_a_fraction_of_the_lap():
+    """Facing straight downhill: a 45-degree arc at the top turn rate fits the gradient, then
+    the robot turns on (counter-clockwise, 135 degrees more) to face it: half a turn at the
+    vehicle's minimum radius, against the lap of radius rho and the turn after it."""
+    rho = 0.08
+    arc = seek_extremum(PLANE, start=(-3.0, 0.0, math.pi), vehicle=VEHICLE, rho=rho, seed=0)
+    lap = seek_extremum(PLANE, start=(-3.0, 0.0, math.pi), vehicle=VEHICLE, rho=rho, seed=0, acquisition="lap")
+    half_turn = math.pi * VEHICLE.speed / 6.0
+    assert arc.params["acquired_path"] == pytest.approx(half_turn, abs=3 * 0.25 / 50)  # to a sample or three
+    assert lap.params["acquired_path"] >= 2 * math.pi * rho  # the lap, then the turn up the gradient
+    h = _heading_from_uphill(arc)
+    k = int(round(arc.params["acquired_path"] / (0.25 / 50)))
+    assert abs(h[k] - 360) < 10  # faces up (a whole turn counter-clockwise from facing down, unwrapped: 360)
+    rise = arc.trajectory.Y[-1] - arc.trajectory.Y[0]
+    assert rise / 0.3 / arc.path_length > 0.93  # over the whole run (0.94): the climb pays ~5% (its dither)
+
+
+@pytest.mark.parametrize("k", range(4))
+def test_on_the_radial_hill_every_start_reaches_the_top_within_1_3_times_its_radius(k):
+    """Starts 2 from the top, at four bearings and headings; the optimum is the radius until
+    within 2 rho of the top. Measured 1.07-1.25 with the arc counted."""
+    a = k * math.pi / 2 + 0.3
+    r = seek_extremum(fs.fields.load("radial-gaussian"), start=(2 * math.cos(a), 2 * math.sin(a), a + 1.7 * k),
+                      vehicle=VEHICLE, seed=0)  # fmt: skip
+    rho = r.params["rho"]
+    hit = np.flatnonzero(np.hypot(r.trajectory.x, r.trajectory.y) < 2 * rho)
+    assert len(hit) and 1.0 <= r.trajectory.t[hit[0]] * 0.25 / (2.0 - 2 * rho) <= 1.3
+    assert r.params["status"] == "new" and r.maxima.shape == (1, 2) and np.hypot(*r.maxima[0]) < 0.01
+    assert r.found_at["max"][0] <= r.path_length and len(r.minima) == 0
+
+
+def test_a_descent_finds_the_bowls_minimum():
+    r = seek_extremum(fs.fields.load("bowl"), start=(1.0, 0.5, 0.0), up=False, vehicle=VEHICLE, seed=0)
+    assert r.params["status"] == "new" and len(r.maxima) == 0
+    assert np.hypot(r.minima[0][0] - 0.5, r.minima[0][1] + 0.25) < 0.01
+
+
+def test_a_noisy_sensor_takes_the_full_lap():
+    """The increments of so short an arc would be mostly noise: the plane fit of a lap instead."""
+    sensor = fs.PointSensor(rate=50, noise_std=0.002, seed=1)
+    r = seek_extremum(fs.fields.load("radial-gaussian"), start=(1.5, 0.0, 0.0), vehicle=VEHICLE, sensor=sensor,
+                      seed=0)  # fmt: skip
+    assert r.params["acquired_path"] >= 2 * math.pi * r.params["rho"]
+    assert r.params["status"] == "new" and np.hypot(*r.maxima[0]) < 0.05
+
+
+def test_a_misspelt_acquisition_says_what_it_may_be():
+    with pytest.raises(ConfigurationError, match=r"acquisition must be one of 'arc', 'lap'.*did you mean 'arc'"):
+        seek_extremum(PLANE, start=(0, 0, 0), acquisition="arcs")
