@@ -26,23 +26,28 @@ def test_ascent_rows_are_consistent(ascent_rows):
     opt = by["optimum (steepest-ascent line)"]
     # radial-gaussian: the steepest-ascent line from (2, 1) to the centre is the straight segment
     # (length sqrt 5); the optimum is its part until within 2 rho of the centre
-    rho = float(by["climb: reach (within 2 rho)"]["note"].split("rho ")[1].split(";")[0])
+    seek = by["seek_extremum: reach (within 2 rho)"]
+    rho = float(seek["note"].split("rho ")[1].split(";")[0])
     assert opt["path"] == pytest.approx(5**0.5 - 2 * rho, abs=0.01) and opt["ratio_optimum"] == pytest.approx(1.0)
     assert "the whole line 2.236" in opt["note"]
-    climb = by["climb: reach (within 2 rho)"]
-    assert climb["ratio_optimum"] == pytest.approx(climb["path"] / opt["path"], rel=1e-9)
+    assert seek["ratio_optimum"] == pytest.approx(seek["path"] / opt["path"], rel=1e-9)
+    # the target, the acquisition arc counted; nothing beats the radius to the same circle
+    assert 1.0 <= seek["ratio_optimum"] <= 1.3
+    lap_seek = by["seek_extremum, calibration lap: reach"]
     after = by["climb after the calibration lap: reach"]
-    assert 1.0 <= after["ratio_optimum"] <= 1.3  # the target; nothing beats the radius to the same circle
+    assert 1.0 <= after["ratio_optimum"] <= 1.3
     lap = 2 * math.pi * rho
-    assert after["path"] + lap <= climb["path"] <= after["path"] + 2 * lap  # the lap, and the turn up the slope
-    assert by["climb: localised (ring fitted)"]["ratio_optimum"] == pytest.approx(
-        by["climb: localised (ring fitted)"]["path"] / 5**0.5, rel=1e-3)
-    many = by["climb after the calibration lap: reach, many starts"]
-    assert many["note"].startswith("8 of 8 starts counted")  # every line on a radial hill ends at its top
-    each = [float(v) for v in many["note"].split("each: ")[1].split(", ")]
-    # on a radial hill every steepest-ascent line is a radius: no climb beats it to the circle
-    assert all(1.0 <= v <= 1.3 for v in each) and 1.0 <= many["ratio_optimum"] <= 1.3
-    assert climb["quality"] < 0.05  # the maximum it claims is within eps of the true one
+    assert after["path"] + lap <= lap_seek["path"] <= after["path"] + 2 * lap  # the lap, and the turn up the slope
+    assert seek["path"] < lap_seek["path"]  # the arc and a turn cost less than the lap and a turn
+    loc = by["seek_extremum: localised (ring fitted)"]
+    assert loc["ratio_optimum"] == pytest.approx(loc["path"] / 5**0.5, rel=1e-3)
+    for method in ("seek_extremum: reach, many starts", "climb after the calibration lap: reach, many starts"):
+        many = by[method]
+        assert many["note"].startswith("8 of 8 starts counted")  # every line on a radial hill ends at its top
+        each = [float(v) for v in many["note"].split("each: ")[1].split(", ")]
+        # on a radial hill every steepest-ascent line is a radius: no climb beats it to the circle
+        assert all(1.0 <= v <= 1.3 for v in each) and 1.0 <= many["ratio_optimum"] <= 1.3
+    assert seek["quality"] < 0.05  # the maximum it claims is within eps of the true one
     assert {r["eps"] for r in rows} == {0.05} and {r["task"] for r in rows} == {"ascent"}
 
 

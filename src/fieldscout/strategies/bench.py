@@ -16,13 +16,15 @@ For each field (a `Setup`: domain, start, vehicle, sensor, targets) and each tas
     ``2 eps`` apart), the way a point sensor with no model of the field finds a maximum;
     ``ratio_raster_samples`` is the path over that raster's.
 ``ascent``
-    one climb from the start: path until the robot first comes within ``2 rho`` of the maximum
-    it climbs to (optimum: the steepest-ascent line from the start, gradient flow by scipy,
-    until it comes within ``2 rho`` of that maximum), and until the maximum is localised
-    within ``eps`` (optimum: the whole line). More rows split the cost: the same climb counted
-    from the end of its calibration lap (against the line from there), the same from
-    `ASCENT_STARTS` starts (sums of paths and optima, each start's ratio in the note), and the
-    law alone with fixed gains (Corollary 3's ``K2`` for the start's true slope).
+    `seek_extremum` from the start (its acquisition arc included): path until the robot first
+    comes within ``2 rho`` of the maximum the start's steepest-ascent line ends at (optimum:
+    that line, gradient flow by scipy, until it comes within ``2 rho`` of the maximum), and
+    until the maximum is localised within ``eps`` (optimum: the whole line); the same from
+    `ASCENT_STARTS` starts (sums of paths and optima, each start's ratio in the note). More
+    rows split the cost: `seek_extremum` with a calibration lap instead of the arc (lap
+    included), the same climb counted from the end of its lap (against the line from there;
+    also from `ASCENT_STARTS` starts), and the law alone with fixed gains (Corollary 3's ``K2``
+    for the start's true slope).
 ``isoline``
     map the component of ``{f = level}`` nearest ``level_point`` (the *target*) to Hausdorff at
     most ``hausdorff_frac`` of its diameter. The isoline followers start a tenth of its diameter
@@ -205,30 +207,37 @@ def task_ascent(setup: Setup, seed: int) -> list[dict]:
     from .baselines import chemotaxis, extremum_seeking
 
     fld, box = load(setup.field), setup.box
-    one = _climb_from(setup, seed, fld, box, setup.start)
-    S, robot, f, p_cal, (xc, yc) = one["scout"], one["robot"], one["found"], one["p_cal"], one["after_lap"]
-    r2 = 2.0 * S.rho
     L, end, line = steepest_ascent(fld, setup.start[:2], box=box)
+    arc = _seek_from(setup, seed, fld, box, setup.start, "arc")
+    rho = arc["rho"]
+    r2 = 2.0 * rho
     L2 = length_until_within(line, end, r2)
-    Lc2, end_c = one["optimum"], one["end"]
     rows = []
-    tr = robot.trajectory()
-    p_reach = _reach(tr, end, r2, setup.speed)
-    err = math.hypot(f.extremum.x - end[0], f.extremum.y - end[1]) if f is not None else math.inf
-    p_loc = f.path if f is not None and err <= setup.eps else math.inf
-    rows.append(_row(setup, "ascent", "climb: reach (within 2 rho)", p_reach, setup.speed, optimum=L2,
-                     quality=err, note=f"rho {S.rho:.3g}; calibration lap included; optimum: the steepest-ascent "
-                                       f"line until within 2 rho of its maximum"))  # fmt: skip
-    rows.append(_row(setup, "ascent", "climb: localised (ring fitted)", p_loc, setup.speed, optimum=L, quality=err,
-                     note="optimum: the whole steepest-ascent line"))  # fmt: skip
-    same = math.hypot(end_c[0] - end[0], end_c[1] - end[1]) < r2
+    f = arc["result"].params["extremum"]
+    err = math.hypot(f.x - end[0], f.y - end[1]) if f is not None else math.inf
+    found_at = arc["result"].found_at["max"]
+    p_loc = float(found_at[0]) if len(found_at) and err <= setup.eps else math.inf
+    rows.append(_row(setup, "ascent", "seek_extremum: reach (within 2 rho)", _reach(arc["trajectory"], end, r2,
+                                                                                    setup.speed),
+                     setup.speed, optimum=L2, quality=err,
+                     note=f"rho {rho:.3g}; the acquisition (arc and turn up, {arc['p_acq']:.3g}) included; optimum: "
+                          f"the steepest-ascent line until within 2 rho of its maximum"))  # fmt: skip
+    rows.append(_row(setup, "ascent", "seek_extremum: localised (ring fitted)", p_loc, setup.speed, optimum=L,
+                     quality=err, note="optimum: the whole steepest-ascent line"))  # fmt: skip
+    rows.append(_ascent_from_many(setup, seed, fld, box, "arc"))
+    lap = _seek_from(setup, seed, fld, box, setup.start, "lap")
+    tr, p_cal, (xc, yc) = lap["trajectory"], lap["p_acq"], lap["acquired_at"]
+    rows.append(_row(setup, "ascent", "seek_extremum, calibration lap: reach", _reach(tr, end, r2, setup.speed),
+                     setup.speed, optimum=L2,
+                     note=f"acquisition='lap': one lap and a turn up the fitted gradient ({p_cal:.3g}) included"))
+    same = math.hypot(lap["end"][0] - end[0], lap["end"][1] - end[1]) < r2
     p_after = _reach(tr, end, r2, setup.speed, after=p_cal) - p_cal
     rows.append(_row(setup, "ascent", "climb after the calibration lap: reach", p_after if same else math.inf,
-                     setup.speed, optimum=Lc2, quality=err,
+                     setup.speed, optimum=lap["optimum"],
                      note=f"from ({xc:.4g}, {yc:.4g}), calibrated and heading up the fitted gradient; optimum: "
-                          f"its own steepest-ascent line until within 2 rho, {Lc2:.4g}"))  # fmt: skip
-    rows.append(_ascent_from_many(setup, seed, fld, box))
-    rows.append(_fixed_gain_ascent(setup, seed, fld, box, S.rho, L2, end))
+                          f"its own steepest-ascent line until within 2 rho, {lap['optimum']:.4g}"))  # fmt: skip
+    rows.append(_ascent_from_many(setup, seed, fld, box, "lap"))
+    rows.append(_fixed_gain_ascent(setup, seed, fld, box, rho, L2, end))
     for name, fn in (("extremum seeking", extremum_seeking), ("chemotaxis", chemotaxis)):
         r = fn(fld, start=setup.start, domain=box, budget=20 * L + 10 * box.diagonal / 10, vehicle=setup.vehicle(),
                sensor=setup.sensor(seed), seed=seed)  # fmt: skip
@@ -241,7 +250,7 @@ def task_ascent(setup: Setup, seed: int) -> list[dict]:
     return rows
 
 
-#: how many starts the many-starts ascent row climbs from (the setup's start, then seeded ones)
+#: how many starts the many-starts ascent rows climb from (the setup's start, then seeded ones)
 ASCENT_STARTS = 8
 
 
@@ -252,53 +261,64 @@ def _reach(traj, point, r: float, speed: float, after: float = 0.0) -> float:
     return float(traj.t[hit[0]] * speed) if len(hit) else math.inf
 
 
-def _climb_from(setup: Setup, seed: int, fld, box: Box, start, *, max_path=None) -> dict:
-    """Calibrate at ``start`` and climb once; with the steepest-ascent line from where the
-    calibration lap ended (its length until within ``2 rho`` of its maximum, and that maximum)."""
-    from ._driver import Robot
-    from ._moves import Scout
-
-    robot = Robot(fld, start, vehicle=setup.vehicle(), sensor=setup.sensor(seed), domain=box, seed=seed,
-                  budget=10 * box.diagonal)  # fmt: skip
-    S = Scout(robot, rho=setup.rho if setup.rho is not None else box.diagonal / 150.0)
-    S.calibrate()
-    p_cal, (xc, yc, _) = robot.path_length, robot.pose
-    _, end_c, line_c = steepest_ascent(fld, (xc, yc), box=box)
-    out = {"scout": S, "robot": robot, "p_cal": p_cal, "after_lap": (xc, yc), "end": end_c,
-           "optimum": length_until_within(line_c, end_c, 2.0 * S.rho)}  # fmt: skip
-    lim = None if max_path is None else max_path(out["optimum"], S.rho)
-    _, out["found"] = S.climb(True, max_path=lim)
-    return out
+def _rho(setup: Setup, box: Box) -> float:
+    """The ring radius the strategies get (they raise it to 1.25x the vehicle's turn radius)."""
+    rho = setup.rho if setup.rho is not None else box.diagonal / 150.0
+    return max(rho, 1.25 * setup.speed / setup.max_turn_rate) if setup.max_turn_rate else rho
 
 
-def _ascent_from_many(setup: Setup, seed: int, fld, box: Box) -> dict:
-    """The climb after its calibration lap from `ASCENT_STARTS` starts (the setup's, then
-    uniform ones of a seeded generator). A start counts when its steepest-ascent line ends at
-    a maximum more than ``rho`` inside the domain and its length until within ``2 rho`` of it is
-    at least ``8 rho`` (shorter climbs are mostly the lap's business); which starts count
-    depends on the field only, not on how the climb went (a climb that never arrives counts,
-    as inf). Path and optimum are sums over the starts counted (so the ratio is the overall
-    one); the note gives the median and each start's ratio (the line is not a lower bound: a
-    climb may cut the corner of a curving one)."""
+def _seek_from(setup: Setup, seed: int, fld, box: Box, start, acquisition: str, budget=None) -> dict:
+    """`seek_extremum` from ``start``, with where its acquisition ended and the steepest-ascent
+    line from there (its length until within ``2 rho`` of its maximum, and that maximum)."""
+    from .seek import seek_extremum
+
+    r = seek_extremum(fld, start=start, domain=box, budget=budget, vehicle=setup.vehicle(), sensor=setup.sensor(seed),
+                      seed=seed, rho=_rho(setup, box), acquisition=acquisition)  # fmt: skip
+    tr, p_acq, rho = r.trajectory, r.params["acquired_path"], r.params["rho"]
+    k = min(int(np.searchsorted(tr.t * setup.speed, p_acq - 1e-9)), len(tr.t) - 1)
+    at = (float(tr.x[k]), float(tr.y[k]))
+    _, end, line = steepest_ascent(fld, at, box=box)
+    return {"result": r, "trajectory": tr, "rho": rho, "p_acq": p_acq, "acquired_at": at, "end": end,
+            "optimum": length_until_within(line, end, 2.0 * rho)}  # fmt: skip
+
+
+def _ascent_from_many(setup: Setup, seed: int, fld, box: Box, acquisition: str) -> dict:
+    """`seek_extremum` from `ASCENT_STARTS` starts (the setup's, then uniform ones of a seeded
+    generator): with ``acquisition="arc"`` its path from the start against the start's own
+    steepest-ascent line; with ``"lap"`` its path after the calibration lap against the line
+    from where the lap ended. A start counts when that line ends at a maximum more than ``rho``
+    inside the domain and its length until within ``2 rho`` of it is at least ``8 rho``
+    (shorter climbs are mostly the acquisition's business); which starts count does not depend
+    on how the climb went (a climb that never arrives there counts, as inf: also one that
+    reaches another maximum). Path and optimum are sums over the starts counted (so the ratio
+    is the overall one); the note gives the median and each start's ratio (the line is not a
+    lower bound: a climb may cut the corner of a curving one)."""
+    method = ("seek_extremum: reach, many starts" if acquisition == "arc" else
+              "climb after the calibration lap: reach, many starts")  # fmt: skip
+    rho = _rho(setup, box)
     ratios, paths, opts = [], [], []
     for st in ascent_starts(box, ASCENT_STARTS, seed + 1, first=setup.start):
-        one = _climb_from(setup, seed, fld, box, st, max_path=lambda L, rho: 6.0 * L + 20.0 * rho)
-        rho, end = one["scout"].rho, one["end"]
+        L, end, line = steepest_ascent(fld, st[:2], box=box)
+        budget = 6.0 * L + 40.0 * rho  # room for the lap, then 6x the line (a climb that orbits gives up)
+        one = _seek_from(setup, seed, fld, box, st, acquisition, budget=budget)
+        after = one["p_acq"] if acquisition == "lap" else 0.0
+        if acquisition == "lap":
+            end, opt = one["end"], one["optimum"]
+        else:
+            opt = length_until_within(line, end, 2.0 * rho)
         inner = min(end[0] - box.xmin, box.xmax - end[0], end[1] - box.ymin, box.ymax - end[1]) > rho
-        if not inner or one["optimum"] < 8.0 * rho:
+        if not inner or opt < 8.0 * rho:
             continue
-        p = _reach(one["robot"].trajectory(), end, 2.0 * rho, setup.speed, after=one["p_cal"]) - one["p_cal"]
-        ratios.append(p / one["optimum"])
+        p = _reach(one["trajectory"], end, 2.0 * rho, setup.speed, after=after) - after
+        ratios.append(p / opt)
         paths.append(p)
-        opts.append(one["optimum"])
+        opts.append(opt)
     q = np.array(ratios)
     if not len(q):
-        return _row(setup, "ascent", "climb after the calibration lap: reach, many starts", math.inf, setup.speed,
-                    note="no start counted")  # fmt: skip
+        return _row(setup, "ascent", method, math.inf, setup.speed, note="no start counted")
     note = (f"{len(q)} of {ASCENT_STARTS} starts counted; median ratio {np.median(q):.3g}, worst {q.max():.3g}, "
             f"{int(np.sum(q <= 1.3))}/{len(q)} within 1.3; each: " + ", ".join(f"{v:.3g}" for v in q))
-    return _row(setup, "ascent", "climb after the calibration lap: reach, many starts", float(np.sum(paths)),
-                setup.speed, optimum=float(np.sum(opts)), note=note)  # fmt: skip
+    return _row(setup, "ascent", method, float(np.sum(paths)), setup.speed, optimum=float(np.sum(opts)), note=note)
 
 
 def _fixed_gain_ascent(setup: Setup, seed: int, fld, box: Box, rho: float, L: float, end) -> dict:
