@@ -55,19 +55,22 @@ def test_with_the_gradient_to_its_right_the_robot_turns_back_clockwise_not_round
 
 def test_the_arc_and_the_turn_up_cost_a_fraction_of_the_lap():
     """Facing straight downhill: a 45-degree arc at the top turn rate fits the gradient, then
-    the robot turns on (counter-clockwise, 135 degrees more) to face it: half a turn at the
-    vehicle's minimum radius, against the lap of radius rho and the turn after it."""
+    the robot turns on (counter-clockwise, 120 degrees more) to head 15 degrees right of it,
+    where the climb's law settles: 165 degrees at the vehicle's minimum radius, against the
+    lap of radius rho and the turn after it."""
+    from fieldscout.strategies._moves import DITHER
+
     rho = 0.08
     arc = seek_extremum(PLANE, start=(-3.0, 0.0, math.pi), vehicle=VEHICLE, rho=rho, seed=0)
     lap = seek_extremum(PLANE, start=(-3.0, 0.0, math.pi), vehicle=VEHICLE, rho=rho, seed=0, acquisition="lap")
-    half_turn = math.pi * VEHICLE.speed / 6.0
-    assert arc.params["acquired_path"] == pytest.approx(half_turn, abs=3 * 0.25 / 50)  # to a sample or three
+    turned = (math.pi - DITHER[0]) * VEHICLE.speed / 6.0
+    assert arc.params["acquired_path"] == pytest.approx(turned, abs=3 * 0.25 / 50)  # to a sample or three
     assert lap.params["acquired_path"] >= 2 * math.pi * rho  # the lap, then the turn up the gradient
     h = _heading_from_uphill(arc)
     k = int(round(arc.params["acquired_path"] / (0.25 / 50)))
-    assert abs(h[k] - 360) < 10  # faces up (a whole turn counter-clockwise from facing down, unwrapped: 360)
+    assert abs(h[k] - (360 - math.degrees(DITHER[0]))) < 3  # a whole turn from facing down, less 15 degrees
     rise = arc.trajectory.Y[-1] - arc.trajectory.Y[0]
-    assert rise / 0.3 / arc.path_length > 0.93  # over the whole run (0.94): the climb pays ~5% (its dither)
+    assert rise / 0.3 / arc.path_length > 0.94  # over the whole run: the climb pays ~5% (its dither)
 
 
 @pytest.mark.parametrize("k", range(4))
@@ -90,13 +93,45 @@ def test_a_descent_finds_the_bowls_minimum():
     assert np.hypot(r.minima[0][0] - 0.5, r.minima[0][1] + 0.25) < 0.01
 
 
+@pytest.mark.parametrize("start", [(1.0, 0.5, math.pi), (1.5, -1.5, 2.0)])
+def test_a_descent_is_the_ascent_of_the_negated_field(start):
+    """The descent law on f is the ascent law on -f (eq. 27 with the sign of Y' flipped), and
+    everything the strategy decides (which way is down, the gains, the claim) mirrors: the same
+    path to rounding, the same point claimed (a minimum of f, a maximum of -f)."""
+    bowl = "(x - 0.5)**2 + 2*(y + 0.25)**2"
+    down = seek_extremum(Expression(bowl, bounds=(-2, 2, -2, 2)), start=start, up=False, vehicle=VEHICLE, seed=0)
+    up = seek_extremum(Expression(f"-({bowl})", bounds=(-2, 2, -2, 2)), start=start, vehicle=VEHICLE, seed=0)
+    assert len(down.trajectory.t) == len(up.trajectory.t)
+    assert np.allclose(down.trajectory.points, up.trajectory.points, atol=1e-7)
+    assert np.allclose(down.minima, up.maxima, atol=1e-7) and down.minima.shape == (1, 2)
+
+
 def test_a_noisy_sensor_takes_the_full_lap():
-    """The increments of so short an arc would be mostly noise: the plane fit of a lap instead."""
+    """The increments of so short an arc would be mostly noise: the plane fit of a lap instead,
+    without the turn up after it (the climb's first gain does that)."""
     sensor = fs.PointSensor(rate=50, noise_std=0.002, seed=1)
     r = seek_extremum(fs.fields.load("radial-gaussian"), start=(1.5, 0.0, 0.0), vehicle=VEHICLE, sensor=sensor,
                       seed=0)  # fmt: skip
+    notes = [e["note"] for e in r.log]
+    assert notes[0] == "calibrate" and "acquire" not in notes and "align" not in notes and "face up" not in notes
     assert r.params["acquired_path"] >= 2 * math.pi * r.params["rho"]
     assert r.params["status"] == "new" and np.hypot(*r.maxima[0]) < 0.05
+
+
+def test_a_sensor_that_drops_most_readings_falls_back_to_the_lap():
+    """95% of readings dropped: a whole turn of arcs gives too few increments to fit, so the lap
+    (whose plane fit takes what readings there are); the run goes on to its budget, no error."""
+    sensor = fs.PointSensor(rate=50, dropout=0.95, seed=1)
+    r = seek_extremum(fs.fields.load("radial-gaussian"), start=(1.5, 0.0, 0.0), vehicle=VEHICLE, sensor=sensor,
+                      seed=0, budget=5)  # fmt: skip
+    notes = [e["note"] for e in r.log]
+    assert notes[:9] == ["acquire"] * 8 + ["calibrate"]
+    assert r.params["status"] == "budget" and r.path_length == pytest.approx(5.0)
+
+
+def test_a_constant_field_has_no_extremum():
+    r = seek_extremum(Expression("0*x + 1", bounds=(-2, 2, -2, 2)), start=(0, 0, 0), vehicle=VEHICLE, seed=0, budget=20)
+    assert r.params["status"] == "flat" and len(r.maxima) == 0
 
 
 def test_a_misspelt_acquisition_says_what_it_may_be():

@@ -126,11 +126,11 @@ def increments_fit(parts, min_spread: float, path: float = math.inf):
     over a window of increments follows the gradient where it is."""
     D, dY, got = [], [], 0.0
     for p in reversed(parts):
-        d, y = np.diff(p.points, axis=0), np.diff(p.Y)
-        ok = np.isfinite(y)
-        D.append(d[ok])
-        dY.append(y[ok])
-        got += float(np.hypot(*d[ok].T).sum())
+        ok = np.isfinite(p.Y)  # increments between successive valid readings (a sensor may drop some)
+        d, y = np.diff(p.points[ok], axis=0), np.diff(p.Y[ok])
+        D.append(d)
+        dY.append(y)
+        got += float(np.hypot(*d.T).sum())
         if got >= path:
             break
     D, dY = np.vstack(D), np.concatenate(dY)
@@ -204,6 +204,13 @@ def _gain_ratio(phi: float, target: float) -> float:
     return ratio
 
 
+def ring_radius(rho: float, vehicle) -> float:
+    """The ascent ring radius a strategy runs with for a requested ``rho``: at least 1.25 times the
+    vehicle's minimum turn radius (a ring the vehicle could only just turn is no limit cycle)."""
+    wmax = vehicle.turn_limit
+    return max(rho, 1.25 * vehicle.speed / wmax) if math.isfinite(wmax) else rho
+
+
 def _g(v: float) -> str:
     return f"{float(v):.9g}"
 
@@ -244,8 +251,7 @@ class Scout:
         self.climb_rule = climb_rule
         self.r = robot
         self.v = robot.speed
-        wmax = robot.vehicle.turn_limit
-        self.rho = max(rho, 1.25 * self.v / wmax) if math.isfinite(wmax) else rho
+        self.rho = ring_radius(rho, robot.vehicle)
         self.K1a = self.v / self.rho
         self.wn = isoline_bandwidth * self.v / self.rho
         self.zeta = zeta
@@ -306,19 +312,21 @@ class Scout:
                 self.r.run(f"ascend(K1={_g(self.K1a)}, K2=1e-9) within {_g(turn / self.K1a)}", [{"kind": "other"}],
                            within=turn / self.K1a + 2 * self.r.dt, note="align")  # fmt: skip
 
-    def acquire(self, max_laps: float = 1.0) -> None:
-        """Find which way is up on a short arc instead of a lap, and face up.
+    def acquire(self, up: bool = True, max_laps: float = 1.0) -> None:
+        """Find which way is up (``up``; down for a descent) on a short arc instead of a lap, and
+        face that way.
 
         Turn (an ascent with a negligible K2, at the vehicle's top turn rate: the tightest arc
         costs the least path) in atoms of ``SEGMENT`` of a turn until the readings' increments
         spread enough to fit the gradient (`increments_fit`, ``ACQUIRE_SPREAD``: one atom, 45
-        degrees), at most ``max_laps`` turns. Then, unless the gradient lies less than 90 degrees
+        degrees), at most ``max_laps`` turns. Then, unless the way up lies less than 90 degrees
         to the right, go on turning (counter-clockwise, the only way this turn goes) until the
-        robot faces it; the next `climb` starts with the gain the heading rule gives for the
-        robot's angle to that gradient, which turns it the rest of the short way (clockwise, by
-        `RECOVER`, when the gradient is to its right). With a noisy sensor the increments of so
-        short an arc are mostly noise: a full lap (`calibrate`, without aligning) instead, whose
-        plane fit serves the climb the same way."""
+        robot heads ``DITHER[0]`` right of it, where the climb's law settles; the next `climb`
+        starts with the gain the heading rule gives for the robot's angle to that gradient,
+        which turns it the rest of the short way (clockwise, by `RECOVER`, when the way up is
+        to its right). With a noisy sensor the increments of so short an arc are mostly noise,
+        and a sensor may drop so many readings that no fit comes: a full lap (`calibrate`,
+        without aligning) instead, whose plane fit serves the climb the same way."""
         if self.r.sensor.noise_std > 0:
             self.calibrate(align=False)
             return
@@ -337,14 +345,18 @@ class Scout:
             if status == "ok":
                 break
         if g is None:
+            if not self.done:
+                self.calibrate(align=False)
             return
         self.M = max(float(np.hypot(*g)), 1e-12)
         self.M_top = max(self.M_top, self.M)
         if self.m_floor is None:
             self.m_floor = 1e-3 * self.M
         self._g0 = g
-        left = (math.atan2(g[1], g[0]) - self.r.pose[2]) % (2.0 * math.pi)  # counter-clockwise to face up
-        if left < 1.5 * math.pi and left / rate > 2 * self.r.dt:
+        way = g if up else -g
+        ahead = (math.atan2(way[1], way[0]) - self.r.pose[2]) % (2.0 * math.pi)  # counter-clockwise to face it
+        left = ahead - DITHER[0]  # ... to head DITHER[0] right of it
+        if ahead < 1.5 * math.pi and left / rate > 2 * self.r.dt:
             self.r.run(f"ascend(K1={_g(rate)}, K2=1e-9) within {_g(left / rate)}", [{"kind": "other"}],
                        within=left / rate + 2 * self.r.dt, note="face up")  # fmt: skip
 
@@ -621,8 +633,9 @@ class Scout:
                 rise = float(np.ptp(Yall[np.isfinite(Yall)])) if np.isfinite(Yall).any() else 0.0
                 flat_centre = math.isfinite(depth) and slope * self.rho <= CENTRE_FLAT * depth
                 shallow = depth < (FLAT_DEPTH if flat_centre else SHALLOW) * (self.y_hi - self.y_lo)
-                if depth < noise or shallow or rise < min_rise:
-                    # (or the readings hardly moved on the whole climb: a far, flat tail)
+                if depth < noise or shallow or rise < min_rise or rise <= noise:
+                    # (or the readings hardly moved on the whole climb: a far, flat tail; or not at
+                    # all: a constant field, around which no bowl can be fitted, lambda NaN)
                     return "flat", None  # circling where the readings neither rise nor fall around
                 if not flat_centre and math.isfinite(lam) and lam * self.rho < BOWL_FLOOR * self.M_top:
                     # a bowl so shallow that the slope it gives on the ring, lambda rho, is under 1%

@@ -220,7 +220,7 @@ def task_ascent(setup: Setup, seed: int) -> list[dict]:
     rows.append(_row(setup, "ascent", "seek_extremum: reach (within 2 rho)", _reach(arc["trajectory"], end, r2,
                                                                                     setup.speed),
                      setup.speed, optimum=L2, quality=err,
-                     note=f"rho {rho:.3g}; the acquisition (arc and turn up, {arc['p_acq']:.3g}) included; optimum: "
+                     note=f"rho {rho:.3g}; the acquisition ({arc['how']}, {arc['p_acq']:.3g}) included; optimum: "
                           f"the steepest-ascent line until within 2 rho of its maximum"))  # fmt: skip
     rows.append(_row(setup, "ascent", "seek_extremum: localised (ring fitted)", p_loc, setup.speed, optimum=L,
                      quality=err, note="optimum: the whole steepest-ascent line"))  # fmt: skip
@@ -262,24 +262,29 @@ def _reach(traj, point, r: float, speed: float, after: float = 0.0) -> float:
 
 
 def _rho(setup: Setup, box: Box) -> float:
-    """The ring radius the strategies get (they raise it to 1.25x the vehicle's turn radius)."""
-    rho = setup.rho if setup.rho is not None else box.diagonal / 150.0
-    return max(rho, 1.25 * setup.speed / setup.max_turn_rate) if setup.max_turn_rate else rho
+    """The ring radius the strategies run with for this setup."""
+    from ._moves import ring_radius
+
+    return ring_radius(setup.rho if setup.rho is not None else box.diagonal / 150.0, setup.vehicle())
 
 
 def _seek_from(setup: Setup, seed: int, fld, box: Box, start, acquisition: str, budget=None) -> dict:
-    """`seek_extremum` from ``start``, with where its acquisition ended and the steepest-ascent
-    line from there (its length until within ``2 rho`` of its maximum, and that maximum)."""
+    """`seek_extremum` from ``start``; with ``acquisition="lap"`` also where its lap (and turn)
+    ended and the steepest-ascent line from there (its length until within ``2 rho`` of its
+    maximum, and that maximum)."""
     from .seek import seek_extremum
 
     r = seek_extremum(fld, start=start, domain=box, budget=budget, vehicle=setup.vehicle(), sensor=setup.sensor(seed),
                       seed=seed, rho=_rho(setup, box), acquisition=acquisition)  # fmt: skip
     tr, p_acq, rho = r.trajectory, r.params["acquired_path"], r.params["rho"]
-    k = min(int(np.searchsorted(tr.t * setup.speed, p_acq - 1e-9)), len(tr.t) - 1)
-    at = (float(tr.x[k]), float(tr.y[k]))
-    _, end, line = steepest_ascent(fld, at, box=box)
-    return {"result": r, "trajectory": tr, "rho": rho, "p_acq": p_acq, "acquired_at": at, "end": end,
-            "optimum": length_until_within(line, end, 2.0 * rho)}  # fmt: skip
+    out = {"result": r, "trajectory": tr, "rho": rho, "p_acq": p_acq,
+           "how": "a lap" if any(e.get("note") == "calibrate" for e in r.log) else "arc and turn up"}  # fmt: skip
+    if acquisition == "lap":
+        k = min(int(np.searchsorted(tr.t * setup.speed, p_acq - 1e-9)), len(tr.t) - 1)
+        out["acquired_at"] = at = (float(tr.x[k]), float(tr.y[k]))
+        _, out["end"], line = steepest_ascent(fld, at, box=box)
+        out["optimum"] = length_until_within(line, out["end"], 2.0 * rho)
+    return out
 
 
 def _ascent_from_many(setup: Setup, seed: int, fld, box: Box, acquisition: str) -> dict:

@@ -1,13 +1,15 @@
-"""`seek_extremum`: climb (descend) from anywhere to the nearest maximum (minimum), with the
-gradient primitive alone, knowing nothing of the field.
+"""`seek_extremum`: climb (descend) from anywhere to a maximum (minimum), the one its climb leads
+to, with the gradient primitive alone, knowing nothing of the field.
 
 First find which way is up. With ``acquisition="arc"`` (the default, `Scout.acquire`): a 45
 degree arc at the vehicle's top turn rate, whose readings' increments give the gradient, then a
-turn to face it unless it lies less than 90 degrees to the right (the climb's first gain turns
-the robot that short way). With ``"lap"``: a full calibration lap of radius rho and a turn up the
-fitted gradient (`Scout.calibrate`, as `reconnoitre` and `map_isoline` start). Then climb in
-atoms of 1/8 lap, retuning the gain after each (`Scout.climb`, the heading rule), until the
-robot rings on the limit cycle and the ring's centre is claimed (Corollary 3).
+turn to head just right of it (where the law settles) unless it lies less than 90 degrees to the
+right (the climb's first gain turns the robot that short way); with a noisy sensor, or one that
+drops so many readings that no fit comes, a lap instead. With ``"lap"``: a full calibration lap
+of radius rho and a turn up the fitted gradient (`Scout.calibrate`, as `reconnoitre` and
+`map_isoline` start). Then climb in atoms of 1/8 lap, retuning the gain after each
+(`Scout.climb`, the heading rule), until the robot rings on the limit cycle and the ring's
+centre is claimed (Corollary 3).
 
 The lap and its turn cost ``2 pi rho`` and on average another ``pi rho``; the arc and its turn
 about a tenth of that on `hills`, where the benchmark's ascent from its start drops from 1.89x
@@ -51,7 +53,7 @@ def seek_extremum(field, *, start, up: bool = True, domain=None, budget: float |
                   estimator=estimator if estimator is not None else noise_tolerant(sensor))  # fmt: skip
     S = Scout(robot, rho=rho if rho is not None else box.diagonal / 150.0, climb_rule=climb_rule)
     if acquisition == "arc":
-        S.acquire()
+        S.acquire(up)
     else:
         S.calibrate()
     acquired = robot.path_length
