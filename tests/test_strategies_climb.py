@@ -126,20 +126,20 @@ def test_ascent_yardsticks():
 
 
 def test_saddle_like_tells_a_tail_from_a_top():
-    """`_saddle_like` (the claim test that rejects a ring in a hill's tail): a quadratic bowl
+    """`saddle_like` (the claim test that rejects a ring in a hill's tail): a quadratic bowl
     around a ring's centre is a top (False), one that curves down along x but up along y is not
     (True), and offsets that do not spread in 2-D cannot tell (False)."""
-    from fieldscout.strategies._moves import _saddle_like
+    from fieldscout.strategies._fits import saddle_like
 
     rng = np.random.default_rng(0)
     P = rng.uniform(-1, 1, (200, 2))
     x, y = P.T
-    assert not _saddle_like(P, 1 - x**2 - 2 * y**2, up=True)
-    assert _saddle_like(P, 1 - x**2 + 0.5 * y**2, up=True)
-    assert not _saddle_like(P, x**2 + y**2, up=False) and _saddle_like(P, x**2 - y**2, up=False)
-    assert not _saddle_like(P, 1 - x**2 + 0.1 * y**2, up=True)  # within the tolerance: a ridge-like top
+    assert not saddle_like(P, 1 - x**2 - 2 * y**2, up=True)
+    assert saddle_like(P, 1 - x**2 + 0.5 * y**2, up=True)
+    assert not saddle_like(P, x**2 + y**2, up=False) and saddle_like(P, x**2 - y**2, up=False)
+    assert not saddle_like(P, 1 - x**2 + 0.1 * y**2, up=True)  # within the tolerance: a ridge-like top
     line = np.column_stack([np.linspace(-1, 1, 50), np.zeros(50)])
-    assert not _saddle_like(line, -(line[:, 0] ** 2), up=True)
+    assert not saddle_like(line, -(line[:, 0] ** 2), up=True)
 
 
 @pytest.mark.parametrize("start", [(-1.5, 1.5, 2.36), (-1.0, 1.5, 2.0), (1.5, 1.5, 0.8), (-1.5, -1.5, -2.3)])

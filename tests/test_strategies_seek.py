@@ -16,7 +16,7 @@ import fieldscout as fs
 from fieldscout.errors import ConfigurationError
 from fieldscout.fields.expression import Expression
 from fieldscout.strategies import seek_extremum
-from fieldscout.strategies._moves import increments_fit
+from fieldscout.strategies._fits import increments_fit
 
 VEHICLE = fs.Unicycle(speed=0.25, max_turn_rate=6.0)
 PLANE = Expression("0.3*x", bounds=(-4, 4, -4, 4))  # gradient (0.3, 0): uphill is heading 0
