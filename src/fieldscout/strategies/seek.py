@@ -12,8 +12,9 @@ of radius rho and a turn up the fitted gradient (`Scout.calibrate`, as `reconnoi
 centre is claimed (Corollary 3).
 
 The lap and its turn cost ``2 pi rho`` and on average another ``pi rho``; the arc and its turn
-about a tenth of that on `hills`, where the benchmark's ascent from its start drops from 1.89x
-to 1.4x the steepest-ascent line (`docs/mapping.md`).
+cost a path of 0.10-0.21 on the benchmark's fields against 0.54-1.16, and the ascent from the
+benchmark starts drops from 1.44-2.01x the steepest-ascent line to 1.14-1.48x
+(`docs/mapping.md`).
 """
 
 from __future__ import annotations
