@@ -16,9 +16,9 @@ For each field (a `Setup`: domain, start, vehicle, sensor, targets) and each tas
     ``2 eps`` apart), the way a point sensor with no model of the field finds a maximum;
     ``ratio_raster_samples`` is the path over that raster's.
 ``ascent``
-    `seek_extremum` from the start (its acquisition arc included): path until the robot first
-    comes within ``2 rho`` of the maximum the start's steepest-ascent line ends at (optimum:
-    that line, gradient flow by scipy, until it comes within ``2 rho`` of the maximum), and
+    `seek_extremum` from the start (its acquisition, arc and turn up, included): path until the
+    robot first comes within ``2 rho`` of the maximum the start's steepest-ascent line ends at
+    (optimum: that line, gradient flow by scipy, until it comes within ``2 rho`` of the maximum), and
     until the maximum is localised within ``eps`` (optimum: the whole line); the same from
     `ASCENT_STARTS` starts (sums of paths and optima, each start's ratio in the note). More
     rows split the cost: `seek_extremum` with a calibration lap instead of the arc (lap
