@@ -215,10 +215,7 @@ class Scout:
         if not align:
             self._g0 = g  # the next climb turns the short way up from here
         elif self.M > self.m_floor:
-            turn = (math.atan2(g[1], g[0]) - self.r.pose[2]) % (2.0 * math.pi)
-            if turn * self.v / self.K1a > 2 * self.v * self.r.dt:
-                self.r.run(f"ascend(K1={_g(self.K1a)}, K2=1e-9) within {_g(turn / self.K1a)}", [{"kind": "other"}],
-                           within=turn / self.K1a + 2 * self.r.dt, note="align")  # fmt: skip
+            self.turn((math.atan2(g[1], g[0]) - self.r.pose[2]) % (2.0 * math.pi), note="align")
 
     def acquire(self, up: bool = True, max_laps: float = 1.0) -> None:
         """Find which way is up (``up``; down for a descent) on a short arc instead of a lap, and
@@ -264,17 +261,18 @@ class Scout:
         way = g if up else -g
         ahead = (math.atan2(way[1], way[0]) - self.r.pose[2]) % (2.0 * math.pi)  # counter-clockwise to face it
         left = ahead - DITHER[0]  # ... to head DITHER[0] right of it
-        if ahead < 1.5 * math.pi and left / rate > 2 * self.r.dt:
-            self.r.run(f"ascend(K1={_g(rate)}, K2=1e-9) within {_g(left / rate)}", [{"kind": "other"}],
-                       within=left / rate + 2 * self.r.dt, note="face up")  # fmt: skip
+        if ahead < 1.5 * math.pi and left > 0:
+            self.turn(left, rate=rate, note="face up")
 
-    def turn(self, angle: float) -> None:
-        """Turn on the spot's circle (radius rho) by ``angle`` (counter-clockwise): an ascent with a
-        negligible K2, timed."""
-        T = abs(angle) / self.K1a
+    def turn(self, angle: float, *, rate: float | None = None, note: str = "turn") -> None:
+        """Turn by ``angle`` (counter-clockwise) at ``rate`` (default K1: on the ascent ring's
+        circle, radius rho): an ascent with a negligible K2, timed; nothing when that takes under
+        two sensor periods."""
+        rate = self.K1a if rate is None else rate
+        T = abs(angle) / rate
         if T > 2 * self.r.dt:
-            self.r.run(f"ascend(K1={_g(self.K1a)}, K2=1e-9) within {_g(T)}", [{"kind": "other"}],
-                       within=T + 2 * self.r.dt, note="turn")  # fmt: skip
+            self.r.run(f"ascend(K1={_g(rate)}, K2=1e-9) within {_g(T)}", [{"kind": "other"}],
+                       within=T + 2 * self.r.dt, note=note)  # fmt: skip
 
     def head_to(self, point, *, max_path: float, note: str = "head to") -> str:
         """Turn (on the ascent circle) to face ``point``, then run straight at it: an ascent with
