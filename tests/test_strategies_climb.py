@@ -149,7 +149,7 @@ def test_a_bowls_minimum_is_claimed_after_a_climb_to_its_steep_edge(start, monke
     2 rho is shallow next to what the run met (depth 8e-4 of the range, slope lambda rho 0.8%
     of the steepest), which the two run-relative tests alone would take for a far tail; its
     flat centre (`CENTRE_FLAT`) says it is an extremum. Without that exemption all four fail."""
-    from fieldscout.strategies import _moves
+    from fieldscout.strategies import _ring
 
     F = fs.fields.load("bowl")
 
@@ -162,5 +162,5 @@ def test_a_bowls_minimum_is_claimed_after_a_climb_to_its_steep_edge(start, monke
 
     status, found = descend_after_climb()
     assert status == "new" and math.hypot(found.xy[0] - 0.5, found.xy[1] + 0.25) < 0.01
-    monkeypatch.setattr(_moves, "CENTRE_FLAT", -1.0)  # no exemption: the run-relative tests reject it
+    monkeypatch.setattr(_ring, "CENTRE_FLAT", -1.0)  # no exemption: the run-relative tests reject it
     assert descend_after_climb() == ("flat", None)

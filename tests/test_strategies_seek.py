@@ -58,7 +58,7 @@ def test_the_arc_and_the_turn_up_cost_a_fraction_of_the_lap():
     the robot turns on (counter-clockwise, 120 degrees more) to head 15 degrees right of it,
     where the climb's law settles: 165 degrees at the vehicle's minimum radius, against the
     lap of radius rho and the turn after it."""
-    from fieldscout.strategies._moves import DITHER
+    from fieldscout.strategies._climb_gains import DITHER
 
     rho = 0.08
     arc = seek_extremum(PLANE, start=(-3.0, 0.0, math.pi), vehicle=VEHICLE, rho=rho, seed=0)

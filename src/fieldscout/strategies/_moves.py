@@ -4,11 +4,11 @@
 of readings, a gradient scale) and offers:
 
 - ``climb(up)``: ascend (descend) in short atoms (1/8 of a lap of the ring), retuning the gain
-  ``K2 = 1/(v M_bar)`` after each from the readings' increments (`_adapt_heading`: the law
+  ``K2 = 1/(v M_bar)`` after each from the readings' increments (`_climb_gains.py`: the law
   settles at ``cos phi = M_bar / M``, so ``M_bar`` is kept just under the slope, alternating
   between two angles right of the gradient so the next fit still sees it); once circling on a
-  small ring, judge the last lap: a ring whose readings hardly vary is an extremum (Corollary
-  3); a ring on readings that never rose is a flat;
+  small ring, judge it (`_ring.judge_ring`): a ring in a real bowl whose readings hardly vary
+  is an extremum (Corollary 3); a ring on readings that never rose is a flat;
 - ``acquire(up)``: find which way is up on a 45-degree arc and head that way (`seek_extremum`'s
   start; `calibrate` is the lap `reconnoitre` and `map_isoline` start with);
 - ``cross(level, up)``: ascend/descend until the reading crosses ``level`` (half-lap atoms,
@@ -30,58 +30,25 @@ atom's `closed` (tolerance rho) measures from a point on it.
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass, replace
+from dataclasses import dataclass
 
 import numpy as np
 
 from ..errors import ConfigurationError, did_you_mean
 from ..mapping._source import activations
-from ..mapping.extrema import Extremum, extremum_from_samples, fit_circle
+from ..mapping.extrema import Extremum, fit_circle
 from ..mapping.isolines import MappedIsoline, isoline_from_activation
+from ._climb_gains import CLIMB_RULES, DITHER, SEGMENT, ClimbGains, angle_from, gain_ratio
 from ._driver import Robot
-from ._fits import gradient_fit, increments_fit, recent, saddle_like
+from ._fits import gradient_fit, increments_fit, recent
+from ._ring import judge_ring
 
 __all__ = ["Scout", "Found"]
 
-#: when the law held its designed climb rate, the slope is taken to be at least this times M_bar
-HELD_GROW = 1.3
-#: a settled ring's centre is flat when the slope fitted there, times rho, is under this share of
-#: its bowl's depth over 2 rho (0.001-0.01 at the catalogue fields' extrema, 0.34-0.43 on rings in
-#: hills' far tails); such a ring is exempt from the two tests that judge a bowl by the rest of
-#: the run (`SHALLOW`, `BOWL_FLOOR`: `bowl`'s minimum, reached after a climb to its steep corner,
-#: fails both)
-CENTRE_FLAT = 0.03
-#: least depth of a ring's bowl over 2 rho, as a share of the range of readings met (a plateau's
-#: is nil); for a ring with a flat centre ``FLAT_DEPTH``
-SHALLOW = 1e-3
-FLAT_DEPTH = 1e-5
-BOWL_FLOOR = 0.01  # least lambda rho / M_top of a ring that is an extremum (see `climb`)
 #: laps on a small ring after which a ring that will not hold still is taken as is
 MAX_RING_LAPS = 8
 #: a ring is steady when its centre moved less than this many rho over the last half lap
 STEADY = 0.03
-#: how a climb retunes its gain: "heading" (`Scout._adapt_heading`, atoms of SEGMENT laps) or
-#: "lap" (`Scout._adapt`, half-lap atoms, fits over the last lap: the earlier rule, kept to compare;
-#: the ring's claim tests, `saddle_like` among them, are the same for both)
-CLIMB_RULES = ("heading", "lap")
-#: climb atoms, as a fraction of a lap of the ring (``2 pi / K1``): short, so that a robot
-#: turning past the gradient is caught before the law's unstable side takes it round a loop
-SEGMENT = 0.125
-#: growth of M_bar per segment while the law holds its designed rate (the probe)
-PROBE = 1.15
-#: least minor/major ratio of the headings' spread for a fit of the gradient from the increments
-SPREAD = 0.01
-#: the two angles (right of the gradient) the heading-adaptive climb alternates between
-DITHER = (math.radians(15.0), math.radians(40.0))
-#: path (in rho) over which the heading-adaptive climb fits the gradient (with a noisy sensor)
-WINDOW = 1.5
-NOISY_WINDOW = 3.0
-#: least M_bar while a climb turns hard, as a fraction of the steepest slope met on it
-RING_FLOOR = 0.2
-#: ... of the slopes fitted over this many laps of path
-RING_MEMORY = 2.0
-#: left of the gradient, the gain is made for M_bar = RECOVER cos(phi) M, so the law turns back right
-RECOVER = 0.5
 #: least minor/major ratio of the increments' spread that ends `Scout.acquire`'s arc (0.03: an
 #: arc of about 40 degrees; the first atom's 45 pass)
 ACQUIRE_SPREAD = 0.03
@@ -95,21 +62,6 @@ def noise_tolerant(sensor):
     from ..estimators import LeastSquaresSlope
 
     return LeastSquaresSlope(window=15) if sensor is not None and sensor.noise_std > 0 else None
-
-
-def _angle_from(heading: float, up) -> float:
-    """The heading's angle from the direction ``up`` (counter-clockwise positive, in (-pi, pi])."""
-    return (heading - math.atan2(up[1], up[0]) + math.pi) % (2 * math.pi) - math.pi
-
-
-def _gain_ratio(phi: float, target: float) -> float:
-    """``M_bar / M`` for a robot at angle ``phi`` from the uphill (downhill, for a descent)
-    direction: ``cos(target)``, the law's equilibrium ``target`` right of it; left of it
-    (``0 < phi < 90`` degrees) at most ``RECOVER cos(phi)``, under which the law turns it back."""
-    ratio = math.cos(target)
-    if 0.0 < phi < 0.5 * math.pi:
-        ratio = min(ratio, RECOVER * math.cos(phi))
-    return ratio
 
 
 def ring_radius(rho: float, vehicle) -> float:
@@ -150,7 +102,7 @@ class Found:
         return self.extremum.xy
 
 
-class Scout:
+class Scout(ClimbGains):
     def __init__(self, robot: Robot, *, rho: float, isoline_bandwidth: float = 1.6, zeta: float = 1.2,
                  m_floor: float | None = None, climb_rule: str = "heading"):
         if climb_rule not in CLIMB_RULES:
@@ -324,123 +276,6 @@ class Scout:
             self._seen(part)
         return part
 
-    def _held_rate(self, part, M_bar: float, sign: float) -> bool:
-        """Whether ``part``'s readings rose (``sign`` -1: fell) at the law's designed rate
-        ``v M_bar``, within 35% (a straight-line fit of the readings on time)."""
-        ok = np.isfinite(part.Y)
-        if ok.sum() <= 4 or part.duration <= 0:
-            return False
-        rate = float(np.polyfit(part.t[ok], part.Y[ok], 1)[0]) * sign
-        return abs(rate - self.v * M_bar) < 0.35 * self.v * M_bar
-
-    def _adapt(self, buf: list, M_bar: float, M_max: float, sign: float = 1.0) -> tuple[float, float, float]:
-        """New ``(M_bar, M, M_max)`` from the readings of the last segments.
-
-        Near a known extremum (within 10 rho: leaving it, or arriving) the gradient turns with
-        the bearing from it, so the slope is the regression of the readings on the distance
-        from it. A wide orbit (the last segment turned over 3/4 of a circle of radius above
-        2.5 rho) means the gain was made for too gentle a slope: double ``M_bar``. Elsewhere a
-        fit over the last two segments (`gradient_fit`): when the path turned enough to see the
-        gradient, ``M = |g|``; on a straight stretch the law holds its designed rate, so the
-        slope is at least ``M_bar``: raise it by a quarter. Whenever the last segment held the
-        designed rate ``v M_bar`` (within 35%) while turning at under half of ``K1`` (the law in
-        its equilibrium, ``sin phi = M_bar / M``), the slope is at least ``M_bar`` whatever a fit
-        says (a path creeping along an isoline reads constant values and fits as flat): ``M`` is
-        then at least 1.3 ``M_bar / 0.9``. The next gain is made for ``M_bar = 0.9 M``."""
-        last = buf[-1]
-        held = False
-        if last.duration > 0 and self._held_rate(last, M_bar, sign):
-            held = abs(last.theta[-1] - last.theta[0]) / last.duration < 0.5 * self.K1a
-        P = np.vstack([p.points for p in buf[-2:]])
-        Y = np.concatenate([p.Y for p in buf[-2:]])
-        here = P[-1]
-        ext = [f.xy for f in self.maxima + self.minima]
-        c = min(ext, key=lambda q: math.hypot(*(q - here))) if ext else None
-        M = math.nan
-        if c is not None and math.hypot(*(c - here)) < 10.0 * self.rho:
-            P1, Y1 = buf[-1].points, buf[-1].Y
-            d = np.hypot(P1[:, 0] - c[0], P1[:, 1] - c[1])
-            ok = np.isfinite(Y1)
-            if ok.sum() > 4 and np.ptp(d[ok]) > 0.5 * self.rho:
-                A = np.column_stack([np.ones(ok.sum()), d[ok]])
-                coef, *_ = np.linalg.lstsq(A, Y1[ok], rcond=None)
-                M = abs(float(coef[1]))
-        if not math.isfinite(M):
-            th = buf[-1].theta
-            if abs(th[-1] - th[0]) > 0.75 * math.pi and fit_circle(buf[-1].points)[2] > 2.5 * self.rho:
-                # orbiting wide at a nearly constant reading: the gain was made for too gentle a
-                # slope (the law then creeps along the isoline); the orbit hides the slope
-                return 2.0 * M_bar, math.nan, M_max
-            g, spread = gradient_fit(P, Y, at=here)
-            if spread > 0.1:
-                M = float(np.hypot(*g))
-        if held:
-            M = max(M if math.isfinite(M) else 0.0, HELD_GROW * M_bar / 0.9)
-        if math.isfinite(M):
-            # robust to noisy fits (noisy sensors): the median of the last three estimates; and at
-            # most a factor of two per segment
-            self._recent_M = (getattr(self, "_recent_M", []) + [M])[-3:]
-            if self.r.sensor.noise_std > 0 and len(self._recent_M) == 3:
-                M = float(np.median(self._recent_M))
-            M = min(max(M, 0.5 * M_bar / 0.9), 2.0 * M_bar / 0.9)
-            self.M = M
-            self.M_top = max(self.M_top, M)
-            return max(0.9 * M, self.m_floor), M, max(M_max, M)
-        return 1.25 * M_bar, math.nan, M_max
-
-    def _adapt_heading(self, buf: list, M_bar: float, M_max: float, sign: float = 1.0):
-        """New ``(M_bar, M, M_max)`` from the increments of the readings over the last path of
-        about ``WINDOW`` rho: ``dY = g . dr`` sample by sample gives a least-squares gradient
-        ``g`` when the headings spread enough to see it. The law (27) settles where
-        ``cos phi = M_bar / M`` (``phi`` the heading from the gradient), stably on the right of
-        the gradient only; the gain alternates between two such angles (``DITHER``), so the
-        headings keep spreading and the next fit sees the gradient. A robot left of the gradient
-        gets ``M_bar = RECOVER cos(phi) M``, under which the law turns it back right. Without a
-        usable fit, or with one that contradicts a held rate, ``M_bar`` is probed up
-        (``PROBE``); while the robot turns hard it stays at least ``RING_FLOOR`` times the
-        steepest slope fitted over the last ``RING_MEMORY`` laps."""
-        noisy = self.r.sensor.noise_std > 0
-        need = (NOISY_WINDOW if noisy else WINDOW) * self.rho  # increments double the noise: fit over more
-        g, status = increments_fit(buf, SPREAD, need)
-        self._dither = 1 - self._dither
-        target = DITHER[self._dither]
-        if status == "few":
-            return PROBE * M_bar, math.nan, M_max
-        if status == "straight":
-            # no lateral view (a straight stretch): the law held cos phi = M_bar / M at an angle
-            # we cannot see; probe the gain up, faster the longer it holds (a slope that keeps
-            # steepening, as in a far tail, outruns a fixed step)
-            self._held += 1
-            return min(PROBE**self._held, 2.0) * M_bar, math.nan, M_max
-        self._held = 0
-        M = max(float(np.hypot(*g)), self.m_floor)
-        if noisy:
-            # robust to noisy fits, as `_adapt`: the median of the last three, at most x2 per atom
-            self._recent_M = (self._recent_M + [M])[-3:]
-            M = float(np.median(self._recent_M)) if len(self._recent_M) == 3 else M
-            M = min(max(M, 0.5 * M_bar), 2.0 * M_bar)
-        last = buf[-1]
-        if M < M_bar and self._held_rate(last, M_bar, sign):
-            # the law held its designed rate, so the slope is at least M_bar (cos phi <= 1): a
-            # fit that says less has been fooled by a gradient turning along the path (orbiting
-            # a top on an isoline, where every increment is ~0); probe up
-            return PROBE * M_bar, math.nan, M_max
-        ratio = _gain_ratio(_angle_from(last.theta[-1], sign * g), target)
-        self.M = M
-        self.M_top = max(self.M_top, M)
-        M_max = max(M_max, M)
-        self._fits = [(p, m) for p, m in self._fits if p > self.path - RING_MEMORY * 2 * math.pi * self.rho]
-        self._fits.append((self.path, M))
-        floor = self.m_floor
-        if abs(last.theta[-1] - last.theta[0]) > 0.5 * self.K1a * last.duration:
-            # turning hard (circling in on a top, where the gradient turns along the path and a
-            # fit of a constant one reads too little): a gain made for the fit would hold the
-            # robot on an isoline around the top (Y' = 1/K2 ~ 0); keep the law ringing in, with
-            # a gain for a share of the steepest slope fitted over the last laps (not the whole
-            # climb's: a descent into a long tail must be free to follow the slope down)
-            floor = max(floor, RING_FLOOR * max(m for _, m in self._fits))
-        return max(ratio * M, floor), M, M_max
-
     def climb(self, up: bool = True, *, max_path: float | None = None, note: str = "",
               min_rise: float = 0.0) -> tuple[str, Found | None]:
         """Ascend (descend) to an extremum: ``("new"|"known"|"edge"|"flat"|"budget", found)``.
@@ -458,7 +293,7 @@ class Scout:
         seg = SEGMENT if self.climb_rule == "heading" else 0.5
         M_bar = 0.9 * self.M if math.isfinite(self.M) else 1.0
         if self._g0 is not None and self.climb_rule == "heading":  # fresh from `acquire`: turn the short way
-            M_bar = _gain_ratio(_angle_from(self.r.pose[2], (1.0 if up else -1.0) * self._g0), DITHER[0]) * self.M
+            M_bar = gain_ratio(angle_from(self.r.pose[2], (1.0 if up else -1.0) * self._g0), DITHER[0]) * self.M
         self._g0 = None
         M_max = self.M if math.isfinite(self.M) else 0.0
         start_path = self.path
@@ -515,44 +350,13 @@ class Scout:
             ringing = ringing + 1 if small else 0
             settled = steady or ringing * seg >= MAX_RING_LAPS
             if M_max > 0 and slope < 0.15 * M_max and settled and small:
-                allP = np.vstack([p.points for p in buf])
-                e = extremum_from_samples(allP, np.concatenate([p.Y for p in buf]),
-                                          np.concatenate([p.theta for p in buf]),
-                                          np.concatenate([p.t for p in buf]), kind, check=False)  # fmt: skip
-                if e is None:
-                    continue
-                e = replace(e, t=self.r.t, label=note or f"climb {kind}")
-                d = np.hypot(allP[:, 0] - e.x, allP[:, 1] - e.y)
-                Yall = np.concatenate([p.Y for p in buf])
-                near = (d > 0.5 * self.rho) & (d < 5.0 * self.rho) & np.isfinite(Yall)
-                lam = math.nan
-                if near.sum() > 10 and np.ptp(d[near]) > self.rho:  # Y = a -/+ (lambda/2) d^2 around it
-                    A = np.column_stack([np.ones(near.sum()), d[near] ** 2])
-                    coef, *_ = np.linalg.lstsq(A, Yall[near], rcond=None)
-                    lam = -2.0 * float(coef[1]) * (1.0 if up else -1.0)
-                if math.isfinite(lam) and saddle_like(allP[near] - (e.x, e.y), Yall[near], up):
-                    # around the ring the readings curve the wrong way across one direction (the
-                    # tail of a hill, convex along the slope but concave around it): no extremum
+                verdict, e, lam = judge_ring(buf, up=up, slope=slope, rho=self.rho,
+                                             noise_std=self.r.sensor.noise_std, y_range=self.y_hi - self.y_lo,
+                                             M_top=self.M_top, min_rise=min_rise, t=self.r.t,
+                                             label=note or f"climb {kind}")  # fmt: skip
+                if verdict == "flat":
                     return "flat", None
-                depth = 0.5 * max(lam, 0.0) * (2.0 * self.rho) ** 2 if math.isfinite(lam) else math.inf
-                noise = 4.0 * self.r.sensor.noise_std / math.sqrt(max(int(near.sum()), 1))  # the fit's error
-                rise = float(np.ptp(Yall[np.isfinite(Yall)])) if np.isfinite(Yall).any() else 0.0
-                flat_centre = math.isfinite(depth) and slope * self.rho <= CENTRE_FLAT * depth
-                shallow = depth < (FLAT_DEPTH if flat_centre else SHALLOW) * (self.y_hi - self.y_lo)
-                if depth < noise or shallow or rise < min_rise or rise <= noise:
-                    # (or the readings hardly moved on the whole climb: a far, flat tail; or not at
-                    # all: a constant field, around which no bowl can be fitted, lambda NaN)
-                    return "flat", None  # circling where the readings neither rise nor fall around
-                if not flat_centre and math.isfinite(lam) and lam * self.rho < BOWL_FLOOR * self.M_top:
-                    # a bowl so shallow that the slope it gives on the ring, lambda rho, is under 1%
-                    # of the steepest slope met: the far tail of a hill (hills' tail at (-4.9,
-                    # -0.5): lambda rho = 0.007 M_top), not an extremum (those of the catalogue
-                    # fields give 0.05 M_top and more)
-                    return "flat", None
-                if math.isfinite(depth) and slope * self.rho > 0.5 * depth:
-                    # the ring sits on a slope steeper than the bowl it seems to be in (the tail of
-                    # a hill, where the slope and the curvature fade together): not an extremum
-                    # (around one, the ring's slope is the curvature times its offset, under rho)
+                if verdict == "wait":
                     continue
                 if math.isfinite(lam):
                     self.M = max(lam * self.rho, self.m_floor)  # the slope on the ring: to leave it

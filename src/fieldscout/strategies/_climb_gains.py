@@ -1,0 +1,187 @@
+"""How a climb retunes its gain between atoms: ``K2 = 1 / (v M_bar)`` of the ascent law (27).
+
+The law settles where ``cos phi = M_bar / M`` (``phi`` the heading from the gradient), stably on
+the gradient's right only; with ``M_bar`` above the slope ``M`` it has no equilibrium and turns
+the robot round a loop. Each rule estimates the slope from the readings of the last atoms and
+keeps ``M_bar`` under it:
+
+- ``"heading"`` (`ClimbGains._adapt_heading`, the default): atoms of ``SEGMENT`` of a lap, a fit
+  of the gradient from the readings' increments over the last ``WINDOW`` rho of path, the gain
+  alternating between two angles right of the gradient (``DITHER``) so the headings spread;
+- ``"lap"`` (`ClimbGains._adapt`, the earlier rule, kept to compare): half-lap atoms, plane fits
+  over the last lap.
+
+`ClimbGains` is a mixin of `Scout` (`_moves.py`): it reads the scout's robot, ring radius,
+slope estimates and the extrema it knows."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from ..mapping.extrema import fit_circle
+from ._fits import gradient_fit, increments_fit
+
+__all__ = ["CLIMB_RULES", "ClimbGains", "angle_from", "gain_ratio"]
+
+#: when the law held its designed climb rate, the slope is taken to be at least this times M_bar
+HELD_GROW = 1.3
+#: how a climb retunes its gain: "heading" (`ClimbGains._adapt_heading`, atoms of SEGMENT laps) or
+#: "lap" (`ClimbGains._adapt`, half-lap atoms, fits over the last lap: the earlier rule, kept to
+#: compare; the ring's claim tests, `judge_ring`, are the same for both)
+CLIMB_RULES = ("heading", "lap")
+#: climb atoms, as a fraction of a lap of the ring (``2 pi / K1``): short, so that a robot
+#: turning past the gradient is caught before the law's unstable side takes it round a loop
+SEGMENT = 0.125
+#: growth of M_bar per segment while the law holds its designed rate (the probe)
+PROBE = 1.15
+#: least minor/major ratio of the headings' spread for a fit of the gradient from the increments
+SPREAD = 0.01
+#: the two angles (right of the gradient) the heading-adaptive climb alternates between
+DITHER = (math.radians(15.0), math.radians(40.0))
+#: path (in rho) over which the heading-adaptive climb fits the gradient (with a noisy sensor)
+WINDOW = 1.5
+NOISY_WINDOW = 3.0
+#: least M_bar while a climb turns hard, as a fraction of the steepest slope met on it
+RING_FLOOR = 0.2
+#: ... of the slopes fitted over this many laps of path
+RING_MEMORY = 2.0
+#: left of the gradient, the gain is made for M_bar = RECOVER cos(phi) M, so the law turns back right
+RECOVER = 0.5
+
+
+def angle_from(heading: float, up) -> float:
+    """The heading's angle from the direction ``up`` (counter-clockwise positive, in (-pi, pi])."""
+    return (heading - math.atan2(up[1], up[0]) + math.pi) % (2 * math.pi) - math.pi
+
+
+def gain_ratio(phi: float, target: float) -> float:
+    """``M_bar / M`` for a robot at angle ``phi`` from the uphill (downhill, for a descent)
+    direction: ``cos(target)``, the law's equilibrium ``target`` right of it; left of it
+    (``0 < phi < 90`` degrees) at most ``RECOVER cos(phi)``, under which the law turns it back."""
+    ratio = math.cos(target)
+    if 0.0 < phi < 0.5 * math.pi:
+        ratio = min(ratio, RECOVER * math.cos(phi))
+    return ratio
+
+
+class ClimbGains:
+    """The two rules by which `Scout.climb` retunes ``M_bar`` after each atom."""
+
+    def _held_rate(self, part, M_bar: float, sign: float) -> bool:
+        """Whether ``part``'s readings rose (``sign`` -1: fell) at the law's designed rate
+        ``v M_bar``, within 35% (a straight-line fit of the readings on time)."""
+        ok = np.isfinite(part.Y)
+        if ok.sum() <= 4 or part.duration <= 0:
+            return False
+        rate = float(np.polyfit(part.t[ok], part.Y[ok], 1)[0]) * sign
+        return abs(rate - self.v * M_bar) < 0.35 * self.v * M_bar
+
+    def _adapt(self, buf: list, M_bar: float, M_max: float, sign: float = 1.0) -> tuple[float, float, float]:
+        """New ``(M_bar, M, M_max)`` from the readings of the last segments.
+
+        Near a known extremum (within 10 rho: leaving it, or arriving) the gradient turns with
+        the bearing from it, so the slope is the regression of the readings on the distance
+        from it. A wide orbit (the last segment turned over 3/4 of a circle of radius above
+        2.5 rho) means the gain was made for too gentle a slope: double ``M_bar``. Elsewhere a
+        fit over the last two segments (`gradient_fit`): when the path turned enough to see the
+        gradient, ``M = |g|``; on a straight stretch the law holds its designed rate, so the
+        slope is at least ``M_bar``: raise it by a quarter. Whenever the last segment held the
+        designed rate ``v M_bar`` (within 35%) while turning at under half of ``K1`` (the law in
+        its equilibrium, ``sin phi = M_bar / M``), the slope is at least ``M_bar`` whatever a fit
+        says (a path creeping along an isoline reads constant values and fits as flat): ``M`` is
+        then at least 1.3 ``M_bar / 0.9``. The next gain is made for ``M_bar = 0.9 M``."""
+        last = buf[-1]
+        held = False
+        if last.duration > 0 and self._held_rate(last, M_bar, sign):
+            held = abs(last.theta[-1] - last.theta[0]) / last.duration < 0.5 * self.K1a
+        P = np.vstack([p.points for p in buf[-2:]])
+        Y = np.concatenate([p.Y for p in buf[-2:]])
+        here = P[-1]
+        ext = [f.xy for f in self.maxima + self.minima]
+        c = min(ext, key=lambda q: math.hypot(*(q - here))) if ext else None
+        M = math.nan
+        if c is not None and math.hypot(*(c - here)) < 10.0 * self.rho:
+            P1, Y1 = buf[-1].points, buf[-1].Y
+            d = np.hypot(P1[:, 0] - c[0], P1[:, 1] - c[1])
+            ok = np.isfinite(Y1)
+            if ok.sum() > 4 and np.ptp(d[ok]) > 0.5 * self.rho:
+                A = np.column_stack([np.ones(ok.sum()), d[ok]])
+                coef, *_ = np.linalg.lstsq(A, Y1[ok], rcond=None)
+                M = abs(float(coef[1]))
+        if not math.isfinite(M):
+            th = buf[-1].theta
+            if abs(th[-1] - th[0]) > 0.75 * math.pi and fit_circle(buf[-1].points)[2] > 2.5 * self.rho:
+                # orbiting wide at a nearly constant reading: the gain was made for too gentle a
+                # slope (the law then creeps along the isoline); the orbit hides the slope
+                return 2.0 * M_bar, math.nan, M_max
+            g, spread = gradient_fit(P, Y, at=here)
+            if spread > 0.1:
+                M = float(np.hypot(*g))
+        if held:
+            M = max(M if math.isfinite(M) else 0.0, HELD_GROW * M_bar / 0.9)
+        if math.isfinite(M):
+            # robust to noisy fits (noisy sensors): the median of the last three estimates; and at
+            # most a factor of two per segment
+            self._recent_M = (getattr(self, "_recent_M", []) + [M])[-3:]
+            if self.r.sensor.noise_std > 0 and len(self._recent_M) == 3:
+                M = float(np.median(self._recent_M))
+            M = min(max(M, 0.5 * M_bar / 0.9), 2.0 * M_bar / 0.9)
+            self.M = M
+            self.M_top = max(self.M_top, M)
+            return max(0.9 * M, self.m_floor), M, max(M_max, M)
+        return 1.25 * M_bar, math.nan, M_max
+
+    def _adapt_heading(self, buf: list, M_bar: float, M_max: float, sign: float = 1.0):
+        """New ``(M_bar, M, M_max)`` from the increments of the readings over the last path of
+        about ``WINDOW`` rho: ``dY = g . dr`` sample by sample gives a least-squares gradient
+        ``g`` when the headings spread enough to see it. The law (27) settles where
+        ``cos phi = M_bar / M`` (``phi`` the heading from the gradient), stably on the right of
+        the gradient only; the gain alternates between two such angles (``DITHER``), so the
+        headings keep spreading and the next fit sees the gradient. A robot left of the gradient
+        gets ``M_bar = RECOVER cos(phi) M``, under which the law turns it back right. Without a
+        usable fit, or with one that contradicts a held rate, ``M_bar`` is probed up
+        (``PROBE``); while the robot turns hard it stays at least ``RING_FLOOR`` times the
+        steepest slope fitted over the last ``RING_MEMORY`` laps."""
+        noisy = self.r.sensor.noise_std > 0
+        need = (NOISY_WINDOW if noisy else WINDOW) * self.rho  # increments double the noise: fit over more
+        g, status = increments_fit(buf, SPREAD, need)
+        self._dither = 1 - self._dither
+        target = DITHER[self._dither]
+        if status == "few":
+            return PROBE * M_bar, math.nan, M_max
+        if status == "straight":
+            # no lateral view (a straight stretch): the law held cos phi = M_bar / M at an angle
+            # we cannot see; probe the gain up, faster the longer it holds (a slope that keeps
+            # steepening, as in a far tail, outruns a fixed step)
+            self._held += 1
+            return min(PROBE**self._held, 2.0) * M_bar, math.nan, M_max
+        self._held = 0
+        M = max(float(np.hypot(*g)), self.m_floor)
+        if noisy:
+            # robust to noisy fits, as `_adapt`: the median of the last three, at most x2 per atom
+            self._recent_M = (self._recent_M + [M])[-3:]
+            M = float(np.median(self._recent_M)) if len(self._recent_M) == 3 else M
+            M = min(max(M, 0.5 * M_bar), 2.0 * M_bar)
+        last = buf[-1]
+        if M < M_bar and self._held_rate(last, M_bar, sign):
+            # the law held its designed rate, so the slope is at least M_bar (cos phi <= 1): a
+            # fit that says less has been fooled by a gradient turning along the path (orbiting
+            # a top on an isoline, where every increment is ~0); probe up
+            return PROBE * M_bar, math.nan, M_max
+        ratio = gain_ratio(angle_from(last.theta[-1], sign * g), target)
+        self.M = M
+        self.M_top = max(self.M_top, M)
+        M_max = max(M_max, M)
+        self._fits = [(p, m) for p, m in self._fits if p > self.path - RING_MEMORY * 2 * math.pi * self.rho]
+        self._fits.append((self.path, M))
+        floor = self.m_floor
+        if abs(last.theta[-1] - last.theta[0]) > 0.5 * self.K1a * last.duration:
+            # turning hard (circling in on a top, where the gradient turns along the path and a
+            # fit of a constant one reads too little): a gain made for the fit would hold the
+            # robot on an isoline around the top (Y' = 1/K2 ~ 0); keep the law ringing in, with
+            # a gain for a share of the steepest slope fitted over the last laps (not the whole
+            # climb's: a descent into a long tail must be free to follow the slope down)
+            floor = max(floor, RING_FLOOR * max(m for _, m in self._fits))
+        return max(ratio * M, floor), M, M_max
