@@ -52,6 +52,9 @@ STEADY = 0.03
 #: least minor/major ratio of the increments' spread that ends `Scout.acquire`'s arc (0.03: an
 #: arc of about 40 degrees; the first atom's 45 pass)
 ACQUIRE_SPREAD = 0.03
+#: how far above the reading the level of a clockwise turn's isoline atom lies, in units of
+#: (1 + the range of readings met): the turn rate then varies by under 1e-6 of itself
+TURN_LEVEL = 1e6
 
 
 def noise_tolerant(sensor):
@@ -212,19 +215,30 @@ class Scout(ClimbGains):
         self._g0 = g
         way = g if up else -g
         ahead = (math.atan2(way[1], way[0]) - self.r.pose[2]) % (2.0 * math.pi)  # counter-clockwise to face it
-        left = ahead - DITHER[0]  # ... to head DITHER[0] right of it
-        if ahead < 1.5 * math.pi and left > 0:
-            self.turn(left, rate=rate, note="face up")
+        if ahead < 1.5 * math.pi:
+            # the short way round to head DITHER[0] right of it
+            self.turn((ahead - DITHER[0] + math.pi) % (2.0 * math.pi) - math.pi, rate=rate, note="face up")
 
     def turn(self, angle: float, *, rate: float | None = None, note: str = "turn") -> None:
-        """Turn by ``angle`` (counter-clockwise) at ``rate`` (default K1: on the ascent ring's
-        circle, radius rho): an ascent with a negligible K2, timed; nothing when that takes under
-        two sensor periods."""
+        """Turn by ``angle`` (counter-clockwise positive) at ``rate`` (default K1: on the ascent
+        ring's circle, radius rho); nothing when that takes under two sensor periods.
+
+        Counter-clockwise: an ascent with a negligible K2, ``omega = K1``, timed. Clockwise
+        neither gradient law turns at a steady rate, but the isoline law (20) does toward a level
+        far above the reading: with K2 negligible, ``omega = (K1 / v)(Y - fd)``, and
+        ``fd = Y + TURN_LEVEL`` makes it ``-rate`` to within ``|Y - Y0| / TURN_LEVEL``, timed as
+        the other way."""
         rate = self.K1a if rate is None else rate
         T = abs(angle) / rate
-        if T > 2 * self.r.dt:
+        if T <= 2 * self.r.dt:
+            return
+        if angle > 0:
             self.r.run(f"ascend(K1={_g(rate)}, K2=1e-9) within {_g(T)}", [{"kind": "other"}],
                        within=T + 2 * self.r.dt, note=note)  # fmt: skip
+        else:
+            D = TURN_LEVEL * (1.0 + abs(self.y_hi - self.y_lo if self.y_hi > self.y_lo else 0.0))
+            self.r.run(f"follow(level=Y + {_g(D)}, K1={_g(rate * self.v / D)}, K2=1e-9) within {_g(T)}",
+                       [{"kind": "other"}], within=T + 2 * self.r.dt, note=note)  # fmt: skip
 
     def head_to(self, point, *, max_path: float, note: str = "head to") -> str:
         """Turn (on the ascent circle) to face ``point``, then run straight at it: an ascent with
