@@ -182,6 +182,20 @@ def test_a_constant_field_has_no_extremum():
     assert r.params["status"] == "flat" and len(r.maxima) == 0
 
 
+@pytest.mark.parametrize("expr", ["0*x + 1", "0.001*x + 1"])
+def test_with_no_slope_above_the_noise_it_stops_after_the_lap(expr):
+    """A noisy sensor on a constant field (or one whose slope over the lap is under the noise,
+    0.001 against readings of sd 0.01): the lap's plane fit is under its noise floor, so there is
+    no way up to follow: "flat" after the lap, not a wander until the budget."""
+    F = Expression(expr, bounds=(-2, 2, -2, 2))
+    for seed in range(3):
+        r = seek_extremum(F, start=(0.5, 0.3, 0.0), vehicle=VEHICLE, seed=seed, budget=20,
+                          sensor=fs.PointSensor(rate=50, noise_std=0.01, seed=seed))  # fmt: skip
+        assert r.params["status"] == "flat" and len(r.maxima) == 0
+        assert r.path_length == pytest.approx(r.params["acquired_path"])
+        assert r.path_length <= 2 * math.pi * r.params["rho"] + 2 * 0.25 / 50  # the lap, to a sample or two
+
+
 def test_a_misspelt_acquisition_says_what_it_may_be():
     with pytest.raises(ConfigurationError, match=r"acquisition must be one of 'arc', 'lap'.*did you mean 'arc'"):
         seek_extremum(PLANE, start=(0, 0, 0), acquisition="arcs")

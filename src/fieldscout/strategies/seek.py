@@ -19,6 +19,8 @@ benchmark starts drops from 1.44-2.01x the steepest-ascent line to 1.14-1.48x
 
 from __future__ import annotations
 
+import math
+
 import numpy as np
 
 from ..errors import ConfigurationError, did_you_mean
@@ -41,7 +43,8 @@ def seek_extremum(field, *, start, up: bool = True, domain=None, budget: float |
     ``maxima`` (``minima``) holds the one extremum claimed, if any; ``found_at`` the path at which
     it was claimed. ``params["status"]`` says how the climb ended: ``"new"`` (claimed),
     ``"edge"`` (left the domain), ``"flat"`` (ringing where the readings do not rise: a plateau,
-    a far tail) or ``"budget"``; ``params["acquired_path"]`` is the path of the acquisition,
+    a far tail; or no slope above the sensor's noise where it started, when it does not climb)
+    or ``"budget"``; ``params["acquired_path"]`` is the path of the acquisition,
     ``params["extremum"]`` the claimed `Extremum` (with its ring's uncertainty) or None.
     ``budget`` (default 10 domain diagonals) is the most path it may travel.
     """
@@ -58,7 +61,14 @@ def seek_extremum(field, *, start, up: bool = True, domain=None, budget: float |
     else:
         S.calibrate()
     acquired = robot.path_length
-    status, found = S.climb(up, note="seek " + ("max" if up else "min"))
+    if S.done:
+        status, found = "budget", None
+    elif math.isfinite(S.M) and S.M <= S.m_floor:
+        # the acquisition saw no slope above the sensor's noise: no climb can follow one from here
+        # (it would wander until the budget), and no ring here could be told from the noise
+        status, found = "flat", None
+    else:
+        status, found = S.climb(up, note="seek " + ("max" if up else "min"))
     traj = robot.trajectory()
     m = build_map(traj, domain=box)
     m.meta.update(strategy="seek_extremum", up=up)
