@@ -4,10 +4,12 @@ The reconnaissance table (`recon.py`) runs each strategy from one start per fiel
 (`jacksboro`) one start says little, as a small change in a climb can send the rest of the run
 elsewhere. This runs both variants from the setup's start and from uniform ones of a seeded
 generator (`ascent_starts`, seed 7), with the table's vehicle, sensor and budget, and prints per
-run the maxima of persistence at least the setup's found within its eps (`match`), the claims and
-the path, then the totals.
+run the maxima of persistence at least the setup's found within its eps (`match`), the path at
+which the last of them was first claimed within eps (inf: not all were), the claims and the
+path, then the totals.
 
     PYTHONPATH=src python benchmarks/recon_starts.py --field jacksboro --starts 4
+    PYTHONPATH=src python benchmarks/recon_starts.py --field hills --starts 1 --catch-falls
 """
 
 from __future__ import annotations
@@ -17,23 +19,25 @@ import time
 from concurrent.futures import ProcessPoolExecutor
 
 
-def one(field: str, variant: str, k: int, n: int) -> dict:
+def one(field: str, variant: str, k: int, n: int, catch_falls: bool = False) -> dict:
     from fieldscout.fields import load
     from fieldscout.mapping import match
     from fieldscout.strategies import reconnoitre
-    from fieldscout.strategies._bench_tasks import ascent_starts, true_extrema
+    from fieldscout.strategies._bench_tasks import ascent_starts, first_within, true_extrema
     from fieldscout.strategies.bench import SETUPS
 
     s = SETUPS[field]
     start = ascent_starts(s.box, n, 7, first=s.start)[k]
     t0 = time.perf_counter()
     r = reconnoitre(load(field), start=start, domain=s.box, variant=variant, vehicle=s.vehicle(),
-                    sensor=s.sensor(0), seed=0, rho=s.rho, budget=s.budget)  # fmt: skip
+                    sensor=s.sensor(0), seed=0, rho=s.rho, budget=s.budget, catch_falls=catch_falls)  # fmt: skip
     truth = true_extrema(field, s.box, "max", s.min_persistence)
     found = int((match(truth, r.maxima) <= s.eps).sum()) if len(r.maxima) else 0
+    first = first_within(truth, r.maxima, r.found_at["max"], s.eps) if len(r.maxima) else [float("inf")]
     return {"field": field, "variant": variant, "start": tuple(round(v, 3) for v in start), "found": found,
             "of": len(truth), "claimed_max": len(r.maxima), "claimed_min": len(r.minima),
-            "path": round(r.path_length, 1), "seconds": round(time.perf_counter() - t0, 1)}  # fmt: skip
+            "all_found_at": round(float(max(first)), 1), "path": round(r.path_length, 1),
+            "seconds": round(time.perf_counter() - t0, 1)}  # fmt: skip
 
 
 def main() -> None:
@@ -41,8 +45,9 @@ def main() -> None:
     ap.add_argument("--field", action="append", help="catalogue field with a bench setup (default: jacksboro)")
     ap.add_argument("--starts", type=int, default=4)
     ap.add_argument("--workers", type=int, default=2)
+    ap.add_argument("--catch-falls", action="store_true", help="climb with the falling-slope catch on")
     a = ap.parse_args()
-    jobs = [(f, v, k, a.starts) for f in (a.field or ["jacksboro"]) for k in range(a.starts)
+    jobs = [(f, v, k, a.starts, a.catch_falls) for f in (a.field or ["jacksboro"]) for k in range(a.starts)
             for v in ("aggressive", "conservative")]  # fmt: skip
     totals: dict = {}
     with ProcessPoolExecutor(a.workers) as ex:

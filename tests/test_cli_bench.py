@@ -43,7 +43,8 @@ def test_ascent_rows_are_consistent(ascent_rows):
     loc = by["seek_extremum: localised (ring fitted)"]
     assert loc["ratio_optimum"] == pytest.approx(loc["path"] / 5**0.5, rel=1e-3)
     each = {}
-    for method in ("seek_extremum: reach, many starts", "climb after the calibration lap: reach, many starts"):
+    for method in ("seek_extremum: reach, many starts", "seek_extremum, no falling-slope catch: reach, many starts",
+                   "climb after the calibration lap: reach, many starts"):
         many = by[method]
         assert many["note"].startswith("8 of 8 starts counted")  # every line on a radial hill ends at its top
         each[method] = [float(v) for v in many["note"].split("each: ")[1].split(", ")]
@@ -51,9 +52,10 @@ def test_ascent_rows_are_consistent(ascent_rows):
         # over all the starts, the target holds
         assert all(v >= 1.0 for v in each[method]) and 1.0 <= many["ratio_optimum"] <= 1.3
         assert np.median(each[method]) <= 1.3
-    # counted after its lap the climb meets the target from every start; counted from the start,
-    # acquisition and all, from all but one (a start in the far tail, where the slope steepens
-    # 300-fold along the climb, takes 1.41)
+    # the target from every start, counted from the start (acquisition and all) or after the lap;
+    # without the falling-slope catch one start (in the far tail, where the slope steepens
+    # 300-fold along the climb, then falls towards the top) takes 1.41
+    assert all(v <= 1.3 for v in each["seek_extremum: reach, many starts"])
     assert all(v <= 1.3 for v in each["climb after the calibration lap: reach, many starts"])
     assert seek["quality"] < 0.05  # the maximum it claims is within eps of the true one
     assert {r["eps"] for r in rows} == {0.05} and {r["task"] for r in rows} == {"ascent"}

@@ -111,28 +111,16 @@ def _radial_climb(k: int):
 
 
 @pytest.mark.parametrize("k", range(8))
-def test_on_the_radial_hill_every_start_finds_the_top(k):
+def test_on_the_radial_hill_every_start_reaches_the_top_within_1_3_times_its_radius(k):
+    """The optimum is the radius until within 2 rho of the top, which no path can beat. Measured
+    1.06-1.17 with the arc and the turn up counted (without the falling-slope catch, k = 3
+    loops near the top: `test_strategies_fall_catch`)."""
     r = _radial_climb(k)
+    rho = r.params["rho"]
+    hit = np.flatnonzero(np.hypot(r.trajectory.x, r.trajectory.y) < 2 * rho)
+    assert len(hit) and 1.0 <= r.trajectory.t[hit[0]] * VEHICLE.speed / (2.0 - 2 * rho) <= 1.3
     assert r.params["status"] == "new" and r.maxima.shape == (1, 2) and np.hypot(*r.maxima[0]) < 0.01
     assert r.found_at["max"][0] <= r.path_length and len(r.minima) == 0
-
-
-def test_on_the_radial_hill_the_climbs_take_at_most_1_3_times_the_radius():
-    """The optimum is the radius until within 2 rho of the top, which no path can beat (each
-    ratio at least 1). Together the eight climbs take at most 1.3 times it (the target), and
-    seven of them each do: measured 1.04-1.15, with the arc and the turn up counted. The eighth
-    (k = 3, 1.46) loops once 0.28 from the top, where the slope falls faster than its gain
-    follows."""
-    paths, optima = [], []
-    for k in range(8):
-        r = _radial_climb(k)
-        hit = np.flatnonzero(np.hypot(r.trajectory.x, r.trajectory.y) < 2 * r.params["rho"])
-        assert len(hit)
-        paths.append(r.trajectory.t[hit[0]] * VEHICLE.speed)
-        optima.append(2.0 - 2 * r.params["rho"])
-    ratios = np.array(paths) / np.array(optima)
-    assert np.all(ratios >= 1.0)
-    assert sum(paths) / sum(optima) <= 1.3 and np.sum(ratios <= 1.3) >= 7
 
 
 def test_a_descent_finds_the_bowls_minimum():

@@ -11,6 +11,10 @@ keeps ``M_bar`` under it:
 - ``"lap"`` (`ClimbGains._adapt`, the earlier rule, kept to compare): half-lap atoms, plane fits
   over the last lap.
 
+With ``catch_falls`` (the scout's flag: on in `seek_extremum`, off in `reconnoitre`) the heading
+rule also catches the slope falling away under the law before a fit can see it
+(`ClimbGains._slope_falls_away`).
+
 `ClimbGains` is a mixin of `Scout` (`_moves.py`): it reads the scout's robot, ring radius,
 slope estimates and the extrema it knows."""
 
@@ -21,7 +25,7 @@ import math
 import numpy as np
 
 from ..mapping.extrema import fit_circle
-from ._fits import gradient_fit, increments_fit
+from ._fits import gradient_fit, increments_fit, recent
 
 __all__ = ["CLIMB_RULES", "ClimbGains", "angle_from", "gain_ratio"]
 
@@ -49,6 +53,16 @@ RING_FLOOR = 0.2
 RING_MEMORY = 2.0
 #: left of the gradient, the gain is made for M_bar = RECOVER cos(phi) M, so the law turns back right
 RECOVER = 0.5
+#: the falling-slope catch (`ClimbGains._slope_falls_away`): an atom that turned counter-clockwise
+#: by more than FALL_TURN K1 T (and less than the half K1 T of ringing in) while the slope along
+#: its path fell by more than FALL_DROP M_bar over its second half, ending under FALL_END M_bar,
+#: with the last fit placing the robot at most FALL_SIDE right of the gradient
+FALL_TURN = 0.1
+FALL_DROP = 0.02
+FALL_END = 0.9
+FALL_SIDE = math.radians(25.0)
+#: ... and not while ringing in on a top: the last lap of path turned more than this
+RINGING_IN = math.pi
 
 
 def angle_from(heading: float, up) -> float:
@@ -133,6 +147,46 @@ class ClimbGains:
             return max(0.9 * M, self.m_floor), M, max(M_max, M)
         return 1.25 * M_bar, math.nan, M_max
 
+    def _slope_falls_away(self, buf: list, M_bar: float, sign: float) -> float | None:
+        """The next ``M_bar`` when ``part`` shows the slope falling away under the law; else None.
+
+        The law turns the robot counter-clockwise while the slope along its path, ``d = Y' / v``,
+        is under ``M_bar``, and settles where ``d = M_bar = M cos phi``, right of the gradient.
+        Where the slope ``M`` itself falls under ``M_bar`` (the path bends onto a ridge, or nears
+        a top) there is no such heading: the robot turns past the gradient onto the law's
+        unstable side and loops, before a fit can see it (a fit needs the headings to spread).
+        The sign of it: a turn counter-clockwise (``FALL_TURN``) over which ``d`` fell
+        (``FALL_DROP``, ``FALL_END``) -- right of the gradient a turn left raises ``d`` unless the
+        slope falls -- while the last fit placed the robot no further than ``FALL_SIDE`` right of
+        the gradient (further right, a turn left is the law coming back). Then
+        ``M_bar = RECOVER d``, under which the law turns it back right at about K1. With a
+        noiseless sensor only: ``d`` comes from single increments. Not while ringing in on a top
+        (the last lap of path turned over half a circle): there the slope falls as it should."""
+        part = buf[-1]
+        lap = recent(buf, 2.0 * math.pi / self.K1a)
+        if lap is not None and abs(lap[2][-1] - lap[2][0]) > RINGING_IN:
+            return None
+        ok = np.isfinite(part.Y)
+        P, Y = part.points[ok], part.Y[ok]
+        if len(Y) < 8 or part.duration <= 0:
+            return None
+        turned = part.theta[-1] - part.theta[0]
+        if not FALL_TURN * self.K1a * part.duration < turned <= 0.5 * self.K1a * part.duration:
+            return None
+        if self._g_last is not None and angle_from(part.theta[-1], sign * self._g_last) <= -FALL_SIDE:
+            return None
+        ds = np.hypot(*np.diff(P, axis=0).T)
+        d = sign * np.diff(Y) / np.maximum(ds, 1e-300)
+        half = len(d) // 2
+        s = np.cumsum(ds)[half:]
+        if not np.ptp(s) > 0:
+            return None
+        fall = -float(np.polyfit(s, d[half:], 1)[0]) * (s[-1] - s[0])  # how much d fell over the second half
+        d_end = float(d[-3:].mean())
+        if fall > FALL_DROP * M_bar and 0.0 < d_end < FALL_END * M_bar:
+            return max(RECOVER * d_end, RING_FLOOR * max((m for _, m in self._fits), default=0.0), self.m_floor)
+        return None
+
     def _adapt_heading(self, buf: list, M_bar: float, M_max: float, sign: float = 1.0):
         """New ``(M_bar, M, M_max)`` from the increments of the readings over the last path of
         about ``WINDOW`` rho: ``dY = g . dr`` sample by sample gives a least-squares gradient
@@ -149,6 +203,10 @@ class ClimbGains:
         g, status = increments_fit(buf, SPREAD, need)
         self._dither = 1 - self._dither
         target = DITHER[self._dither]
+        caught = self._slope_falls_away(buf, M_bar, sign) if self.catch_falls and not noisy else None
+        if caught is not None:
+            self._held = 0
+            return caught, math.nan, M_max
         if status == "few":
             return PROBE * M_bar, math.nan, M_max
         if status == "straight":
@@ -171,6 +229,7 @@ class ClimbGains:
             # a top on an isoline, where every increment is ~0); probe up
             return PROBE * M_bar, math.nan, M_max
         ratio = gain_ratio(angle_from(last.theta[-1], sign * g), target)
+        self._g_last = g
         self.M = M
         self.M_top = max(self.M_top, M)
         M_max = max(M_max, M)

@@ -107,11 +107,12 @@ class Found:
 
 class Scout(ClimbGains):
     def __init__(self, robot: Robot, *, rho: float, isoline_bandwidth: float = 1.6, zeta: float = 1.2,
-                 m_floor: float | None = None, climb_rule: str = "heading"):
+                 m_floor: float | None = None, climb_rule: str = "heading", catch_falls: bool = False):
         if climb_rule not in CLIMB_RULES:
             raise ConfigurationError(f"climb_rule must be one of {', '.join(map(repr, CLIMB_RULES))}, got "
                                      f"{climb_rule!r}{did_you_mean(str(climb_rule), CLIMB_RULES)}")
         self.climb_rule = climb_rule
+        self.catch_falls = catch_falls  # the heading rule's falling-slope catch (`_slope_falls_away`)
         self.r = robot
         self.v = robot.speed
         self.rho = ring_radius(rho, robot.vehicle)
@@ -130,6 +131,7 @@ class Scout(ClimbGains):
         self._held = self._dither = 0
         self._fits: list[tuple[float, float]] = []
         self._g0 = None  # the gradient `acquire` fitted, for the next climb's first gain
+        self._g_last = None  # the heading rule's last fitted gradient (`_slope_falls_away`)
 
     # --- what we know ---------------------------------------------------------------------------
     def _seen(self, part):
@@ -304,6 +306,7 @@ class Scout(ClimbGains):
         self._recent_M = []
         self._held = self._dither = 0
         self._fits = []
+        self._g_last = None
         seg = SEGMENT if self.climb_rule == "heading" else 0.5
         M_bar = 0.9 * self.M if math.isfinite(self.M) else 1.0
         if self._g0 is not None and self.climb_rule == "heading":  # fresh from `acquire`: turn the short way

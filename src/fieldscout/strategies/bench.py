@@ -20,7 +20,8 @@ For each field (a `Setup`: domain, start, vehicle, sensor, targets) and each tas
     robot first comes within ``2 rho`` of the maximum the start's steepest-ascent line ends at
     (optimum: that line, gradient flow by scipy, until it comes within ``2 rho`` of the maximum), and
     until the maximum is localised within ``eps`` (optimum: the whole line); the same from
-    `ASCENT_STARTS` starts (sums of paths and optima, each start's ratio in the note). More
+    `ASCENT_STARTS` starts (sums of paths and optima, each start's ratio in the note), also with
+    the climb's falling-slope catch off (``catch_falls=False``, as in `reconnoitre`). More
     rows split the cost: `seek_extremum` with a calibration lap instead of the arc (lap
     included), the same climb counted from the end of its lap (against the line from there;
     also from `ASCENT_STARTS` starts), and the law alone with fixed gains (Corollary 3's ``K2``
@@ -225,6 +226,7 @@ def task_ascent(setup: Setup, seed: int) -> list[dict]:
     rows.append(_row(setup, "ascent", "seek_extremum: localised (ring fitted)", p_loc, setup.speed, optimum=L,
                      quality=err, note="optimum: the whole steepest-ascent line"))  # fmt: skip
     rows.append(_ascent_from_many(setup, seed, fld, box, "arc"))
+    rows.append(_ascent_from_many(setup, seed, fld, box, "arc", catch_falls=False))
     lap = _seek_from(setup, seed, fld, box, setup.start, "lap")
     tr, p_cal, (xc, yc) = lap["trajectory"], lap["p_acq"], lap["acquired_at"]
     rows.append(_row(setup, "ascent", "seek_extremum, calibration lap: reach", _reach(tr, end, r2, setup.speed),
@@ -268,14 +270,15 @@ def _rho(setup: Setup, box: Box) -> float:
     return ring_radius(setup.rho if setup.rho is not None else box.diagonal / 150.0, setup.vehicle())
 
 
-def _seek_from(setup: Setup, seed: int, fld, box: Box, start, acquisition: str, budget=None) -> dict:
+def _seek_from(setup: Setup, seed: int, fld, box: Box, start, acquisition: str, budget=None,
+               catch_falls: bool = True) -> dict:
     """`seek_extremum` from ``start``; with ``acquisition="lap"`` also where its lap (and turn)
     ended and the steepest-ascent line from there (its length until within ``2 rho`` of its
     maximum, and that maximum)."""
     from .seek import seek_extremum
 
     r = seek_extremum(fld, start=start, domain=box, budget=budget, vehicle=setup.vehicle(), sensor=setup.sensor(seed),
-                      seed=seed, rho=_rho(setup, box), acquisition=acquisition)  # fmt: skip
+                      seed=seed, rho=_rho(setup, box), acquisition=acquisition, catch_falls=catch_falls)  # fmt: skip
     tr, p_acq, rho = r.trajectory, r.params["acquired_path"], r.params["rho"]
     out = {"result": r, "trajectory": tr, "rho": rho, "p_acq": p_acq,
            "how": "a lap" if any(e.get("note") == "calibrate" for e in r.log) else "arc and turn up"}  # fmt: skip
@@ -287,25 +290,29 @@ def _seek_from(setup: Setup, seed: int, fld, box: Box, start, acquisition: str, 
     return out
 
 
-def _ascent_from_many(setup: Setup, seed: int, fld, box: Box, acquisition: str) -> dict:
-    """`seek_extremum` from `ASCENT_STARTS` starts (the setup's, then uniform ones of a seeded
-    generator): with ``acquisition="arc"`` its path from the start against the start's own
-    steepest-ascent line; with ``"lap"`` its path after the calibration lap against the line
-    from where the lap ended. A start counts when that line ends at a maximum more than ``rho``
-    inside the domain and its length until within ``2 rho`` of it is at least ``8 rho``
-    (shorter climbs are mostly the acquisition's business); which starts count does not depend
-    on how the climb went (a climb that never arrives there counts, as inf: also one that
-    reaches another maximum). Path and optimum are sums over the starts counted (so the ratio
-    is the overall one); the note gives the median and each start's ratio (the line is not a
-    lower bound: a climb may cut the corner of a curving one)."""
+def _ascent_from_many(setup: Setup, seed: int, fld, box: Box, acquisition: str, catch_falls: bool = True,
+                      n: int | None = None, start_seed: int | None = None) -> dict:
+    """`seek_extremum` from ``n`` (default `ASCENT_STARTS`) starts (the setup's, then uniform ones of a
+    generator seeded ``start_seed``, default ``seed + 1``): with ``acquisition="arc"`` its path from
+    the start against the start's own steepest-ascent line; with ``"lap"`` its path after the
+    calibration lap against the line from where the lap ended. A start counts when that line ends at
+    a maximum more than ``rho`` inside the domain and its length until within ``2 rho`` of it is at
+    least ``8 rho`` (shorter climbs are mostly the acquisition's business); which starts count does
+    not depend on how the climb went (a climb that never arrives there counts, as inf: also one that
+    reaches another maximum). Path and optimum are sums over the starts counted (so the ratio is the
+    overall one); the note gives the median and each start's ratio (the line is not a lower bound: a
+    climb may cut the corner of a curving one)."""
     method = ("seek_extremum: reach, many starts" if acquisition == "arc" else
               "climb after the calibration lap: reach, many starts")  # fmt: skip
+    if not catch_falls:
+        method = method.replace(": reach", ", no falling-slope catch: reach")
     rho = _rho(setup, box)
     ratios, paths, opts = [], [], []
-    for st in ascent_starts(box, ASCENT_STARTS, seed + 1, first=setup.start):
+    n = ASCENT_STARTS if n is None else n
+    for st in ascent_starts(box, n, seed + 1 if start_seed is None else start_seed, first=setup.start):
         L, end, line = steepest_ascent(fld, st[:2], box=box)
         budget = 6.0 * L + 40.0 * rho  # room for the lap, then 6x the line (a climb that orbits gives up)
-        one = _seek_from(setup, seed, fld, box, st, acquisition, budget=budget)
+        one = _seek_from(setup, seed, fld, box, st, acquisition, budget=budget, catch_falls=catch_falls)
         after = one["p_acq"] if acquisition == "lap" else 0.0
         if acquisition == "lap":
             end, opt = one["end"], one["optimum"]
@@ -321,7 +328,7 @@ def _ascent_from_many(setup: Setup, seed: int, fld, box: Box, acquisition: str) 
     q = np.array(ratios)
     if not len(q):
         return _row(setup, "ascent", method, math.inf, setup.speed, note="no start counted")
-    note = (f"{len(q)} of {ASCENT_STARTS} starts counted; median ratio {np.median(q):.3g}, worst {q.max():.3g}, "
+    note = (f"{len(q)} of {n} starts counted; median ratio {np.median(q):.3g}, worst {q.max():.3g}, "
             f"{int(np.sum(q <= 1.3))}/{len(q)} within 1.3; each: " + ", ".join(f"{v:.3g}" for v in q))
     return _row(setup, "ascent", method, float(np.sum(paths)), setup.speed, optimum=float(np.sum(opts)), note=note)
 

@@ -79,7 +79,7 @@ def reconnoitre(field, *, start, domain=None, budget: float | None = None, varia
                 vehicle=None, sensor=None, seed=None, rho: float | None = None, n_levels: int | None = None,
                 gain_ratio: float | None = None, counter_probes: int | None = None, lobe_turn: float = 0.5 * math.pi,
                 max_leads: int = 8, isoline_bandwidth: float = 1.6, estimator=None,
-                climb_rule: str = "heading") -> StrategyResult:
+                climb_rule: str = "heading", catch_falls: bool = False) -> StrategyResult:
     """Find the extrema of an unknown field in ``domain`` and map isolines around them.
 
     Parameters
@@ -97,6 +97,11 @@ def reconnoitre(field, *, start, domain=None, budget: float | None = None, varia
         How each climb retunes the ascent gain: ``"heading"`` (the default: 1/8-lap atoms, the
         gain kept just under the slope fitted from the readings' increments) or ``"lap"``
         (half-lap atoms, fits over the last lap; climbs less straight). See docs/mapping.md.
+    catch_falls
+        The heading rule's falling-slope catch (on in `seek_extremum`), off by default here: with
+        it on, ``hills`` finds all 7 maxima in both variants (the conservative one too), but
+        ``jacksboro`` from 4 starts finds fewer (16/24 and 13/24 against 18/24 and 18/24;
+        docs/mapping.md).
     """
     if variant not in VARIANTS:
         raise ConfigurationError(f"variant must be 'conservative' or 'aggressive', got {variant!r}")
@@ -110,7 +115,7 @@ def reconnoitre(field, *, start, domain=None, budget: float | None = None, varia
     robot = Robot(field, start, vehicle=vehicle, sensor=sensor, domain=box, budget=budget, seed=seed,
                   estimator=estimator if estimator is not None else noise_tolerant(sensor))  # fmt: skip
     S = Scout(robot, rho=rho if rho is not None else box.diagonal / 150.0, isoline_bandwidth=isoline_bandwidth,
-              climb_rule=climb_rule)
+              climb_rule=climb_rule, catch_falls=catch_falls)
     S.calibrate()
     _, first = S.climb(True, note="first climb")
     if first is None:

@@ -9,12 +9,13 @@ drops so many readings that no fit comes, a lap instead. With ``"lap"``: a full 
 of radius rho and a turn up the fitted gradient (`Scout.calibrate`, as `reconnoitre` and
 `map_isoline` start). Then climb in atoms of 1/8 lap, retuning the gain after each
 (`Scout.climb`, the heading rule), until the robot rings on the limit cycle and the ring's
-centre is claimed (Corollary 3).
+centre is claimed (Corollary 3). With ``catch_falls`` (the default) the heading rule also
+catches the slope falling away under the law (`ClimbGains._slope_falls_away`: where the path
+bends onto a ridge or nears a top), which otherwise takes the robot round a loop.
 
 The lap and its turn cost ``2 pi rho`` and on average another ``pi rho``; the arc and its turn
-cost a path of 0.10-0.21 on the benchmark's fields against 0.54-1.16, and the ascent from the
-benchmark starts drops from 1.44-2.01x the steepest-ascent line to 1.14-1.48x
-(`docs/mapping.md`).
+cost a path of 0.10-0.17 on the benchmark's fields against 0.54-1.16 (`docs/mapping.md` has
+what each costs the ascent).
 """
 
 from __future__ import annotations
@@ -37,7 +38,7 @@ ACQUISITIONS = ("arc", "lap")
 
 def seek_extremum(field, *, start, up: bool = True, domain=None, budget: float | None = None, vehicle=None,
                   sensor=None, seed=None, rho: float | None = None, acquisition: str = "arc",
-                  climb_rule: str = "heading", estimator=None) -> StrategyResult:
+                  climb_rule: str = "heading", catch_falls: bool = True, estimator=None) -> StrategyResult:
     """Ascend (``up``; else descend) from ``start`` to an extremum (see the module doc).
 
     ``maxima`` (``minima``) holds the one extremum claimed, if any; ``found_at`` the path at which
@@ -55,7 +56,8 @@ def seek_extremum(field, *, start, up: bool = True, domain=None, budget: float |
     budget = float(budget) if budget is not None else 10.0 * box.diagonal
     robot = Robot(field, start, vehicle=vehicle, sensor=sensor, domain=box, budget=budget, seed=seed,
                   estimator=estimator if estimator is not None else noise_tolerant(sensor))  # fmt: skip
-    S = Scout(robot, rho=rho if rho is not None else box.diagonal / 150.0, climb_rule=climb_rule)
+    S = Scout(robot, rho=rho if rho is not None else box.diagonal / 150.0, climb_rule=climb_rule,
+              catch_falls=catch_falls)
     if acquisition == "arc":
         S.acquire(up)
     else:
@@ -80,5 +82,6 @@ def seek_extremum(field, *, start, up: bool = True, domain=None, budget: float |
         duration=robot.t, trajectory=traj, map=m, log=robot.log,
         found_at={"max": at if up else np.zeros(0), "min": np.zeros(0) if up else at},
         params={"status": status, "acquired_path": acquired, "rho": S.rho, "acquisition": acquisition,
-                "climb_rule": climb_rule, "extremum": found.extremum if found is not None else None},
+                "climb_rule": climb_rule, "catch_falls": catch_falls,
+                "extremum": found.extremum if found is not None else None},
     )  # fmt: skip
