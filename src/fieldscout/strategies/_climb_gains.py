@@ -148,7 +148,8 @@ class ClimbGains:
         return 1.25 * M_bar, math.nan, M_max
 
     def _slope_falls_away(self, buf: list, M_bar: float, sign: float) -> float | None:
-        """The next ``M_bar`` when ``part`` shows the slope falling away under the law; else None.
+        """The next ``M_bar`` when the last atom of ``buf`` shows the slope falling away under the
+        law; else None.
 
         The law turns the robot counter-clockwise while the slope along its path, ``d = Y' / v``,
         is under ``M_bar``, and settles where ``d = M_bar = M cos phi``, right of the gradient.
