@@ -54,8 +54,16 @@ def test_a_left_turn_while_the_slope_falls_is_caught():
     assert S._slope_falls_away([part], M_BAR, 1.0) == pytest.approx(RECOVER * 0.3, rel=0.02)
 
 
+def test_a_descent_is_caught_the_same_way():
+    """The descent law turns counter-clockwise too; its slope is the readings' fall (sign -1)."""
+    S = _scout()
+    S._g_last = -S._g_last  # downhill is heading 0
+    part = _atom(S, turn=0.3, d0=-0.5, d1=-0.3)
+    assert S._slope_falls_away([part], M_BAR, -1.0) == pytest.approx(RECOVER * 0.3, rel=0.02)
+
+
 @pytest.mark.parametrize("case", ["slope rising", "turning right", "turning hard", "far right of the fit",
-                                  "ending above 0.9 M_bar", "noisy sensor"])  # fmt: skip
+                                  "ending above 0.9 M_bar"])  # fmt: skip
 def test_what_is_not_caught(case):
     S = _scout()
     kw = {"turn": 0.3, "d0": 0.5, "d1": 0.3}
@@ -66,15 +74,26 @@ def test_what_is_not_caught(case):
     elif case == "turning hard":
         kw.update(turn=0.6 * S.K1a * 0.125 * 2 * math.pi / S.K1a)  # over half of K1: ringing in
     elif case == "far right of the fit":
-        S._g_last = np.array([math.cos(0.8), math.sin(0.8)])  # the heading is ~56 degrees right of it
+        S._g_last = np.array([math.cos(0.8), math.sin(0.8)])  # the atom ends heading 40 degrees right of it
     elif case == "ending above 0.9 M_bar":
         kw.update(d0=0.6, d1=0.47)
-    part = _atom(S, **kw)
-    if case == "noisy sensor":  # the climb asks only with a noiseless one: increments of noise are noise
-        S.r.sensor = fs.PointSensor(rate=50, noise_std=0.01)
-        assert S._adapt_heading([part], M_BAR, M_BAR, 1.0)[0] != pytest.approx(RECOVER * 0.3, rel=0.02)
-        return
-    assert S._slope_falls_away([part], M_BAR, 1.0) is None
+    assert S._slope_falls_away([part := _atom(S, **kw)], M_BAR, 1.0) is None, part
+
+
+@pytest.mark.parametrize("sensor", [fs.PointSensor(rate=50, noise_std=0.01), fs.PointSensor(rate=50, quantum=0.002)],
+                         ids=["noisy", "quantised"])  # fmt: skip
+def test_the_climb_asks_only_with_an_exact_sensor(sensor, monkeypatch):
+    """Single increments of a noisy or quantised sensor are noise or rounding, not the slope:
+    the heading rule does not consult the catch then (it does with an exact one)."""
+    asked = []
+    monkeypatch.setattr(Scout, "_slope_falls_away", lambda self, buf, M_bar, sign: asked.append(1))
+    S = _scout()
+    part = _atom(S, turn=0.3, d0=0.5, d1=0.3)
+    S._adapt_heading([part], M_BAR, M_BAR, 1.0)
+    assert len(asked) == 1
+    S.r.sensor = sensor
+    S._adapt_heading([part], M_BAR, M_BAR, 1.0)
+    assert len(asked) == 1
 
 
 def test_not_while_ringing_in():

@@ -160,9 +160,11 @@ class ClimbGains:
         (``FALL_DROP``, ``FALL_END``) -- right of the gradient a turn left raises ``d`` unless the
         slope falls -- while the last fit placed the robot no further than ``FALL_SIDE`` right of
         the gradient (further right, a turn left is the law coming back). Then
-        ``M_bar = RECOVER d``, under which the law turns it back right at about K1. With a
-        noiseless sensor only: ``d`` comes from single increments. Not while ringing in on a top
-        (the last lap of path turned over half a circle): there the slope falls as it should."""
+        ``M_bar = RECOVER d`` (at least ``RING_FLOOR`` times the steepest slope fitted over the
+        last ``RING_MEMORY`` laps, and ``m_floor``), under which the law turns it back right at
+        about K1. With an exact sensor only (no noise, no quantisation): ``d`` comes from single
+        increments. Not while ringing in on a top (the last lap of path turned over half a
+        circle): there the slope falls as it should."""
         part = buf[-1]
         lap = recent(buf, 2.0 * math.pi / self.K1a)
         if lap is not None and abs(lap[2][-1] - lap[2][0]) > RINGING_IN:
@@ -185,7 +187,9 @@ class ClimbGains:
         fall = -float(np.polyfit(s, d[half:], 1)[0]) * (s[-1] - s[0])  # how much d fell over the second half
         d_end = float(d[-3:].mean())
         if fall > FALL_DROP * M_bar and 0.0 < d_end < FALL_END * M_bar:
-            return max(RECOVER * d_end, RING_FLOOR * max((m for _, m in self._fits), default=0.0), self.m_floor)
+            # (no lower than the floors the fit branch keeps: the ring floor over the recent fits)
+            recent_fits = [m for p, m in self._fits if p > self.path - RING_MEMORY * 2 * math.pi * self.rho]
+            return max(RECOVER * d_end, RING_FLOOR * max(recent_fits, default=0.0), self.m_floor)
         return None
 
     def _adapt_heading(self, buf: list, M_bar: float, M_max: float, sign: float = 1.0):
@@ -204,7 +208,8 @@ class ClimbGains:
         g, status = increments_fit(buf, SPREAD, need)
         self._dither = 1 - self._dither
         target = DITHER[self._dither]
-        caught = self._slope_falls_away(buf, M_bar, sign) if self.catch_falls and not noisy else None
+        exact = not noisy and self.r.sensor.quantum == 0  # single increments are the slope, not rounding
+        caught = self._slope_falls_away(buf, M_bar, sign) if self.catch_falls and exact else None
         if caught is not None:
             self._held = 0
             return caught, math.nan, M_max

@@ -182,7 +182,7 @@ class Scout(ClimbGains):
         costs the least path) in atoms of ``SEGMENT`` of a turn until the readings' increments
         spread enough to fit the gradient (`increments_fit`, ``ACQUIRE_SPREAD``: one atom, 45
         degrees), at most ``max_laps`` turns. Then, unless the way up lies less than 90 degrees
-        to the right, go on turning (counter-clockwise, the only way this turn goes) until the
+        to the right, turn the short way round (`turn`: either way, at the top rate) until the
         robot heads ``DITHER[0]`` right of it, where the climb's law settles; the next `climb`
         starts with the gain the heading rule gives for the robot's angle to that gradient,
         which turns it the rest of the short way (clockwise, by `RECOVER`, when the way up is
@@ -228,8 +228,8 @@ class Scout(ClimbGains):
         Counter-clockwise: an ascent with a negligible K2, ``omega = K1``, timed. Clockwise
         neither gradient law turns at a steady rate, but the isoline law (20) does toward a level
         far above the reading: with K2 negligible, ``omega = (K1 / v)(Y - fd)``, and
-        ``fd = Y + TURN_LEVEL`` makes it ``-rate`` to within ``|Y - Y0| / TURN_LEVEL``, timed as
-        the other way."""
+        ``fd = Y0 + D``, ``D = TURN_LEVEL (1 + the range of readings met)``, makes it ``-rate``
+        to within ``|Y - Y0| / D``; timed as the other way."""
         rate = self.K1a if rate is None else rate
         T = abs(angle) / rate
         if T <= 2 * self.r.dt:

@@ -67,7 +67,8 @@ def seek_extremum(field, *, start, up: bool = True, domain=None, budget: float |
         status, found = "budget", None
     elif math.isfinite(S.M) and S.M <= S.m_floor:
         # the acquisition saw no slope above the sensor's noise: no climb can follow one from here
-        # (it would wander until the budget), and no ring here could be told from the noise
+        # (it would wander until the budget), and no ring here could be told from the noise (with
+        # an exact sensor m_floor is 1e-3 of the fitted slope, so this stops only noisy runs)
         status, found = "flat", None
     else:
         status, found = S.climb(up, note="seek " + ("max" if up else "min"))
