@@ -12,9 +12,9 @@ of readings, a gradient scale) and offers:
 - ``acquire(up)``: find which way is up on a 45-degree arc and head that way (`seek_extremum`'s
   start; `calibrate` is the lap `reconnoitre` and `map_isoline` start with);
 - ``cross(level, up)``: ascend/descend until the reading crosses ``level`` (half-lap atoms,
-  retuned by `_adapt`);
-- ``trace(level, ...)``: follow the isoline until it closes (or an extra condition fires);
-- ``follow_to(level, point)``: follow the isoline until near ``point``.
+  retuned by `_adapt`); ``trace(level, ...)``: follow the isoline until it closes (or an extra
+  condition fires); ``follow_to(level, point)``: follow the isoline until near ``point``
+  (`_level_moves.py`).
 
 Gains need no knowledge of the field: ``rho`` (the ring radius ``v/K1`` of the ascent law) is a
 length the user picks (default 1/150 of the domain's diagonal), ``M_bar`` comes from the
@@ -35,12 +35,13 @@ from dataclasses import dataclass
 import numpy as np
 
 from ..errors import ConfigurationError, did_you_mean
-from ..mapping._source import activations
 from ..mapping.extrema import Extremum, fit_circle
-from ..mapping.isolines import MappedIsoline, isoline_from_activation
+from ..mapping.isolines import MappedIsoline
 from ._climb_gains import CLIMB_RULES, DITHER, SEGMENT, ClimbGains, angle_from, gain_ratio
 from ._driver import Robot
 from ._fits import gradient_fit, increments_fit, recent
+from ._level_moves import LevelMoves
+from ._mission_text import _g, near_any
 from ._ring import judge_ring
 
 __all__ = ["Scout", "Found"]
@@ -74,23 +75,6 @@ def ring_radius(rho: float, vehicle) -> float:
     return max(rho, 1.25 * vehicle.speed / wmax) if math.isfinite(wmax) else rho
 
 
-def _g(v: float) -> str:
-    return f"{float(v):.9g}"
-
-
-def near_any(points, r: float) -> str:
-    """Condition text: the robot is within ``r`` of one of ``points``."""
-    terms = [f"(x - {_g(px)}) * (x - {_g(px)}) + (y - {_g(py)}) * (y - {_g(py)}) < {_g(r * r)}" for px, py in points]
-    return " or ".join(terms)
-
-
-def far_from_all(points, radii) -> str:
-    """Condition text: the robot is farther than ``radii[i]`` from every ``points[i]``."""
-    terms = [f"(x - {_g(px)}) * (x - {_g(px)}) + (y - {_g(py)}) * (y - {_g(py)}) > {_g(r * r)}"
-             for (px, py), r in zip(points, radii, strict=True)]  # fmt: skip
-    return " and ".join(terms)
-
-
 @dataclass
 class Found:
     """An extremum the strategy claims, with the path length at which it claimed it."""
@@ -105,7 +89,7 @@ class Found:
         return self.extremum.xy
 
 
-class Scout(ClimbGains):
+class Scout(ClimbGains, LevelMoves):
     def __init__(self, robot: Robot, *, rho: float, isoline_bandwidth: float = 1.6, zeta: float = 1.2,
                  m_floor: float | None = None, climb_rule: str = "heading", catch_falls: bool = False):
         if climb_rule not in CLIMB_RULES:
@@ -267,13 +251,6 @@ class Scout(ClimbGains):
             return "edge"
         return "budget" if self.done else "ok"
 
-    def gains_iso(self) -> tuple[float, float]:
-        """``(K1, K2)`` of the isoline law for the current slope estimate (at least 5% of the
-        steepest slope met: gains made for a near-flat would spin the robot on the spot)."""
-        M = self.M if math.isfinite(self.M) and self.M > 0 else 1.0
-        M = max(M, 0.05 * self.M_top)
-        return self.wn**2 / M, 2.0 * self.zeta * self.wn / M
-
     def _flat(self, M: float) -> bool:
         """A slope below ``m_floor`` or 2% of the steepest met so far: the primitives cannot
         resolve it (a plateau, a far tail)."""
@@ -382,114 +359,3 @@ class Scout(ClimbGains):
                 return "new", f
             if self._flat(M_max) and steady:
                 return "flat", None  # circling on readings that never rose: a plateau, not an extremum
-
-    def cross(self, level: float, up: bool, *, max_path: float, note: str = "") -> str:
-        """Ascend (``up``) or descend until the reading crosses ``level``, retuning as `climb`:
-        ``"ok"|"edge"|"stalled"|"budget"`` (stalled: circling where the readings no longer move:
-        an extremum or a flat on the way)."""
-        prim = "ascend" if up else "descend"
-        cmp_ = ">" if up else "<"
-        self._recent_M = []
-        M_bar = 0.9 * self.M if math.isfinite(self.M) else 1.0
-        M_max = 0.0
-        start_path = self.path
-        lap = 2.0 * math.pi / self.K1a
-        buf: list = []
-        while True:
-            left = max_path - (self.path - start_path)
-            if self.done or left <= 2 * self.v * self.r.dt:
-                return "budget"
-            inside = self.r.domain.contains_xy(*self.r.pose[:2])
-            until = [f"Y {cmp_} {_g(level)}"] + (["left_domain"] if inside else [])
-            part = self._segment(prim, M_bar, until, min(0.5 * lap, left / self.v), "transit",
-                                 note or f"cross {level:.4g}")  # fmt: skip
-            if part is None:
-                return "budget"
-            buf.append(part)
-            x, y, _ = part.final
-            if inside and not self.r.domain.contains_xy(x, y):
-                return "edge"
-            yl = part.Y[np.isfinite(part.Y)]
-            if len(yl) and ((yl[-1] > level) if up else (yl[-1] < level)):
-                return "ok"
-            M_bar, M, M_max = self._adapt(buf, M_bar, M_max, 1.0 if up else -1.0)
-            ring = recent(buf, 1.25 * lap)
-            if ring is not None and abs(ring[2][-1] - ring[2][0]) >= 2 * math.pi:
-                g, _ = gradient_fit(ring[0], ring[1])
-                if M_max > 0 and float(np.hypot(*g)) < 0.15 * M_max:
-                    return "stalled"
-
-    def trace(self, level: float, *, max_path: float, extra=None, close_tol: float | None = None,
-              note: str = "", correct_bias: bool = False, settle: bool = True,
-              closing: bool = True) -> tuple[str, MappedIsoline | None]:
-        """Follow ``level`` until the loop closes, the robot leaves the domain or ``extra`` —
-        ``(condition text, check(part) -> bool)`` — fires:
-        ``("closed"|"extra"|"edge"|"open"|"budget", isoline)``. ``settle``: first settle onto the
-        isoline (the robot just crossed the level); ``closing``: stop when the loop closes."""
-        K1, K2 = self.gains_iso()
-        tol = close_tol if close_tol is not None else self.rho
-        acq = None
-        if settle:  # the `closed` of the mapping atom measures from its start: start on the isoline
-            T = 8.0 / (self.zeta * self.wn)
-            acq = self.r.run(f"follow(level={_g(level)}, K1={_g(K1)}, K2={_g(K2)}) until left_domain within {_g(T)}",
-                             [{"kind": "acquire", "level": level, "K1": K1, "K2": K2}], within=T + 2 * self.r.dt,
-                             note=f"acquire {level:.4g}")  # fmt: skip
-            if acq is None:
-                return "budget", None
-            self._seen(acq)
-            if not self.r.domain.contains_xy(*self.r.pose[:2]):
-                return "edge", None
-        stop = ([f"closed(tol={_g(tol)}, min_distance={_g(4 * tol)})"] if closing else []) + ["left_domain"]
-        # three turns: a missed closure, or a spin on the spot (gains far too high for the slope)
-        stop.append(f"theta > start.theta + {_g(6 * math.pi)} or theta < start.theta - {_g(6 * math.pi)}")
-        if extra:
-            stop.insert(0, f"({extra[0]})")
-        cmd = level
-        if correct_bias and acq is not None:  # Corollary 1: the law settles off its level; aim off by what it read
-            ya = acq.Y[len(acq.Y) // 2 :]
-            ya = ya[np.isfinite(ya)]
-            if len(ya):
-                cmd = level - (float(np.mean(ya)) - level)
-        text = f"follow(level={_g(cmd)}, K1={_g(K1)}, K2={_g(K2)}) until {' or '.join(stop)}"
-        part = self.r.run(text, [{"kind": "follow", "level": cmd, "K1": K1, "K2": K2, "target": level}],
-                          within=max_path / self.v, note=note or f"trace {level:.4g}")  # fmt: skip
-        if part is None:
-            return "budget", None
-        self._seen(part)
-        acts = [a for a in activations(part) if a.kind == "follow"]
-        iso = isoline_from_activation(part, acts[-1], close_tol=tol) if acts else None
-        if iso is not None:
-            t0 = self.r.t - part.duration
-            iso = MappedIsoline(iso.points, iso.level, iso.level_read, iso.level_std, iso.closed, iso.t0 + t0,
-                                iso.t1 + t0, 0, iso.samples, iso.acquired_at, iso.laps, note, iso.values)  # fmt: skip
-            self.isolines.append(iso)
-        x, y, _ = part.final
-        if not self.r.domain.contains_xy(x, y):
-            return "edge", iso
-        if part.reason != "done":
-            return ("budget" if self.done else "open"), iso
-        if extra and extra[1](part) and not (closing and iso is not None and iso.closed):
-            return "extra", iso
-        return ("closed" if iso is not None and iso.closed else "open"), iso
-
-    def follow_to(self, level: float, point, *, max_path: float, tol: float | None = None, note: str = "") -> str:
-        """Follow ``level`` until within ``tol`` of ``point``: ``"ok"|"edge"|"missed"|"budget"``."""
-        K1, K2 = self.gains_iso()
-        tol = tol if tol is not None else 2.0 * self.rho
-        px, py = point
-        d0 = 2.0 * tol
-        cond = f"(x - {_g(px)}) * (x - {_g(px)}) + (y - {_g(py)}) * (y - {_g(py)}) < {_g(tol * tol)}"
-        text = (f"follow(level={_g(level)}, K1={_g(K1)}, K2={_g(K2)}) until ({cond}) and distance > {_g(d0)} "
-                f"or left_domain")  # fmt: skip
-        x0, y0, _ = self.r.pose
-        if math.hypot(x0 - px, y0 - py) < tol:
-            return "ok"
-        part = self.r.run(text, [{"kind": "follow", "level": level, "K1": K1, "K2": K2}], within=max_path / self.v,
-                          note=note or "follow to lead")  # fmt: skip
-        if part is None:
-            return "budget"
-        self._seen(part)
-        x, y, _ = part.final
-        if not self.r.domain.contains_xy(x, y):
-            return "edge"
-        return "ok" if math.hypot(x - px, y - py) < 1.5 * tol else ("budget" if self.done else "missed")

@@ -61,7 +61,8 @@ from ..mapping import build_map, fit_circle
 from ..mapping.isolines import MappedIsoline
 from ..mapping.topology import build_topology
 from ._driver import Robot
-from ._moves import Found, Scout, near_any, noise_tolerant
+from ._mission_text import near_any
+from ._moves import Found, Scout, noise_tolerant
 from .result import StrategyResult
 
 __all__ = ["reconnoitre", "lobes"]
