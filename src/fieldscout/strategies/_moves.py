@@ -35,6 +35,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from ..errors import ConfigurationError, did_you_mean
+from ..fields import Box
 from ..mapping.extrema import Extremum, fit_circle
 from ..mapping.isolines import MappedIsoline
 from ._climb_gains import CLIMB_RULES, DITHER, SEGMENT, ClimbGains, angle_from, gain_ratio
@@ -44,7 +45,7 @@ from ._level_moves import LevelMoves
 from ._mission_text import _g, near_any
 from ._ring import judge_ring
 
-__all__ = ["Scout", "Found"]
+__all__ = ["Scout", "Found", "new_scout"]
 
 #: laps on a small ring after which a ring that will not hold still is taken as is
 MAX_RING_LAPS = 8
@@ -359,3 +360,15 @@ class Scout(ClimbGains, LevelMoves):
                 return "new", f
             if self._flat(M_max) and steady:
                 return "flat", None  # circling on readings that never rose: a plateau, not an extremum
+
+
+def new_scout(field, *, start, domain, budget, diagonals: float, vehicle, sensor, seed, rho, estimator,
+              **scout) -> tuple[Box, Robot, Scout]:
+    """The domain, robot and scout a strategy runs with: the domain defaults to the field's
+    bounds, the budget to ``diagonals`` domain diagonals, the derivative filter to the sensor's
+    (`noise_tolerant`), ``rho`` to 1/150 of the domain's diagonal; ``scout``: `Scout`'s options."""
+    box = Box.of(domain) or field.bounds
+    budget = float(budget) if budget is not None else diagonals * box.diagonal
+    robot = Robot(field, start, vehicle=vehicle, sensor=sensor, domain=box, budget=budget, seed=seed,
+                  estimator=estimator if estimator is not None else noise_tolerant(sensor))  # fmt: skip
+    return box, robot, Scout(robot, rho=rho if rho is not None else box.diagonal / 150.0, **scout)

@@ -20,10 +20,8 @@ damping (``zeta``) help `jacksboro` a little more but cost `twin-peaks` (2.5 v /
 
 from __future__ import annotations
 
-from ..fields import Box
 from ..mapping import build_map
-from ._driver import Robot
-from ._moves import Scout, noise_tolerant
+from ._moves import new_scout
 from .result import StrategyResult
 
 __all__ = ["map_isoline"]
@@ -37,12 +35,9 @@ def map_isoline(field, *, start, level: float, domain=None, budget: float | None
     ``params["acquired_path"]`` is the path travelled before the mapping atom started (calibration,
     crossing and settling), ``params["status"]`` how the mapping ended (``closed``, ``edge``...).
     """
-    box = Box.of(domain) or field.bounds
-    budget = float(budget) if budget is not None else 20.0 * box.diagonal
-    robot = Robot(field, start, vehicle=vehicle, sensor=sensor, domain=box, budget=budget, seed=seed,
-                  estimator=estimator if estimator is not None else noise_tolerant(sensor))  # fmt: skip
-    S = Scout(robot, rho=rho if rho is not None else box.diagonal / 150.0, isoline_bandwidth=isoline_bandwidth,
-              zeta=zeta)
+    box, robot, S = new_scout(field, start=start, domain=domain, budget=budget, diagonals=20.0, vehicle=vehicle,
+                              sensor=sensor, seed=seed, rho=rho, estimator=estimator,
+                              isoline_bandwidth=isoline_bandwidth, zeta=zeta)  # fmt: skip
     S.calibrate()
     y0 = S.y_hi if robot.parts else level
     last = robot.parts[-1].Y if robot.parts else None

@@ -56,13 +56,11 @@ from collections import deque
 import numpy as np
 
 from ..errors import ConfigurationError
-from ..fields import Box
 from ..mapping import build_map, fit_circle
 from ..mapping.isolines import MappedIsoline
 from ..mapping.topology import build_topology
-from ._driver import Robot
 from ._mission_text import near_any
-from ._moves import Found, Scout, noise_tolerant
+from ._moves import Found, Scout, new_scout
 from .result import StrategyResult
 
 __all__ = ["reconnoitre", "lobes"]
@@ -111,12 +109,10 @@ def reconnoitre(field, *, start, domain=None, budget: float | None = None, varia
         if v is not None:
             cfg[k] = v
     cfg.update(lobe_turn=float(lobe_turn), max_leads=int(max_leads), variant=variant)
-    box = Box.of(domain) or field.bounds
-    budget = float(budget) if budget is not None else 60.0 * box.diagonal
-    robot = Robot(field, start, vehicle=vehicle, sensor=sensor, domain=box, budget=budget, seed=seed,
-                  estimator=estimator if estimator is not None else noise_tolerant(sensor))  # fmt: skip
-    S = Scout(robot, rho=rho if rho is not None else box.diagonal / 150.0, isoline_bandwidth=isoline_bandwidth,
-              climb_rule=climb_rule, catch_falls=catch_falls)
+    box, robot, S = new_scout(field, start=start, domain=domain, budget=budget, diagonals=60.0, vehicle=vehicle,
+                              sensor=sensor, seed=seed, rho=rho, estimator=estimator,
+                              isoline_bandwidth=isoline_bandwidth, climb_rule=climb_rule,
+                              catch_falls=catch_falls)  # fmt: skip
     S.calibrate()
     _, first = S.climb(True, note="first climb")
     if first is None:

@@ -25,10 +25,8 @@ import math
 import numpy as np
 
 from ..errors import ConfigurationError, did_you_mean
-from ..fields import Box
 from ..mapping import build_map
-from ._driver import Robot
-from ._moves import Scout, noise_tolerant
+from ._moves import new_scout
 from .result import StrategyResult
 
 __all__ = ["seek_extremum"]
@@ -52,12 +50,9 @@ def seek_extremum(field, *, start, up: bool = True, domain=None, budget: float |
     if acquisition not in ACQUISITIONS:
         raise ConfigurationError(f"acquisition must be one of {', '.join(map(repr, ACQUISITIONS))}, got "
                                  f"{acquisition!r}{did_you_mean(str(acquisition), ACQUISITIONS)}")
-    box = Box.of(domain) or field.bounds
-    budget = float(budget) if budget is not None else 10.0 * box.diagonal
-    robot = Robot(field, start, vehicle=vehicle, sensor=sensor, domain=box, budget=budget, seed=seed,
-                  estimator=estimator if estimator is not None else noise_tolerant(sensor))  # fmt: skip
-    S = Scout(robot, rho=rho if rho is not None else box.diagonal / 150.0, climb_rule=climb_rule,
-              catch_falls=catch_falls)
+    box, robot, S = new_scout(field, start=start, domain=domain, budget=budget, diagonals=10.0, vehicle=vehicle,
+                              sensor=sensor, seed=seed, rho=rho, estimator=estimator, climb_rule=climb_rule,
+                              catch_falls=catch_falls)  # fmt: skip
     if acquisition == "arc":
         S.acquire(up)
     else:
