@@ -47,7 +47,7 @@ def map_isoline(field, *, start, level: float, domain=None, budget: float | None
     acquired = robot.path_length
     iso = None
     if status == "ok":
-        status, iso = S.trace(level, max_path=budget - robot.path_length, correct_bias=correct_bias,
+        status, iso = S.trace(level, max_path=robot.budget - robot.path_length, correct_bias=correct_bias,
                               note=f"map level {level:.4g}")  # fmt: skip
         settle_path = robot.parts[-2].duration * robot.speed if len(robot.parts) > 1 else 0.0
         acquired += settle_path
