@@ -147,6 +147,10 @@ class ClimbGains:
             return max(0.9 * M, self.m_floor), M, max(M_max, M)
         return 1.25 * M_bar, math.nan, M_max
 
+    def _recent_fits(self) -> list[tuple[float, float]]:
+        """The climb's ``(path, slope)`` fits over the last ``RING_MEMORY`` laps of path."""
+        return [(p, m) for p, m in self._fits if p > self.path - RING_MEMORY * 2 * math.pi * self.rho]
+
     def _slope_falls_away(self, buf: list, M_bar: float, sign: float) -> float | None:
         """The next ``M_bar`` when the last atom of ``buf`` shows the slope falling away under the
         law; else None.
@@ -188,8 +192,8 @@ class ClimbGains:
         d_end = float(d[-3:].mean())
         if fall > FALL_DROP * M_bar and 0.0 < d_end < FALL_END * M_bar:
             # (no lower than the floors the fit branch keeps: the ring floor over the recent fits)
-            recent_fits = [m for p, m in self._fits if p > self.path - RING_MEMORY * 2 * math.pi * self.rho]
-            return max(RECOVER * d_end, RING_FLOOR * max(recent_fits, default=0.0), self.m_floor)
+            floor = RING_FLOOR * max((m for _, m in self._recent_fits()), default=0.0)
+            return max(RECOVER * d_end, floor, self.m_floor)
         return None
 
     def _adapt_heading(self, buf: list, M_bar: float, M_max: float, sign: float = 1.0):
@@ -239,8 +243,7 @@ class ClimbGains:
         self.M = M
         self.M_top = max(self.M_top, M)
         M_max = max(M_max, M)
-        self._fits = [(p, m) for p, m in self._fits if p > self.path - RING_MEMORY * 2 * math.pi * self.rho]
-        self._fits.append((self.path, M))
+        self._fits = self._recent_fits() + [(self.path, M)]
         floor = self.m_floor
         if abs(last.theta[-1] - last.theta[0]) > 0.5 * self.K1a * last.duration:
             # turning hard (circling in on a top, where the gradient turns along the path and a
