@@ -125,6 +125,33 @@ def test_aggressive_finds_every_maximum_of_hills():
         assert np.all(match(r.minima, known("hills", "min")) < 0.05)
 
 
+def test_conservative_finds_every_maximum_of_hills():
+    """The conservative variant too, from the benchmark's start: the seventh maximum (1.11, -2.41)
+    shares a bulge of the 0.20 isoline with a small bump (2.85, -2.02) on its flank, 0.51 of the
+    lobe circle's radius from its centre; counted as explained at 0.6 R, it was never probed."""
+    from fieldscout.strategies.bench import SETUPS
+
+    s = SETUPS["hills"]
+    r = reconnoitre(load("hills"), start=s.start, domain=s.box, variant="conservative", vehicle=s.vehicle(),
+                    sensor=s.sensor(0), seed=0)  # fmt: skip
+    assert np.all(match(known("hills", "max"), r.maxima) < s.eps)
+
+
+def test_reentries_go_on_while_the_domain_has_gaps():
+    """From another start the aggressive variant used to stop at path 171.6 of its 1018 with 4 of
+    the 7 maxima, every point of the domain then lying within 0.12 diagonals (2.0) of its path; the
+    hills are about 1 across, and with re-entries down to 0.06 diagonals it finds all seven."""
+    from fieldscout.strategies._bench_tasks import ascent_starts
+    from fieldscout.strategies.bench import SETUPS
+
+    s = SETUPS["hills"]
+    start = ascent_starts(s.box, 4, 7, first=s.start)[2]
+    r = reconnoitre(load("hills"), start=start, domain=s.box, variant="aggressive", vehicle=s.vehicle(),
+                    sensor=s.sensor(0), seed=0)  # fmt: skip
+    assert np.all(match(known("hills", "max"), r.maxima) < s.eps)
+    assert r.path_length < 60 * s.box.diagonal  # it still ends on its own, before the budget
+
+
 def test_map_isoline_maps_the_jacksboro_contour():
     """The benchmark's rough-terrain isoline: the 950 m contour of the `jacksboro` DEM (bends
     tighter than the vehicle's minimum turn radius), judged against the contour of the raster."""

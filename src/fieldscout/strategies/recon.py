@@ -13,8 +13,9 @@ minimum is the same with up and down swapped):
    loop (one that never turns 30 degrees back) encloses what the known maximum explains. Where it
    does turn back (a *waist*), the convex stretches between waists are *lobes*: bulges of the
    superlevel component. A lobe that turns at least ``lobe_turn`` (90 degrees) and whose circle
-   centre is not explained by a known maximum (none within ``max(0.6 R, 4 rho)`` of it, ``R`` the
-   circle's radius) leads to a probe: climb from the isoline there. ``conservative`` finds lobes
+   centre is not explained by a known maximum (none within ``max(w R, 4 rho)`` of it, ``R`` the
+   circle's radius; ``w`` is ``explained_within``, conservative 0.5, aggressive 0.6) leads to a
+   probe: climb from the isoline there. ``conservative`` finds lobes
    on the completed isoline and comes back to each along it; ``aggressive`` detects them in
    flight: its follow atoms stop when the heading has turned ``lobe_turn`` clockwise, or 30
    degrees back, since the atom started; after a waist, the first quarter turn whose circle is
@@ -32,7 +33,7 @@ minimum is the same with up and down swapped):
    each miss) and climbs the other way than the last group (descends after maxima); a new
    extremum opens a group; ``restarts`` misses in a row (conservative 4, aggressive 2) end this
    phase.
-6. **Re-entries.** Then, while some point of the domain lies farther than ``reentry_gap`` (0.12)
+6. **Re-entries.** Then, while some point of the domain lies farther than ``reentry_gap`` (0.06)
    domain diagonals from the path travelled (the robot's own record of its poses; at most
    ``reentries``, 12, times), the robot turns to face the farthest such point, runs straight at
    it (an ascent with negligible gains) and climbs from there; a climb whose readings span less
@@ -67,9 +68,10 @@ __all__ = ["reconnoitre", "lobes"]
 
 VARIANTS = {
     "conservative": {"n_levels": 4, "gain_ratio": 0.1, "counter_probes": 4, "restarts": 4, "below_levels": 0,
-                     "reentries": 12, "reentry_gap": 0.12, "edge_retries": 0, "hops": 4, "hop_radius": 6.0},
+                     "reentries": 12, "reentry_gap": 0.06, "edge_retries": 0, "hops": 4, "hop_radius": 6.0,
+                     "explained_within": 0.5},
     "aggressive": {"n_levels": 2, "gain_ratio": 0.35, "counter_probes": 2, "restarts": 2, "reentries": 12,
-                   "reentry_gap": 0.12, "edge_retries": 2, "hops": 4, "hop_radius": 6.0},
+                   "reentry_gap": 0.06, "edge_retries": 2, "hops": 4, "hop_radius": 6.0, "explained_within": 0.6},
 }
 BACK_TURN = math.radians(30.0)
 
@@ -248,10 +250,11 @@ def lobes(points, *, up: bool, turn: float, step: float, back: float = BACK_TURN
     return out
 
 
-def _unexplained(centre, radius, known: list[Found], rho: float) -> bool:
+def _unexplained(centre, radius, known: list[Found], rho: float, within: float) -> bool:
+    """No known extremum within ``max(within * radius, 4 rho)`` of a lobe circle's centre."""
     if not np.all(np.isfinite(centre)):
         return False
-    return all(math.hypot(*(f.xy - centre)) > max(0.6 * radius, 4.0 * rho) for f in known)
+    return all(math.hypot(*(f.xy - centre)) > max(within * radius, 4.0 * rho) for f in known)
 
 
 # --- one group ----------------------------------------------------------------------------------
@@ -431,9 +434,9 @@ def _trace_then_probe(S: Scout, level: float, up: bool, cfg: dict):
             break
         known = S.known(kind)
         cand = [lb for lb in lobes(iso.points, up=up, turn=cfg["lobe_turn"], step=S.rho)
-                if _unexplained(lb[1], lb[2], known, S.rho)
+                if _unexplained(lb[1], lb[2], known, S.rho, cfg["explained_within"])
                 and all(math.hypot(*(lb[1] - t)) > 4 * S.rho for t in tried)]
-        again = [lb for lb in probed if _unexplained(lb[1], lb[2], known, S.rho)
+        again = [lb for lb in probed if _unexplained(lb[1], lb[2], known, S.rho, cfg["explained_within"])
                  and sum(math.hypot(*(lb[1] - t)) <= 4 * S.rho for t in tried) < 2]
         if not cand and again:
             # a lobe whose probe found a maximum off its centre may hold another (two hills in one
@@ -495,7 +498,7 @@ def _trace_in_flight(S: Scout, level: float, up: bool, cfg: dict):
             waist = True  # a concave stretch: what bulges next is another lobe of the component
         if turned >= turn - 1e-9 and waist and probes < cfg["max_leads"]:
             cx, cy, r, _ = fit_circle(part.points)
-            if _unexplained(np.array([cx, cy]), r, S.known(kind), S.rho):
+            if _unexplained(np.array([cx, cy]), r, S.known(kind), S.rho, cfg["explained_within"]):
                 probes += 1
                 if _probe(S, up, level, "probe lobe") == "lost":
                     return _stitch(S, pieces, "open"), "open"
