@@ -92,6 +92,21 @@ def test_benchmark_yardsticks():
     assert list(got) == [3.0, 7.0]
 
 
+def test_genuine_claims_are_those_near_a_critical_point_of_their_kind():
+    """The maxima rows' note: `hills` has 7 maxima and 2 minima of any persistence in its bounds;
+    a claim at one of them is genuine, one 0.06 off or on a minimum is not."""
+    from fieldscout.strategies._bench_tasks import true_extrema
+    from fieldscout.strategies.bench import SETUPS, _genuine
+
+    s = SETUPS["hills"]
+    mx, mn = (true_extrema("hills", s.box, k, 0.0) for k in ("max", "min"))
+    assert (len(mx), len(mn)) == (7, 2)
+    claims = np.vstack([mx[:3] + [0.02, -0.03], mx[3] + [0.06, 0.0], mn[0]])
+    assert _genuine(claims, mx, 0.05) == 3
+    assert _genuine(claims, mn, 0.05) == 1
+    assert _genuine(np.zeros((0, 2)), mx, 0.05) == 0
+
+
 def test_raster_by_its_samples_finds_a_maximum_only_when_a_lane_passes_near_it():
     """The samples-only yardstick: lanes 0.1 apart (one within 0.05 of the centre) find the
     maximum of radial-gaussian to 0.05; lanes 0.4 apart from y = -0.9 pass 0.1 from the centre

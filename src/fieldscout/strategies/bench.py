@@ -14,7 +14,9 @@ For each field (a `Setup`: domain, start, vehicle, sensor, targets) and each tas
     judges the scan by its samples alone (`raster_samples_found_at`:
     the best reading near each maximum must lie within ``eps`` of it, which needs lanes about
     ``2 eps`` apart), the way a point sensor with no model of the field finds a maximum;
-    ``ratio_raster_samples`` is the path over that raster's.
+    ``ratio_raster_samples`` is the path over that raster's. `reconnoitre`'s note counts its
+    claims and how many lie within ``eps`` of a critical point of that kind of any persistence
+    (a claim near none of them is spurious).
 ``ascent``
     `seek_extremum` from the start (its acquisition, arc and turn up, included): path until the
     robot first comes within ``2 rho`` of the maximum the start's steepest-ascent line ends at
@@ -34,7 +36,9 @@ For each field (a `Setup`: domain, start, vehicle, sensor, targets) and each tas
     raster's is the first lane end at which the contour of its reconstruction nearest
     ``level_point`` is that close to the target. Optimum: the target's length.
 ``reconstruction``
-    reconstruct the field to RMSE at most ``rmse`` (over an 81 x 81 grid of the domain).
+    reconstruct the field to RMSE at most ``rmse`` (over an 81 x 81 grid of the domain); the
+    raster's RMSE is checked after each tenth of its scan, `reconnoitre`'s after each quarter of its
+    run (so both paths are upper bounds).
 
 Rows report ``path`` (inf: not achieved within the budget), ``time``, ``ratio_raster`` (path /
 raster's path for the same task), ``ratio_optimum`` and ``quality`` (the error achieved).
@@ -177,6 +181,8 @@ def task_maxima(setup: Setup, seed: int, variants) -> list[dict]:
                      optimum=opt, quality=sq, found=f"{len(true)}/{len(true)}" if math.isfinite(spath) else "",
                      note=f"the best reading near each maximum within eps, no model of the field; full scan "
                           f"{sfull:.4g}; tried " + ", ".join(f"{a:g}: {b:.4g}" for a, b, _, _ in stried)))  # fmt: skip
+    # every critical point of the field, of any persistence: a claim near none of them is spurious
+    anyp = {k: true_extrema(setup.field, box, k, 0.0) for k in ("max", "min")}
     for variant, rule in itertools.product(variants, ("heading", "lap")):
         r = reconnoitre(fld, start=setup.start, domain=box, variant=variant, vehicle=setup.vehicle(),
                         sensor=setup.sensor(seed), seed=seed, rho=setup.rho, budget=setup.budget,
@@ -190,12 +196,22 @@ def task_maxima(setup: Setup, seed: int, variants) -> list[dict]:
                          quality=float(np.max(err[np.isfinite(fa)])) if n_ok else math.nan,
                          found=f"{n_ok}/{len(true)}",
                          note=f"total path {r.path_length:.4g}; {len(r.maxima)} maxima, {len(r.minima)} minima "
-                              f"claimed; {len(r.map.isolines)} isolines"))  # fmt: skip
+                              f"claimed ({_genuine(r.maxima, anyp['max'], setup.eps)} and "
+                              f"{_genuine(r.minima, anyp['min'], setup.eps)} within eps of one of the field's "
+                              f"{len(anyp['max'])} maxima and {len(anyp['min'])} minima of any persistence); "
+                              f"{len(r.map.isolines)} isolines"))  # fmt: skip
     rows.append(_row(setup, "maxima", "optimum (tour through the maxima)", opt, setup.speed, raster=rpath,
                      optimum=opt, found=f"{len(true)}"))  # fmt: skip
     for r_ in rows:
         r_["ratio_raster_samples"] = r_["path"] / spath if math.isfinite(spath) else math.nan
     return rows
+
+
+def _genuine(claims, critical, eps: float) -> int:
+    """How many claims lie within ``eps`` of a critical point of that kind."""
+    from ..mapping import match
+
+    return int((match(claims, critical) <= eps).sum()) if len(claims) else 0
 
 
 def _errors(true, claims) -> np.ndarray:
