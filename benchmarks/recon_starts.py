@@ -5,8 +5,9 @@ The reconnaissance table (`recon.py`) runs each strategy from one start per fiel
 elsewhere. This runs both variants from the setup's start and from uniform ones of a seeded
 generator (`ascent_starts`, seed 7), with the table's vehicle, sensor and budget, and prints per
 run the maxima of persistence at least the setup's found within its eps (`match`), the path at
-which the last of them was first claimed within eps (inf: not all were), the claims and the
-path, then the totals.
+which the last of them was first claimed within eps (inf: not all were), the claims (and how many
+lie within eps of a maximum, a minimum of the field: `near_extremum`) and the path, then the
+totals.
 
     PYTHONPATH=src python benchmarks/recon_starts.py --field jacksboro --starts 4
     PYTHONPATH=src python benchmarks/recon_starts.py --field hills --starts 1 --catch-falls
@@ -23,19 +24,22 @@ def one(field: str, variant: str, k: int, n: int, catch_falls: bool = False) -> 
     from fieldscout.fields import load
     from fieldscout.mapping import match
     from fieldscout.strategies import reconnoitre
-    from fieldscout.strategies._bench_tasks import ascent_starts, first_within, true_extrema
+    from fieldscout.strategies._bench_tasks import ascent_starts, first_within, near_extremum, true_extrema
     from fieldscout.strategies.bench import SETUPS
 
     s = SETUPS[field]
     start = ascent_starts(s.box, n, 7, first=s.start)[k]
     t0 = time.perf_counter()
-    r = reconnoitre(load(field), start=start, domain=s.box, variant=variant, vehicle=s.vehicle(),
+    fld = load(field)
+    r = reconnoitre(fld, start=start, domain=s.box, variant=variant, vehicle=s.vehicle(),
                     sensor=s.sensor(0), seed=0, rho=s.rho, budget=s.budget, catch_falls=catch_falls)  # fmt: skip
     truth = true_extrema(field, s.box, "max", s.min_persistence)
     found = int((match(truth, r.maxima) <= s.eps).sum()) if len(r.maxima) else 0
     first = first_within(truth, r.maxima, r.found_at["max"], s.eps) if len(r.maxima) else [float("inf")]
     return {"field": field, "variant": variant, "start": tuple(round(v, 3) for v in start), "found": found,
             "of": len(truth), "claimed_max": len(r.maxima), "claimed_min": len(r.minima),
+            "genuine_max": int(near_extremum(fld, r.maxima, "max", s.eps).sum()) if len(r.maxima) else 0,
+            "genuine_min": int(near_extremum(fld, r.minima, "min", s.eps).sum()) if len(r.minima) else 0,
             "all_found_at": round(float(max(first)), 1), "path": round(r.path_length, 1),
             "seconds": round(time.perf_counter() - t0, 1)}  # fmt: skip
 

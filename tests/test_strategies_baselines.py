@@ -92,19 +92,26 @@ def test_benchmark_yardsticks():
     assert list(got) == [3.0, 7.0]
 
 
-def test_genuine_claims_are_those_near_a_critical_point_of_their_kind():
-    """The maxima rows' note: `hills` has 7 maxima and 2 minima of any persistence in its bounds;
-    a claim at one of them is genuine, one 0.06 off or on a minimum is not."""
+def test_genuine_claims_are_those_near_an_extremum_of_their_kind():
+    """The maxima rows' note: a claim 0.036 from one of `hills`' maxima is genuine (eps 0.05), one
+    0.06 off on its flank is not, nor is one on a minimum claimed as a maximum; the minimum is
+    genuine as a minimum. On rough ground the bounded ascent finds the tiny maxima that the
+    seed grid of `true_extrema` misses: one 0.013 from a claim where `jacksboro` slopes at 37 m/km
+    (its nearest maximum in that grid's list lies 0.15 away)."""
+    from fieldscout.fields import load
     from fieldscout.strategies._bench_tasks import true_extrema
     from fieldscout.strategies.bench import SETUPS, _genuine
 
     s = SETUPS["hills"]
+    f = load("hills")
     mx, mn = (true_extrema("hills", s.box, k, 0.0) for k in ("max", "min"))
-    assert (len(mx), len(mn)) == (7, 2)
     claims = np.vstack([mx[:3] + [0.02, -0.03], mx[3] + [0.06, 0.0], mn[0]])
-    assert _genuine(claims, mx, 0.05) == 3
-    assert _genuine(claims, mn, 0.05) == 1
-    assert _genuine(np.zeros((0, 2)), mx, 0.05) == 0
+    assert _genuine(f, claims, "max", 0.05) == 3
+    assert _genuine(f, claims, "min", 0.05) == 1
+    assert _genuine(f, np.zeros((0, 2)), "max", 0.05) == 0
+    claim, jb = np.array([[13.702, 15.004]]), load("jacksboro")
+    assert np.hypot(*jb.gradient(claim[0])) > 30.0
+    assert _genuine(jb, claim, "max", 0.05) == 1
 
 
 def test_raster_by_its_samples_finds_a_maximum_only_when_a_lane_passes_near_it():

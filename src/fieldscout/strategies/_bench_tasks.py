@@ -16,7 +16,7 @@ from ..mapping.reconstruct import Samples, reconstruct
 
 __all__ = ["true_extrema", "steepest_ascent", "shortest_tour", "length_until_within", "ascent_starts",
            "raster_found_at", "raster_samples_found_at", "contour_component", "first_within", "raster_isoline_at",
-           "rmse_at", "hausdorff_to"]
+           "rmse_at", "hausdorff_to", "near_extremum"]
 
 
 @functools.lru_cache(maxsize=32)
@@ -31,6 +31,30 @@ def true_extrema(name: str, box: Box, kind: str, min_persistence: float) -> np.n
     persistence at least ``min_persistence`` (cached)."""
     cps = _true(name, tuple(box.as_tuple()), float(min_persistence))
     return np.array([(x, y) for x, y, k, _, _ in cps if k == kind]).reshape(-1, 2)
+
+
+def near_extremum(field, claims, kind: str, eps: float) -> np.ndarray:
+    """For each claimed point, whether the field has a local maximum (``kind="max"``) or minimum
+    within ``eps`` of it: a bounded ascent (descent) of the true field from the claim, scipy's
+    L-BFGS-B in the square ``claim +- eps``, ends inside that square, within ``eps``, on a point
+    no reading of a small ring around it (radius ``eps / 20``) beats (a claim on a minimum or a
+    saddle has no gradient to climb either). This finds the tiny extrema of rough ground that
+    `true_extrema`'s seed grid misses."""
+    from scipy.optimize import minimize
+
+    s = -1.0 if kind == "max" else 1.0
+    ring = 0.05 * eps * np.column_stack([np.cos(np.arange(8) * np.pi / 4), np.sin(np.arange(8) * np.pi / 4)])
+    out = []
+    for p in np.asarray(claims, dtype=float).reshape(-1, 2):
+        bounds = [(p[0] - eps, p[0] + eps), (p[1] - eps, p[1] + eps)]
+        res = minimize(lambda q: s * float(field.value_at(q[0], q[1])), p,
+                       jac=lambda q: s * np.asarray(field.gradient(np.asarray(q)), dtype=float),
+                       method="L-BFGS-B", bounds=bounds)  # fmt: skip
+        q = res.x
+        inside = all(lo + 1e-6 * eps < v < hi - 1e-6 * eps for v, (lo, hi) in zip(q, bounds, strict=True))
+        top = bool(np.all(s * np.asarray(field.value(q + ring)) >= s * field.value_at(q[0], q[1])))
+        out.append(bool(res.success and inside and top and math.hypot(*(q - p)) <= eps))
+    return np.array(out, dtype=bool)
 
 
 def steepest_ascent(field, p0, *, up: bool = True, box=None, stop_slope: float = 1e-6):

@@ -15,8 +15,9 @@ For each field (a `Setup`: domain, start, vehicle, sensor, targets) and each tas
     the best reading near each maximum must lie within ``eps`` of it, which needs lanes about
     ``2 eps`` apart), the way a point sensor with no model of the field finds a maximum;
     ``ratio_raster_samples`` is the path over that raster's. `reconnoitre`'s note counts its
-    claims and how many lie within ``eps`` of a critical point of that kind of any persistence
-    (a claim near none of them is spurious).
+    claims and how many lie within ``eps`` of an extremum of that kind of any persistence
+    (`near_extremum`, a bounded ascent of the true field from the claim; a claim near none is
+    spurious).
 ``ascent``
     `seek_extremum` from the start (its acquisition, arc and turn up, included): path until the
     robot first comes within ``2 rho`` of the maximum the start's steepest-ascent line ends at
@@ -62,6 +63,7 @@ from ._bench_tasks import (
     first_within,
     hausdorff_to,
     length_until_within,
+    near_extremum,
     raster_found_at,
     raster_isoline_at,
     raster_samples_found_at,
@@ -181,8 +183,6 @@ def task_maxima(setup: Setup, seed: int, variants) -> list[dict]:
                      optimum=opt, quality=sq, found=f"{len(true)}/{len(true)}" if math.isfinite(spath) else "",
                      note=f"the best reading near each maximum within eps, no model of the field; full scan "
                           f"{sfull:.4g}; tried " + ", ".join(f"{a:g}: {b:.4g}" for a, b, _, _ in stried)))  # fmt: skip
-    # every critical point of the field, of any persistence: a claim near none of them is spurious
-    anyp = {k: true_extrema(setup.field, box, k, 0.0) for k in ("max", "min")}
     for variant, rule in itertools.product(variants, ("heading", "lap")):
         r = reconnoitre(fld, start=setup.start, domain=box, variant=variant, vehicle=setup.vehicle(),
                         sensor=setup.sensor(seed), seed=seed, rho=setup.rho, budget=setup.budget,
@@ -195,10 +195,9 @@ def task_maxima(setup: Setup, seed: int, variants) -> list[dict]:
         rows.append(_row(setup, "maxima", name, path, setup.speed, raster=rpath, optimum=opt,
                          quality=float(np.max(err[np.isfinite(fa)])) if n_ok else math.nan,
                          found=f"{n_ok}/{len(true)}",
-                         note=f"total path {r.path_length:.4g}; {len(r.maxima)} maxima, {len(r.minima)} minima "
-                              f"claimed ({_genuine(r.maxima, anyp['max'], setup.eps)} and "
-                              f"{_genuine(r.minima, anyp['min'], setup.eps)} within eps of one of the field's "
-                              f"{len(anyp['max'])} maxima and {len(anyp['min'])} minima of any persistence); "
+                         note=f"total path {r.path_length:.4g}; {len(r.maxima)} maxima "
+                              f"({_genuine(fld, r.maxima, 'max', setup.eps)} within eps of one of the field's), "
+                              f"{len(r.minima)} minima ({_genuine(fld, r.minima, 'min', setup.eps)}) claimed; "
                               f"{len(r.map.isolines)} isolines"))  # fmt: skip
     rows.append(_row(setup, "maxima", "optimum (tour through the maxima)", opt, setup.speed, raster=rpath,
                      optimum=opt, found=f"{len(true)}"))  # fmt: skip
@@ -207,11 +206,10 @@ def task_maxima(setup: Setup, seed: int, variants) -> list[dict]:
     return rows
 
 
-def _genuine(claims, critical, eps: float) -> int:
-    """How many claims lie within ``eps`` of a critical point of that kind."""
-    from ..mapping import match
-
-    return int((match(claims, critical) <= eps).sum()) if len(claims) else 0
+def _genuine(field, claims, kind: str, eps: float) -> int:
+    """How many claims lie within ``eps`` of an extremum of that kind, of any persistence (a
+    claim near none is spurious)."""
+    return int(near_extremum(field, claims, kind, eps).sum()) if len(claims) else 0
 
 
 def _errors(true, claims) -> np.ndarray:
