@@ -38,8 +38,8 @@ def one(field: str, variant: str, k: int, n: int, catch_falls: bool = False) -> 
     first = first_within(truth, r.maxima, r.found_at["max"], s.eps) if len(r.maxima) else [float("inf")]
     return {"field": field, "variant": variant, "start": tuple(round(v, 3) for v in start), "found": found,
             "of": len(truth), "claimed_max": len(r.maxima), "claimed_min": len(r.minima),
-            "genuine_max": int(near_extremum(fld, r.maxima, "max", s.eps).sum()) if len(r.maxima) else 0,
-            "genuine_min": int(near_extremum(fld, r.minima, "min", s.eps).sum()) if len(r.minima) else 0,
+            "genuine_max": int(near_extremum(fld, r.maxima, "max", s.eps).sum()),
+            "genuine_min": int(near_extremum(fld, r.minima, "min", s.eps).sum()),
             "all_found_at": round(float(max(first)), 1), "path": round(r.path_length, 1),
             "seconds": round(time.perf_counter() - t0, 1)}  # fmt: skip
 

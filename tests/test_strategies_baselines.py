@@ -99,19 +99,19 @@ def test_genuine_claims_are_those_near_an_extremum_of_their_kind():
     seed grid of `true_extrema` misses: one 0.013 from a claim where `jacksboro` slopes at 37 m/km
     (its nearest maximum in that grid's list lies 0.15 away)."""
     from fieldscout.fields import load
-    from fieldscout.strategies._bench_tasks import true_extrema
-    from fieldscout.strategies.bench import SETUPS, _genuine
+    from fieldscout.strategies._bench_tasks import near_extremum, true_extrema
+    from fieldscout.strategies.bench import SETUPS
 
     s = SETUPS["hills"]
     f = load("hills")
     mx, mn = (true_extrema("hills", s.box, k, 0.0) for k in ("max", "min"))
     claims = np.vstack([mx[:3] + [0.02, -0.03], mx[3] + [0.06, 0.0], mn[0]])
-    assert _genuine(f, claims, "max", 0.05) == 3
-    assert _genuine(f, claims, "min", 0.05) == 1
-    assert _genuine(f, np.zeros((0, 2)), "max", 0.05) == 0
+    assert list(near_extremum(f, claims, "max", 0.05)) == [True, True, True, False, False]
+    assert list(near_extremum(f, claims, "min", 0.05)) == [False, False, False, False, True]
+    assert near_extremum(f, np.zeros((0, 2)), "max", 0.05).shape == (0,)
     claim, jb = np.array([[13.702, 15.004]]), load("jacksboro")
     assert np.hypot(*jb.gradient(claim[0])) > 30.0
-    assert _genuine(jb, claim, "max", 0.05) == 1
+    assert near_extremum(jb, claim, "max", 0.05)[0]
 
 
 def test_raster_by_its_samples_finds_a_maximum_only_when_a_lane_passes_near_it():

@@ -192,24 +192,18 @@ def task_maxima(setup: Setup, seed: int, variants) -> list[dict]:
         path = float(fa.max()) if len(fa) else 0.0
         err = _errors(true, r.maxima)
         name = f"reconnoitre ({variant})" if rule == "heading" else f"reconnoitre ({variant}, half-lap climbs)"
+        genuine = {k: int(near_extremum(fld, c, k, setup.eps).sum()) for k, c in (("max", r.maxima), ("min", r.minima))}
         rows.append(_row(setup, "maxima", name, path, setup.speed, raster=rpath, optimum=opt,
                          quality=float(np.max(err[np.isfinite(fa)])) if n_ok else math.nan,
                          found=f"{n_ok}/{len(true)}",
-                         note=f"total path {r.path_length:.4g}; {len(r.maxima)} maxima "
-                              f"({_genuine(fld, r.maxima, 'max', setup.eps)} within eps of one of the field's), "
-                              f"{len(r.minima)} minima ({_genuine(fld, r.minima, 'min', setup.eps)}) claimed; "
+                         note=f"total path {r.path_length:.4g}; {len(r.maxima)} maxima ({genuine['max']} within "
+                              f"eps of one of the field's), {len(r.minima)} minima ({genuine['min']}) claimed; "
                               f"{len(r.map.isolines)} isolines"))  # fmt: skip
     rows.append(_row(setup, "maxima", "optimum (tour through the maxima)", opt, setup.speed, raster=rpath,
                      optimum=opt, found=f"{len(true)}"))  # fmt: skip
     for r_ in rows:
         r_["ratio_raster_samples"] = r_["path"] / spath if math.isfinite(spath) else math.nan
     return rows
-
-
-def _genuine(field, claims, kind: str, eps: float) -> int:
-    """How many claims lie within ``eps`` of an extremum of that kind, of any persistence (a
-    claim near none is spurious)."""
-    return int(near_extremum(field, claims, kind, eps).sum()) if len(claims) else 0
 
 
 def _errors(true, claims) -> np.ndarray:
