@@ -6,7 +6,7 @@ elsewhere. This runs both variants from the setup's start and from uniform ones 
 generator (`ascent_starts`, seed 7), with the table's vehicle, sensor and budget, and prints per
 run the maxima of persistence at least the setup's found within its eps (`match`), the path at
 which the last of them was first claimed within eps (inf: not all were), the claims (and how many
-lie within eps of a maximum, a minimum of the field: `near_extremum`) and the path, then the
+of them lie within eps of an extremum of their kind: `near_extremum`) and the path, then the
 totals.
 
     PYTHONPATH=src python benchmarks/recon_starts.py --field jacksboro --starts 4

@@ -52,7 +52,7 @@ def near_extremum(field, claims, kind: str, eps: float) -> np.ndarray:
                        method="L-BFGS-B", bounds=bounds)  # fmt: skip
         q = res.x
         inside = all(lo + 1e-6 * eps < v < hi - 1e-6 * eps for v, (lo, hi) in zip(q, bounds, strict=True))
-        top = bool(np.all(s * np.asarray(field.value(q + ring)) >= s * field.value_at(q[0], q[1])))
+        top = bool(np.all(s * np.asarray(field.value(q + ring)) >= res.fun))  # res.fun: s * f(q)
         out.append(bool(res.success and inside and top and math.hypot(*(q - p)) <= eps))
     return np.array(out, dtype=bool)
 
