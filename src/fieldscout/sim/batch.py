@@ -101,6 +101,7 @@ def simulate_batch(
     params: dict | None = None,
     speeds=None,
     seeds=None,
+    ids=None,
     record="final",
     threads: int | None = None,
     block_size: int = 1024,
@@ -119,8 +120,12 @@ def simulate_batch(
         Per-robot values of the mission's ``let`` constants: ``{name: number or (N,) array}``.
         A primitive given as the mission has lets ``level``, ``K1``, ``K2``.
     speeds, seeds
-        Per-robot vehicle speed and sensor seed (arrays of N). Without ``seeds`` robot ``i``
-        uses the i-th child of the sensor's seed sequence (``BatchResult.sensor_for(i)``).
+        Per-robot vehicle speed and sensor seed (arrays of N). Without ``seeds`` the robot with
+        id ``k`` uses the k-th child of the sensor's seed sequence (``BatchResult.sensor_seed``).
+    ids
+        Robot ids: N distinct non-negative integers (default ``0 .. N-1``). A robot's default
+        seed depends on its id, not on its place in the batch, so the same robots split into
+        several batches (each given their ids) read the same noise and give the same results.
     record
         ``"final"`` (final states only), ``"events"`` (and the mission events), ``"all"``
         (every sample) or ``k`` (every k-th sample, plus each robot's last).
@@ -146,7 +151,8 @@ def simulate_batch(
     if not (isinstance(block_size, int | np.integer) and block_size > 0):
         raise ConfigurationError(f"block_size must be a positive integer, got {block_size!r}")
     threads = _threads(threads)
-    seqs = _seed_sequences(sensor, seeds, n)
+    ids = _robot_ids(ids, n)
+    seqs = _seed_sequences(sensor, seeds, ids)
     seed_list = None if seeds is None else np.asarray(seeds)
     box = Box.of(domain) or field.bounds
 
@@ -166,7 +172,7 @@ def simulate_batch(
         seqs=seqs, sensor=sensor, dt=sensor.dt, n_steps=n_steps, every=every, keep_events=keep_events,
         box=np.array(box.as_tuple()), stop_rules=np.array([on_exit == "stop", on_no_data == "stop"]),
         wmax=vehicle.turn_limit, block_size=int(block_size), out=Path(out) if out is not None else None,
-        seed_list=seed_list,
+        seed_list=seed_list, ids=ids,
     )  # fmt: skip
     return job.run(threads, progress)
 
@@ -181,12 +187,24 @@ def _threads(threads) -> int:
     return int(threads)
 
 
-def _seed_sequences(sensor: PointSensor, seeds, n):
+def _robot_ids(ids, n) -> np.ndarray:
+    if ids is None:
+        return np.arange(n, dtype=np.int64)
+    a = np.asarray(ids)
+    if a.shape != (n,) or not np.issubdtype(a.dtype, np.integer) or np.any(a < 0):
+        raise ConfigurationError(f"ids must be an array of {n} non-negative integers (one per robot)")
+    if len(np.unique(a)) != n:
+        raise ConfigurationError("ids must be distinct: two robots with one id would read the same noise")
+    return a.astype(np.int64)
+
+
+def _seed_sequences(sensor: PointSensor, seeds, ids):
     if not sensor.is_random:
         return None
+    n = len(ids)
     if seeds is None:
         base = sensor.seed_sequence
-        return [np.random.SeedSequence(base.entropy, spawn_key=(*base.spawn_key, i)) for i in range(n)]
+        return [np.random.SeedSequence(base.entropy, spawn_key=(*base.spawn_key, int(i))) for i in ids]
     seeds = np.asarray(seeds)
     if seeds.shape != (n,) or not np.issubdtype(seeds.dtype, np.integer) or np.any(seeds < 0):
         raise ConfigurationError(f"seeds must be an array of {n} non-negative integers (one per robot)")
@@ -343,6 +361,7 @@ class _Job:
             labels=list(self.program.labels), param_names=list(self.program.param_names), params=self.params,
             every=self.every, error_text=dict(_ERRORS), meta=self._meta(), field_obj=self.field,
             seed_base=self.sensor.seed_sequence if self.sensor.is_random else None, seeds=self.seed_list,
+            ids=self.ids.copy(),
         )  # fmt: skip
         if self.every:
             res.samples = _MemorySamples(self.every) if self.out is None else _ParquetSamples(self.out)

@@ -59,6 +59,7 @@ class BatchResult:
     field_obj: object = field(default=None, repr=False)
     seed_base: object = field(default=None, repr=False)  # SeedSequence the robots' seeds were spawned from
     seeds: object = field(default=None, repr=False)  # or the explicit per-robot seeds
+    ids: object = field(default=None, repr=False)  # robot ids (default 0..N-1): a default seed is child `id`
 
     def sensor_seed(self, i: int):
         """The seed robot ``i``'s sensor used: ``sensor.with_seed(result.sensor_seed(i))`` in
@@ -68,7 +69,8 @@ class BatchResult:
         if self.seed_base is None:
             return None
         base = self.seed_base
-        return np.random.SeedSequence(base.entropy, spawn_key=(*base.spawn_key, i))
+        k = int(self.ids[i]) if self.ids is not None else i
+        return np.random.SeedSequence(base.entropy, spawn_key=(*base.spawn_key, k))
 
     # --- per-robot outcomes ---------------------------------------------------------------
     @property
