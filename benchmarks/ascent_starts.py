@@ -20,8 +20,9 @@ from concurrent.futures import ProcessPoolExecutor
 
 
 def one(field: str, catch: bool, n: int, start_seed: int) -> dict:
+    from fieldscout.bench import SETUPS
+    from fieldscout.bench.ascent import _ascent_from_many
     from fieldscout.fields import load
-    from fieldscout.strategies.bench import SETUPS, _ascent_from_many
 
     s = SETUPS[field]
     t0 = time.perf_counter()
@@ -34,7 +35,7 @@ def one(field: str, catch: bool, n: int, start_seed: int) -> dict:
 
 
 def main() -> None:
-    from fieldscout.strategies.bench import SETUPS
+    from fieldscout.bench import SETUPS
 
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--field", action="append", help="catalogue field with a bench setup (default: all four)")

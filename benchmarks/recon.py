@@ -4,7 +4,7 @@
     python benchmarks/recon.py --fields hills --tasks maxima --eps 0.05 0.01
     python benchmarks/recon.py --out results/recon            # also writes .csv and .md
 
-See ``fieldscout.strategies.bench`` (what each number means) and ``docs/mapping.md``.
+See ``fieldscout.bench.tasks`` (what each number means) and ``docs/mapping.md``.
 """
 
 from __future__ import annotations
@@ -16,8 +16,8 @@ from pathlib import Path
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "src"))
 
-from fieldscout.strategies.bench import SETUPS  # noqa: E402
-from fieldscout.strategies.report import TASKS, recon_report, to_markdown  # noqa: E402
+from fieldscout.bench import SETUPS  # noqa: E402
+from fieldscout.bench.report import TASKS, recon_report, to_markdown  # noqa: E402
 
 
 def main(argv=None) -> int:

@@ -21,11 +21,11 @@ from concurrent.futures import ProcessPoolExecutor
 
 
 def one(field: str, variant: str, k: int, n: int, catch_falls: bool = False) -> dict:
+    from fieldscout.bench import SETUPS
+    from fieldscout.bench.yardsticks import ascent_starts, first_within, near_extremum, true_extrema
     from fieldscout.fields import load
     from fieldscout.mapping import match
     from fieldscout.strategies import reconnoitre
-    from fieldscout.strategies._bench_tasks import ascent_starts, first_within, near_extremum, true_extrema
-    from fieldscout.strategies.bench import SETUPS
 
     s = SETUPS[field]
     start = ascent_starts(s.box, n, 7, first=s.start)[k]

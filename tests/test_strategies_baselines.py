@@ -8,10 +8,10 @@ import numpy as np
 import pytest
 
 import fieldscout as fs
+from fieldscout.bench.yardsticks import first_within, shortest_tour, steepest_ascent
 from fieldscout.fields import Box, load
 from fieldscout.mapping import fit_circle, isoline_hausdorff, match, swath_coverage
 from fieldscout.strategies import chemotaxis, extremum_seeking, raster, sliding_mode_isoline
-from fieldscout.strategies._bench_tasks import first_within, shortest_tour, steepest_ascent
 from fieldscout.strategies.raster import raster_schedule
 
 F = load("radial-gaussian")
@@ -98,9 +98,9 @@ def test_genuine_claims_are_those_near_an_extremum_of_their_kind():
     genuine as a minimum. On rough ground the bounded ascent finds the tiny maxima that the
     seed grid of `true_extrema` misses: one 0.013 from a claim where `jacksboro` slopes at 37 m/km
     (its nearest maximum in that grid's list lies 0.15 away)."""
+    from fieldscout.bench import SETUPS
+    from fieldscout.bench.yardsticks import near_extremum, true_extrema
     from fieldscout.fields import load
-    from fieldscout.strategies._bench_tasks import near_extremum, true_extrema
-    from fieldscout.strategies.bench import SETUPS
 
     s = SETUPS["hills"]
     f = load("hills")
@@ -118,7 +118,7 @@ def test_raster_by_its_samples_finds_a_maximum_only_when_a_lane_passes_near_it()
     """The samples-only yardstick: lanes 0.1 apart (one within 0.05 of the centre) find the
     maximum of radial-gaussian to 0.05; lanes 0.4 apart from y = -0.9 pass 0.1 from the centre
     at best and never do, however many readings they take."""
-    from fieldscout.strategies._bench_tasks import raster_samples_found_at
+    from fieldscout.bench.yardsticks import raster_samples_found_at
 
     fld, box = load("radial-gaussian"), Box(-1.0, 1.0, -1.0, 1.0)
     target = np.array([[0.0, 0.0]])

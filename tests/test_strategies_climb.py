@@ -13,8 +13,8 @@ import numpy as np
 import pytest
 
 import fieldscout as fs
+from fieldscout.bench.yardsticks import ascent_starts, length_until_within, steepest_ascent
 from fieldscout.fields.expression import Expression
-from fieldscout.strategies._bench_tasks import ascent_starts, length_until_within, steepest_ascent
 from fieldscout.strategies._driver import Robot
 from fieldscout.strategies._moves import Scout
 

@@ -129,7 +129,7 @@ def test_conservative_finds_every_maximum_of_hills():
     """The conservative variant too, from the benchmark's start: the seventh maximum (1.11, -2.41)
     shares a bulge of the 0.20 isoline with a small bump (2.85, -2.02) on its flank, 0.51 of the
     lobe circle's radius from its centre; counted as explained at 0.6 R, it was never probed."""
-    from fieldscout.strategies.bench import SETUPS
+    from fieldscout.bench import SETUPS
 
     s = SETUPS["hills"]
     r = reconnoitre(load("hills"), start=s.start, domain=s.box, variant="conservative", vehicle=s.vehicle(),
@@ -141,8 +141,8 @@ def test_reentries_go_on_while_the_domain_has_gaps():
     """From another start the aggressive variant used to stop at path 171.6 of its 1018 with 4 of
     the 7 maxima, every point of the domain then lying within 0.12 diagonals (2.0) of its path; the
     hills are about 1 across, and with re-entries down to 0.06 diagonals it finds all seven."""
-    from fieldscout.strategies._bench_tasks import ascent_starts
-    from fieldscout.strategies.bench import SETUPS
+    from fieldscout.bench import SETUPS
+    from fieldscout.bench.yardsticks import ascent_starts
 
     s = SETUPS["hills"]
     start = ascent_starts(s.box, 4, 7, first=s.start)[2]
@@ -155,9 +155,10 @@ def test_reentries_go_on_while_the_domain_has_gaps():
 def test_map_isoline_maps_the_jacksboro_contour():
     """The benchmark's rough-terrain isoline: the 950 m contour of the `jacksboro` DEM (bends
     tighter than the vehicle's minimum turn radius), judged against the contour of the raster."""
+    from fieldscout.bench import SETUPS
+    from fieldscout.bench.tasks import _near_level_start
+    from fieldscout.bench.yardsticks import contour_component, hausdorff_to
     from fieldscout.mapping import isoline_hausdorff
-    from fieldscout.strategies._bench_tasks import contour_component, hausdorff_to
-    from fieldscout.strategies.bench import SETUPS, _near_level_start
 
     s = SETUPS["jacksboro"]
     f, box = load(s.field), s.box
@@ -175,7 +176,7 @@ def test_map_isoline_maps_the_jacksboro_contour():
 def test_rough_ground_does_not_end_the_run_early():
     """On the `jacksboro` DEM the restarts used to leave the domain and end the run at path 23.7
     with no target found; the re-entries and hops go on exploring and find one within 150."""
-    from fieldscout.strategies.bench import SETUPS
+    from fieldscout.bench import SETUPS
 
     s = SETUPS["jacksboro"]
     r = reconnoitre(load(s.field), start=s.start, domain=s.box, variant="aggressive", vehicle=s.vehicle(),

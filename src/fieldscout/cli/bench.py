@@ -77,9 +77,9 @@ def recon(
     from rich.console import Console
     from rich.progress import BarColumn, MofNCompleteColumn, Progress, TextColumn, TimeElapsedColumn
 
+    from ..bench import SETUPS
+    from ..bench.report import TASKS, recon_report, to_markdown
     from ..errors import did_you_mean
-    from ..strategies.bench import SETUPS
-    from ..strategies.report import TASKS, recon_report, to_markdown
     from ._common import fail
 
     fields = fields or list(SETUPS)

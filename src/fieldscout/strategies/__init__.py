@@ -4,7 +4,7 @@ against (raster, run-and-tumble chemotaxis, extremum seeking, sliding-mode isoli
 Every strategy takes ``start=(x, y, theta)``, ``domain=(xmin, xmax, ymin, ymax)``, the same
 `Unicycle` and `PointSensor` models, a ``seed``, and returns a `StrategyResult` (``maxima``,
 ``minima``, ``path_length``, ``duration``, ``trajectory``, ``map``). ``budget`` is the most path
-it may travel. The benchmark is `fieldscout.strategies.bench.recon_table`. See
+it may travel. The benchmark is `fieldscout.bench.recon_table`. See
 ``docs/mapping.md``.
 """
 

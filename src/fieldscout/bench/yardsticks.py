@@ -1,5 +1,5 @@
 """The benchmark's yardsticks: true features of a field, optimum paths, and when a raster scan
-first knows what it needs to know (see `fieldscout.strategies.bench`)."""
+first knows what it needs to know (see `fieldscout.bench.tasks`)."""
 
 from __future__ import annotations
 

@@ -6,7 +6,8 @@ from __future__ import annotations
 
 import math
 
-from .bench import SETUPS, recon_table
+from .setups import SETUPS
+from .tasks import recon_table
 
 __all__ = ["recon_report", "to_markdown", "TASKS", "COLUMNS"]
 
