@@ -15,6 +15,7 @@ __all__ = [
     "ConfigurationError",
     "FieldError",
     "FieldNotFoundError",
+    "MissingDependencyError",
     "MissionError",
     "MissionSyntaxError",
     "ScenarioError",
@@ -47,6 +48,15 @@ class ConfigurationError(FieldscoutError, ValueError):
 
 class FieldError(FieldscoutError, ValueError):
     """A field was defined wrongly (non-monotonic grid axes, unknown symbol, ...)."""
+
+
+class MissingDependencyError(FieldscoutError, ImportError):
+    """An optional package a feature needs is not installed (the message says what to install)."""
+
+    def __init__(self, message: str, *, package: str, extra: str | None = None):
+        self.package = package
+        self.extra = extra
+        super().__init__(message)
 
 
 class FieldNotFoundError(FieldscoutError, KeyError):

@@ -8,6 +8,7 @@ from .grid import GridField
 from .harmonic import Harmonic
 from .mixture import GaussianMixture
 from .radial import ExpressionProfile, Gaussian, InverseQuadratic, Profile, Quadratic, Radial
+from .readers import from_xarray, open
 
 __all__ = [
     "Box",
@@ -32,4 +33,6 @@ __all__ = [
     "names",
     "info",
     "FieldInfo",
+    "open",
+    "from_xarray",
 ]

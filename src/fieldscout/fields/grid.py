@@ -72,6 +72,11 @@ class GridField(Field):
     ``[x[i], x[i+1]) x [y[j], y[j+1])``, the last row and column closed, so a point on a
     cell edge belongs to the cell above/right of it. ``bounds`` is the grid's extent (first to
     last node). ``units`` names the values' unit, ``xy_units`` the coordinates'.
+
+    ``crs`` (anything `pyproj.CRS.from_user_input` takes) is the coordinate reference system
+    of ``(x, y)``; with one, `to_lonlat` and `from_lonlat` convert to and from WGS 84.
+    ``source`` records where the values came from (file, variable, resampling...), as
+    `fieldscout.fields.open` fills it.
     """
 
     def __init__(
@@ -83,6 +88,8 @@ class GridField(Field):
         name: str = "grid",
         units: str | None = None,
         xy_units: str | None = None,
+        crs=None,
+        source: dict | None = None,
     ):
         v = np.array(values, dtype=float)  # a copy: the field is immutable
         if v.ndim != 2:
@@ -132,6 +139,12 @@ class GridField(Field):
         self.name = name
         self.units = units
         self.xy_units = xy_units
+        if crs is not None:
+            from ._crs import as_crs
+
+            crs = as_crs(crs)
+        self.crs = crs
+        self.source = dict(source or {})
         self._bounds = Box(xs[0], xs[-1], ys[0], ys[-1])
 
     @classmethod
@@ -218,6 +231,34 @@ class GridField(Field):
 
         return GridKernel(*self._kernel_args())
 
+    # --- geographic coordinates ----------------------------------------------------------
+    def _to_wgs84(self, inverse: bool):
+        from ..errors import FieldError
+        from ._crs import as_crs, transformer
+
+        if self.crs is None:
+            raise FieldError(
+                f"{self.name} has no coordinate reference system, so its (x, y) have no longitude and "
+                "latitude; open the file with source_crs=... (or build the GridField with crs=...)"
+            )
+        wgs84 = as_crs("EPSG:4326")
+        return transformer(wgs84, self.crs) if inverse else transformer(self.crs, wgs84)
+
+    def to_lonlat(self, x, y) -> tuple[np.ndarray, np.ndarray]:
+        """Longitude and latitude (degrees, WGS 84) of the field's points ``(x, y)``.
+
+        Examples
+        --------
+        >>> lon, lat = dem.to_lonlat(0.0, 0.0)  # doctest: +SKIP
+        """
+        lon, lat = self._to_wgs84(False).transform(np.asarray(x, dtype=float), np.asarray(y, dtype=float))
+        return np.asarray(lon), np.asarray(lat)
+
+    def from_lonlat(self, lon, lat) -> tuple[np.ndarray, np.ndarray]:
+        """The field's ``(x, y)`` of longitudes and latitudes (degrees, WGS 84)."""
+        x, y = self._to_wgs84(True).transform(np.asarray(lon, dtype=float), np.asarray(lat, dtype=float))
+        return np.asarray(x), np.asarray(y)
+
     def describe(self) -> str:
         b = self.bounds
         ny, nx = self.shape
@@ -226,5 +267,5 @@ class GridField(Field):
         holes = f", {self.no_data.mean():.1%} no data" if self.no_data.any() else ""
         return (
             f"{self.name}: {ny} x {nx} grid{units} on [{b.xmin:g}, {b.xmax:g}] x "
-            f"[{b.ymin:g}, {b.ymax:g}]{xy}{holes}"
+            f"[{b.ymin:g}, {b.ymax:g}]{xy}{holes}" + (f", CRS {self.crs.name}" if self.crs is not None else "")
         )
