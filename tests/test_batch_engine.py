@@ -9,7 +9,7 @@ import numpy as np
 import pytest
 
 import fieldscout as fs
-from fieldscout.errors import ConfigurationError, MissionError
+from fieldscout.errors import ConfigurationError, IncompleteRunWarning, MissionError
 from fieldscout.fields import Field, load
 
 HILLS = load("hills")
@@ -88,6 +88,18 @@ def test_streaming_to_parquet_equals_memory(tmp_path):
     assert json.loads((tmp_path / "run" / "run.json").read_text())["complete"] is True
 
 
+def test_streaming_refuses_a_folder_of_other_files_and_replaces_a_previous_batch(tmp_path):
+    (tmp_path / "notes.txt").write_text("mine")
+    with pytest.raises(ConfigurationError, match="not a fieldscout batch"):
+        fs.simulate_batch(HILLS, FOLLOW, starts=STARTS, duration=1, out=tmp_path)
+    assert (tmp_path / "notes.txt").read_text() == "mine"
+    run = tmp_path / "run"
+    fs.simulate_batch(HILLS, FOLLOW, starts=np.tile(STARTS, (3, 1)), duration=1, block_size=4, out=run)
+    fs.simulate_batch(HILLS, FOLLOW, starts=STARTS, duration=1, block_size=4, out=run)
+    assert sorted(p.name for p in run.glob("final-*")) == ["final-00000.parquet"]  # no block of the first run
+    assert fs.load_batch(run).n == 4
+
+
 class _Breaks(Field):
     """Raises on its n-th evaluation (a broken user field)."""
 
@@ -114,7 +126,9 @@ def test_an_interrupted_run_keeps_every_finished_block(tmp_path):
     with pytest.raises(RuntimeError, match="crashed"):
         fs.simulate_batch(_Breaks(after=2 * 51 + 10), FOLLOW, starts=starts, duration=1, block_size=4, threads=1,
                           out=tmp_path / "run")  # fmt: skip
-    res = fs.load_batch(tmp_path / "run")
+    with pytest.warns(IncompleteRunWarning, match=r"4 of 12 robots were not run \(robots 8-11\)"):
+        res = fs.load_batch(tmp_path / "run")
+    np.testing.assert_array_equal(res.not_run, [8, 9, 10, 11])
     assert list(res.reason[:8]) == ["duration"] * 8
     assert list(res.reason[8:]) == ["not_run"] * 4
     assert json.loads((tmp_path / "run" / "run.json").read_text())["complete"] is False

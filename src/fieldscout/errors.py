@@ -19,6 +19,8 @@ __all__ = [
     "MissionError",
     "MissionSyntaxError",
     "ScenarioError",
+    "IncompleteRunWarning",
+    "RunInterrupted",
     "suggest",
 ]
 
@@ -165,3 +167,19 @@ class ScenarioError(FieldscoutError, ValueError):
         if self.line is not None:
             where += f":{self.line}"
         return f"{where}: {self.message}"
+
+
+class IncompleteRunWarning(UserWarning):
+    """A run's record is incomplete (it was interrupted or killed): some robots were not run."""
+
+
+class RunInterrupted(KeyboardInterrupt):
+    """Ctrl-C (SIGINT) stopped a run; ``result`` is what it measured until then.
+
+    Robots that were running stop with the reason ``interrupted`` at the sample they reached;
+    robots not yet started are ``not_run``. A streamed batch's folder is complete up to there.
+    """
+
+    def __init__(self, result, message: str = ""):
+        self.result = result
+        super().__init__(message or "interrupted")

@@ -40,8 +40,7 @@ def _batch_rows(result):
     else:  # streamed to Parquet files
         import pyarrow.dataset as ds
 
-        files = sorted(store.folder.glob("samples-*.parquet"))
-        frames = [ds.dataset(files, format="parquet").to_table().to_pandas()]
+        frames = [ds.dataset(store.files, format="parquet").to_table().to_pandas()] if store.files else []
     df = pd.concat(frames, ignore_index=True)
     # each robot's last sample, when the stride did not record it (as BatchResult.trajectory does)
     ran = np.flatnonzero(result.stop_sample >= 0)

@@ -11,7 +11,6 @@ code releases the GIL).
 
 from __future__ import annotations
 
-import json
 import math
 import threading
 import time
@@ -39,7 +38,15 @@ from ..trajectory.batch import (
 )
 from ..vehicle import Unicycle, sin_cos
 from . import _batch_kernel as bk
-from ._batch_io import Progress, draw_noise, events_frame, read_events
+from ._batch_io import (
+    Progress,
+    draw_noise,
+    events_frame,
+    prepare_out,
+    read_events,
+    write_json_atomic,
+    write_table_atomic,
+)
 from .single import _check_common, resolve_steps
 
 __all__ = ["simulate_batch", "RECORD_MODES"]
@@ -132,7 +139,10 @@ def simulate_batch(
     threads
         Worker threads (default: all cores). ``block_size`` robots per work item.
     out
-        A folder to stream results to (Parquet, one file set per block; see `load_batch`).
+        A folder to stream results to (Parquet, one file set per block; see `load_batch`). It
+        must be new, empty or a previous batch folder (whose files are replaced); each file is
+        written under a temporary name and renamed when whole, so a run killed at any moment
+        leaves every completed block readable.
     """
     vehicle = vehicle if vehicle is not None else Unicycle()
     sensor = sensor if sensor is not None else PointSensor()
@@ -229,6 +239,7 @@ class _Job:
         blocks = self.blocks()
         res = self._empty_result()
         if self.out is not None:
+            prepare_out(self.out)
             self._write_info(complete=False)
         t0 = time.perf_counter()
         events = []
@@ -373,24 +384,24 @@ class _Job:
 
     # --- streaming ------------------------------------------------------------------------------
     def _write_info(self, complete: bool):
-        self.out.mkdir(parents=True, exist_ok=True)
         info = {
             "n": len(self.starts), "dt": self.dt, "every": self.every, "labels": list(self.program.labels),
             "param_names": list(self.program.param_names), "error_text": {str(k): v for k, v in _ERRORS.items()},
             "block_size": self.block_size, "complete": complete, "meta": self._meta(),
         }  # fmt: skip
-        (self.out / "run.json").write_text(json.dumps(info, indent=1, default=str))
+        write_json_atomic(info, self.out / "run.json")
 
     def _write_block(self, out):
-        import pyarrow.parquet as pq
-
+        # each file under a temporary name, renamed when whole; the final table last: its
+        # presence marks the block as complete (`load_batch` reads only complete blocks)
         tag = f"{out['a'] // self.block_size:05d}"
         if out["rec"] is not None:
             last = out["last_i"][:, bk.LI_SAMPLE]
-            pq.write_table(samples_table(out["a"], *out["rec"], last, self.every), self.out / f"samples-{tag}.parquet")
+            table = samples_table(out["a"], *out["rec"], last, self.every)
+            write_table_atomic(table, self.out / f"samples-{tag}.parquet")
             out["rec"] = None  # written: free the memory
         if self.keep_events:
-            pq.write_table(events_frame(out["events"], self.program, arrow=True), self.out / f"events-{tag}.parquet")
-        # the final table last: its presence marks the block as complete
+            table = events_frame(out["events"], self.program, arrow=True)
+            write_table_atomic(table, self.out / f"events-{tag}.parquet")
         table = final_table(out["a"], self._outcome(out), self.params[out["a"] : out["b"]], self.program.param_names)
-        pq.write_table(table, self.out / f"final-{tag}.parquet")
+        write_table_atomic(table, self.out / f"final-{tag}.parquet")

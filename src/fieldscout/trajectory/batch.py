@@ -5,7 +5,9 @@ Every robot has a final state, a reason (``done``, ``duration``, ``left_domain``
 Samples (when recorded) are kept in memory per block or streamed to Parquet files in a folder,
 one set of files per block, so that an interrupted run keeps every finished block:
 ``run.json`` (what was run), ``final-NNNNN.parquet``, ``samples-NNNNN.parquet``,
-``events-NNNNN.parquet``. `load_batch` opens such a folder.
+``events-NNNNN.parquet``. Each file is written under a temporary name (``*.partial``) and
+renamed when whole, the final table last; `load_batch` opens such a folder and reads the blocks
+whose final table exists.
 """
 
 from __future__ import annotations
@@ -94,6 +96,11 @@ class BatchResult:
     def path_length(self) -> np.ndarray:
         """Distance travelled (constant speed: speed times time)."""
         return self.speeds * self.duration
+
+    @property
+    def not_run(self) -> np.ndarray:
+        """Indices of the robots that were not run (the run was interrupted or killed first)."""
+        return np.flatnonzero(self.reason_code == NOT_RUN)
 
     def counts(self) -> dict[str, int]:
         names, counts = np.unique(self.reason, return_counts=True)
@@ -211,16 +218,23 @@ class _MemorySamples:
 
 
 class _ParquetSamples:
-    """Recorded samples streamed to ``samples-*.parquet`` files in a folder."""
+    """Recorded samples streamed to ``samples-*.parquet`` files in a folder (``files``: those of
+    the completed blocks; all of them by default)."""
 
-    def __init__(self, folder: Path):
+    def __init__(self, folder: Path, files=None):
         self.folder = Path(folder)
+        self._files = None if files is None else list(files)
+
+    @property
+    def files(self) -> list[Path]:
+        return sorted(self.folder.glob("samples-*.parquet")) if self._files is None else self._files
 
     def robot(self, i: int) -> dict[str, np.ndarray]:
         import pyarrow.dataset as ds
 
-        files = sorted(self.folder.glob("samples-*.parquet"))
-        table = ds.dataset(files, format="parquet").to_table(filter=ds.field("robot") == i)
+        if not self.files:
+            return {name: np.zeros(0) for name in (*SAMPLE_COLUMNS, "atom", "received", "sample")}
+        table = ds.dataset(self.files, format="parquet").to_table(filter=ds.field("robot") == i)
         table = table.sort_by("sample")
         cols = {name: table.column(name).to_numpy() for name in (*SAMPLE_COLUMNS, "atom", "received", "sample")}
         return cols
@@ -259,21 +273,57 @@ def final_table(first: int, outcome: dict[str, np.ndarray], params, param_names)
 
 
 def load_batch(folder, field=None) -> BatchResult:
-    """Open a batch streamed to ``folder`` (complete or interrupted)."""
-    import pyarrow.dataset as ds
+    """Open a batch streamed to ``folder`` (complete, interrupted or killed).
 
-    from ..errors import ConfigurationError
+    Parameters
+    ----------
+    folder
+        The ``out=`` folder of `simulate_batch`.
+    field
+        The field it ran on (for the heading angle of `BatchResult.trajectory`); optional.
+
+    Returns
+    -------
+    BatchResult
+        Every robot of every block that completed; the others are ``not_run`` (listed by
+        ``result.not_run``, with an `IncompleteRunWarning` saying which). Files left half-written
+        by a kill are ignored.
+
+    Examples
+    --------
+    >>> res = load_batch("run/")  # doctest: +SKIP
+    >>> res.not_run  # doctest: +SKIP
+    array([], dtype=int64)
+    """
+    import warnings
+
+    import pyarrow as pa
+    import pyarrow.dataset as ds
+    import pyarrow.parquet as pq
+
+    from ..errors import ConfigurationError, IncompleteRunWarning
 
     folder = Path(folder)
     info_path = folder / "run.json"
     if not info_path.exists():
         raise ConfigurationError(f"{folder} is not a fieldscout batch folder (no run.json)")
-    info = json.loads(info_path.read_text())
-    n = int(info["n"])
-    finals = sorted(folder.glob("final-*.parquet"))
-    table = ds.dataset(finals, format="parquet").to_table() if finals else None
+    try:
+        info = json.loads(info_path.read_text())
+        n = int(info["n"])
+    except (ValueError, KeyError, TypeError) as exc:
+        raise ConfigurationError(f"{info_path} is not a fieldscout batch description: {exc}") from None
     res = _empty(n, info)
-    if table is not None:
+    tags, tables = [], []
+    for path in sorted(folder.glob("final-*.parquet")):
+        try:  # written under a temporary name and renamed: a file with this name is whole
+            tables.append(pq.read_table(path))
+        except (pa.ArrowException, OSError) as exc:
+            warnings.warn(f"{path} cannot be read ({exc}); its robots count as not run", IncompleteRunWarning,
+                          stacklevel=2)  # fmt: skip
+            continue
+        tags.append(path.name[len("final-") : -len(".parquet")])
+    if tables:
+        table = pa.concat_tables(tables)
         r = table.column("robot").to_numpy()
         get = lambda c: table.column(c).to_numpy()  # noqa: E731
         res.starts[r] = np.column_stack([get("x0"), get("y0"), get("theta0")])
@@ -287,13 +337,28 @@ def load_batch(folder, field=None) -> BatchResult:
         res.speeds[r] = get("speed")
         for j, name in enumerate(res.param_names):
             res.params[r, j] = get(f"param:{name}")
-    ev_files = sorted(folder.glob("events-*.parquet"))
+    # a block's samples and events count only once its final table exists (it is written last)
+    ev_files = [p for t in tags if (p := folder / f"events-{t}.parquet").exists()]
     if ev_files:
         res.events = ds.dataset(ev_files, format="parquet").to_table().to_pandas()
     if int(info.get("every", 0)) > 0:
-        res.samples = _ParquetSamples(folder)
+        res.samples = _ParquetSamples(folder, [p for t in tags if (p := folder / f"samples-{t}.parquet").exists()])
     res.field_obj = field
+    missing = res.not_run
+    if len(missing):
+        why = "interrupted" if info.get("interrupted") else "stopped before it finished (killed or failed)"
+        warnings.warn(f"the batch in {folder} was {why}: {len(missing)} of {n} robots were not run "
+                      f"({_ranges(missing)}); every robot listed as run is complete", IncompleteRunWarning,
+                      stacklevel=2)  # fmt: skip
     return res
+
+
+def _ranges(ids: np.ndarray, most: int = 6) -> str:
+    """``'robots 3, 8-15, 40-63'`` for sorted robot ids."""
+    cuts = np.flatnonzero(np.diff(ids) != 1) + 1
+    spans = [(int(g[0]), int(g[-1])) for g in np.split(ids, cuts)]
+    text = ", ".join(f"{a}" if a == b else f"{a}-{b}" for a, b in spans[:most])
+    return ("robot " if len(ids) == 1 else "robots ") + text + (", ..." if len(spans) > most else "")
 
 
 def _empty(n: int, info: dict) -> BatchResult:
