@@ -3,12 +3,15 @@
 from ._base import Box, Field, as_points
 from .catalogue import FieldInfo, info, load, names
 from .expression import Expression, parse_formula
+from .fourier import FourierSeries
 from .geometry import Geometry, geometry, heading_angle, wrap_angle
 from .grid import GridField
 from .harmonic import Harmonic
 from .mixture import GaussianMixture
 from .radial import ExpressionProfile, Gaussian, InverseQuadratic, Profile, Quadratic, Radial
+from .random import DEFAULT_DOMAIN, random_field, random_suite
 from .readers import from_xarray, open
+from .truth import CriticalSet, FieldTruth, truth
 
 __all__ = [
     "Box",
@@ -35,4 +38,11 @@ __all__ = [
     "FieldInfo",
     "open",
     "from_xarray",
+    "FourierSeries",
+    "random_field",
+    "random_suite",
+    "DEFAULT_DOMAIN",
+    "truth",
+    "FieldTruth",
+    "CriticalSet",
 ]

@@ -15,6 +15,7 @@ import numpy as np
 
 from ..errors import FieldError, FieldNotFoundError
 from ._base import Box, Field
+from .random import parse_random_name, random_field
 
 __all__ = ["FieldInfo", "load", "names", "info", "EARTH_RADIUS_KM"]
 
@@ -237,12 +238,20 @@ def _entry(name: str) -> _Entry:
 
 @functools.cache
 def _build(name: str) -> Field:
+    seeded = parse_random_name(name)
+    if seeded is not None:
+        return random_field(seeded[1], kind=seeded[0])
     return _CATALOGUE[name].build()
 
 
 def load(name: str) -> Field:
-    """The catalogue field called ``name`` (the same object on every call)."""
-    _entry(name)
+    """The catalogue field called ``name`` (the same object on every call).
+
+    Besides the catalogue's names, ``"random-mixture-<seed>"`` and ``"random-gp-<seed>"`` give
+    `random_field` of that seed and kind with the default domain and options.
+    """
+    if parse_random_name(name) is None:
+        _entry(name)
     return _build(name)
 
 

@@ -77,12 +77,16 @@ class GaussianMixture(Field):
         return self._bounds
 
     def _terms(self, p):
-        """Per-bump offsets ``d``, precision-weighted offsets ``q = S^-1 d`` and values."""
+        """Per-bump precision-weighted offsets ``q = S^-1 (p - c)`` (components) and values."""
         p = as_points(p)
-        d = p[..., None, :] - self.centers  # (..., K, 2)
-        q = np.einsum("kij,...kj->...ki", self._prec, d)
-        e = self.amplitudes * np.exp(-0.5 * np.einsum("...ki,...ki->...k", d, q))
-        return d, q, e
+        # written out per component: einsum over (..., K, 2) was most of the cost on big grids
+        dx = p[..., 0, None] - self.centers[:, 0]  # (..., K)
+        dy = p[..., 1, None] - self.centers[:, 1]
+        P = self._prec
+        qx = P[:, 0, 0] * dx + P[:, 0, 1] * dy
+        qy = P[:, 1, 0] * dx + P[:, 1, 1] * dy
+        e = self.amplitudes * np.exp(-0.5 * (dx * qx + dy * qy))
+        return qx, qy, e
 
     def value(self, p):
         if self.isotropic:
@@ -103,13 +107,16 @@ class GaussianMixture(Field):
         return gauss_value_at(stage, x, y)
 
     def gradient(self, p):
-        _, q, e = self._terms(p)
-        return -np.einsum("...k,...ki->...i", e, q)
+        qx, qy, e = self._terms(p)
+        return -np.stack([np.sum(e * qx, axis=-1), np.sum(e * qy, axis=-1)], axis=-1)
 
     def hessian(self, p):
-        _, q, e = self._terms(p)
-        outer = q[..., :, None] * q[..., None, :]  # (..., K, 2, 2)
-        return np.einsum("...k,...kij->...ij", e, outer - self._prec)
+        qx, qy, e = self._terms(p)
+        P = self._prec
+        hxx = np.sum(e * (qx * qx - P[:, 0, 0]), axis=-1)
+        hxy = np.sum(e * (qx * qy - P[:, 0, 1]), axis=-1)
+        hyy = np.sum(e * (qy * qy - P[:, 1, 1]), axis=-1)
+        return np.stack([np.stack([hxx, hxy], -1), np.stack([hxy, hyy], -1)], -2)
 
     def _block_kernel(self):
         from ._kernels import mixture_kernel
