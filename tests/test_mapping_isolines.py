@@ -80,8 +80,11 @@ def test_geojson_features_and_round_trip(tmp_path):
     m = build_map([synthetic(circle(r, turns=1.02), level=0.5), synthetic(circle(1.0, turns=0.4), level=0.6)])
     gj = m.to_geojson()
     assert gj["type"] == "FeatureCollection"
-    kinds = sorted(f["geometry"]["type"] for f in gj["features"])
+    kinds = sorted(f["geometry"]["type"] for f in gj["features"] if f["properties"]["kind"] != "path")
     assert kinds == ["LineString", "Polygon"]
+    # each run's path as a LineString through every recorded pose
+    paths = [f for f in gj["features"] if f["properties"]["kind"] == "path"]
+    assert [p["properties"]["run"] for p in paths] == [0, 1] and len(paths[0]["geometry"]["coordinates"]) > 100
     poly = next(f for f in gj["features"] if f["geometry"]["type"] == "Polygon")
     ring = np.array(poly["geometry"]["coordinates"][0])
     assert np.allclose(ring[0], ring[-1])  # GeoJSON rings close on themselves

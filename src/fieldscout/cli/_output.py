@@ -44,6 +44,10 @@ def _write_parquet(result, frame, path: Path) -> None:
     meta = {"fieldscout.meta": json.dumps({k: v for k, v in result.meta.items() if k != "timing"}, default=str),
             "fieldscout.labels": json.dumps(result.labels), "fieldscout.robots": str(result.n)}  # fmt: skip
     table = table.replace_schema_metadata({**(table.schema.metadata or {}), **meta})
+    from ..trajectory.labelled import frame_of, signal_units, with_units
+
+    units, xy_units, crs = frame_of(result.meta, result.field_obj)
+    table = with_units(table, signal_units(units, xy_units), crs)
     pq.write_table(table, path)
 
 
@@ -68,7 +72,7 @@ def build_run_map(result, field):
 
     if not isinstance(result, Trajectory) and result.every <= 0:
         return None, {"made": False, "why": "no samples recorded (record='final' or 'events')"}
-    m = build_map(result, domain=field.bounds)
+    m = build_map(result, domain=field.bounds, crs=getattr(field, "crs", None))
     isolines = [{"level": i.level, "level_read": i.level_read, "closed": i.closed, "length": i.length, "run": i.run}
                 for i in m.isolines]  # fmt: skip
     extrema = [{"kind": e.kind, "x": e.x, "y": e.y, "value": e.value, "radius_bound": e.radius_bound,

@@ -38,6 +38,8 @@ class Map:
     samples: Samples
     domain: Box
     meta: dict = field(default_factory=dict)
+    crs: object = None  # pyproj.CRS of (x, y), from the field; None: local coordinates only
+    paths: list = field(default_factory=list)  # each run's path, (n, 3): x, y, t
 
     # --- views ----------------------------------------------------------------------------
     @property
@@ -56,7 +58,8 @@ class Map:
     def until(self, t: float) -> Map:
         """The map as it stood at time ``t`` (isolines and extrema completed by then)."""
         return Map([i for i in self.isolines if i.t1 <= t], [e for e in self.extrema if e.t <= t],
-                   self.samples.until(t), self.domain, dict(self.meta))  # fmt: skip
+                   self.samples.until(t), self.domain, dict(self.meta), self.crs,
+                   [p[p[:, 2] <= t] for p in self.paths])  # fmt: skip
 
     # --- analysis -------------------------------------------------------------------------
     def reconstruct(self, box=None, n: int = 121, **kw) -> GridMap:
@@ -84,43 +87,38 @@ class Map:
             rows.append(row)
         return pd.DataFrame(rows)
 
-    # --- export ---------------------------------------------------------------------------
-    def to_geojson(self, *, simplify: float = 0.0) -> dict:
+    # --- export (fieldscout.mapping.export) -----------------------------------------------
+    def to_geojson(self, *, simplify: float = 0.0, paths: bool = True) -> dict:
         """A GeoJSON ``FeatureCollection``: closed isolines as ``Polygon``, open ones as
-        ``LineString``, extrema (and inferred saddles) as ``Point``, with their properties.
-        Coordinates are the field's (x, y); ``simplify`` > 0 thins polylines (shapely,
-        topology-preserving, that tolerance)."""
-        feats = []
-        for iso in self.isolines:
-            g = iso.geometry()
-            if simplify > 0:
-                g = g.simplify(simplify, preserve_topology=True)
-            if g.geom_type == "Polygon":
-                coords = [list(map(list, g.exterior.coords))]
-                geom = {"type": "Polygon", "coordinates": coords}
-            elif g.geom_type == "LineString":
-                geom = {"type": "LineString", "coordinates": list(map(list, g.coords))}
-            else:  # a self-touching ring repaired into several parts
-                geom = {"type": "MultiPolygon",
-                        "coordinates": [[list(map(list, p.exterior.coords))] for p in getattr(g, "geoms", [])]}
-            feats.append({"type": "Feature", "geometry": geom, "properties": iso.properties()})
-        for e in self.extrema:
-            feats.append({"type": "Feature", "geometry": {"type": "Point", "coordinates": [e.x, e.y]},
-                          "properties": e.properties()})  # fmt: skip
-        try:
-            saddles = self.topology().saddles
-        except Exception:  # noqa: BLE001 - a degenerate partition must not block the export
-            saddles = []
-        for s in saddles:
-            feats.append({"type": "Feature", "geometry": {"type": "Point", "coordinates": [s.x, s.y]},
-                          "properties": {**s.properties(), "inferred": True}})  # fmt: skip
-        return {"type": "FeatureCollection", "features": feats,
-                "properties": {"domain": list(self.domain.as_tuple()), **_jsonable(self.meta)}}  # fmt: skip
+        ``LineString``, extrema (and inferred saddles) as ``Point``, each robot's path as a
+        ``LineString`` (``kind = "path"``; ``paths=False`` leaves them out), with their
+        properties. With a CRS (``crs``, from the field) coordinates are WGS 84 longitude and
+        latitude (RFC 7946) and the local ``(x, y)`` stay in the properties; without one they
+        are the field's. ``simplify`` > 0 thins polylines (shapely, topology-preserving, that
+        tolerance in the field's units)."""
+        from .export import to_geojson
+
+        return to_geojson(self, simplify=simplify, paths=paths)
 
     def write_geojson(self, path, **kw) -> Path:
+        """Write `to_geojson` to ``path`` (through a temporary file); returns the path."""
         path = Path(path)
-        path.write_text(json.dumps(self.to_geojson(**kw)))
+        tmp = path.with_name(path.name + ".part")
+        tmp.write_text(json.dumps(self.to_geojson(**kw)))
+        tmp.replace(path)
         return path
+
+    def write_gpkg(self, path, **kw) -> Path:
+        """Write a GeoPackage (layers isolines, extrema, paths; in the map's CRS): see `export.write_gpkg`."""
+        from .export import write_gpkg
+
+        return write_gpkg(self, path, **kw)
+
+    def write_html(self, path, **kw) -> Path:
+        """Write a folium web map placing the map on the world (needs a CRS): see `export.write_html`."""
+        from .export import write_html
+
+        return write_html(self, path, **kw)
 
     def __repr__(self) -> str:
         return (f"Map({len(self.isolines)} isolines ({sum(i.closed for i in self.isolines)} closed), "
@@ -154,15 +152,18 @@ def _merge_climbs(acts):
 
 
 def build_map(source, *, speed: float | None = None, domain=None, acquire_tol: float | None = None,
-              close_tol: float | None = None, noise_std: float | None = None) -> Map:
+              close_tol: float | None = None, noise_std: float | None = None, crs=None) -> Map:
     """The map of a `Trajectory`, a `BatchResult` (with recorded samples) or a list of them.
 
     ``speed`` (default: the trajectory's) sets the ring radius expected of unconverged
     ascents; ``domain`` defaults to the trajectory's (``meta["domain"]``) or the box of the
     samples; ``noise_std`` (default: the sensor's, from ``meta``) tells the reconstruction how
-    much to smooth.
+    much to smooth. ``crs`` (a `pyproj.CRS` or anything it reads; default the trajectory's
+    ``meta["crs"]``, which `simulate` takes from a field that has one) places the map on the
+    world for `Map.to_geojson`, `Map.write_gpkg` and `Map.write_html`.
     """
     runs = runs_of(source)
+    paths = []
     isolines: list[MappedIsoline] = []
     extrema: list[Extremum] = []
     pts, vals, ts = [], [], []
@@ -181,6 +182,7 @@ def build_map(source, *, speed: float | None = None, domain=None, acquire_tol: f
                 e = extremum_from_activation(traj, act, speed=v, noise=float(meta.get("noise_std", 0.0) or 0.0))
                 if e is not None:
                     extrema.append(e)
+        paths.append(np.column_stack([traj.x, traj.y, traj.t]).astype(float))
         ok = np.isfinite(traj.Y)
         pts.append(np.column_stack([traj.x[ok], traj.y[ok]]))
         vals.append(np.asarray(traj.Y[ok], dtype=float))
@@ -197,4 +199,10 @@ def build_map(source, *, speed: float | None = None, domain=None, acquire_tol: f
         pad = 1e-9 + 0.01 * float(np.hypot(*(hi - lo)))
         box = Box(lo[0] - pad, hi[0] + pad, lo[1] - pad, hi[1] + pad)
     meta = {"runs": len(runs), "field": first.get("field", "")}
-    return Map(isolines, extrema, Samples(P, V, T, noise_std), box, meta)
+    if crs is None:  # the trajectory's record, else a batch's field
+        crs = first.get("crs") or getattr(getattr(source, "field_obj", None), "crs", None)
+    if crs is not None:
+        import pyproj
+
+        crs = pyproj.CRS.from_user_input(crs)
+    return Map(isolines, extrema, Samples(P, V, T, noise_std), box, meta, crs, paths)

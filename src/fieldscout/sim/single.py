@@ -157,5 +157,15 @@ def simulate(
             "speed": v, "max_turn_rate": vehicle.max_turn_rate, "rate": sensor.rate,
             "noise_std": sensor.noise_std, "dropout": sensor.dropout,
             "domain": list(box.as_tuple()), "mission": exe.program.plan.source,
+            **_frame_meta(field),
         },
     )  # fmt: skip
+
+
+def _frame_meta(field) -> dict:
+    """Units and CRS of a field that has them (a file read by `fields.open`), for the record."""
+    out = {k: getattr(field, k) for k in ("units", "xy_units") if getattr(field, k, None)}
+    crs = getattr(field, "crs", None)
+    if crs is not None:
+        out["crs"] = crs.to_wkt()
+    return out

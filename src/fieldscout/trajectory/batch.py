@@ -145,6 +145,17 @@ class BatchResult:
         """All robots' events (robot, sample, t, kind, label, reason) or None if not recorded."""
         return self.events
 
+    def to_xarray(self, field=None):
+        """An `xarray.Dataset` with dimensions ``robot`` x ``time`` (the recorded samples; NaN
+        after a robot stopped), per-robot outcomes (``reason``, ``t_end``, starts, ``let``
+        values as ``param_*``), CF ``units`` and ``long_name`` on every variable, and the
+        field's CRS as a grid-mapping variable ``crs`` (with WGS 84 ``lon``/``lat``).
+        ``field`` supplies units and CRS (default: the batch's field). Needs recorded samples.
+        """
+        from .labelled import batch_dataset
+
+        return batch_dataset(self, field)
+
     # --- one robot as a Trajectory -------------------------------------------------------------
     def trajectory(self, i: int) -> Trajectory:
         """Robot ``i``'s recorded samples as a `Trajectory` (needs ``record`` with samples)."""

@@ -140,6 +140,10 @@ class Trajectory:
             "fieldscout.meta": json.dumps(self.meta, default=str),
         }
         table = table.replace_schema_metadata({**(table.schema.metadata or {}), **meta})
+        from .labelled import frame_of, signal_units, with_units
+
+        units, xy_units, crs = frame_of(self.meta)
+        table = with_units(table, signal_units(units, xy_units), crs)
         path = Path(path)
         pq.write_table(table, path)
         return path
@@ -160,8 +164,24 @@ class Trajectory:
             message=md.get("fieldscout.message", ""),
             events=events,
             labels=json.loads(md.get("fieldscout.labels", "[]")),
-            meta=json.loads(md.get("fieldscout.meta", "{}")),
+            meta=_meta_with_frame(json.loads(md.get("fieldscout.meta", "{}")), table.schema),
         )
+
+    def to_xarray(self, field=None):
+        """An `xarray.Dataset` with dimension ``time``: every signal with CF ``units`` and
+        ``long_name`` (positions in the field's ``xy_units``, readings in its ``units``), and,
+        when the field has a CRS, a grid-mapping variable ``crs`` and WGS 84 ``lon``/``lat``.
+        ``field`` supplies units and CRS (default: what the run recorded in ``meta``).
+
+        Examples
+        --------
+        >>> ds = traj.to_xarray()  # doctest: +SKIP
+        >>> ds["Y"].attrs["units"]  # doctest: +SKIP
+        'm'
+        """
+        from .labelled import trajectory_dataset
+
+        return trajectory_dataset(self, field)
 
     def to_csv(self, path) -> Path:
         path = Path(path)
@@ -203,6 +223,20 @@ class Trajectory:
             f"Trajectory({len(self)} samples, {self.duration:g} s, path {self.path_length:.4g}, "
             f"reason={self.reason!r})"
         )
+
+
+def _meta_with_frame(meta: dict, schema) -> dict:
+    """``meta`` with the units and CRS of the Parquet schema (the file's own record of them)."""
+    from .labelled import units_from_schema
+
+    units, crs = units_from_schema(schema)
+    if crs:
+        meta.setdefault("crs", crs)
+    if units.get("Y") not in (None, "1"):
+        meta.setdefault("units", units["Y"])
+    if units.get("x") not in (None, "1"):
+        meta.setdefault("xy_units", units["x"])
+    return meta
 
 
 def _nan_or(fn, a) -> float | None:
