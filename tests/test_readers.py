@@ -5,7 +5,7 @@ import numpy as np
 import pytest
 
 from fieldscout import fields
-from fieldscout.errors import FieldError
+from fieldscout.errors import FieldError, ScenarioError
 
 rasterio = pytest.importorskip("rasterio")
 xr = pytest.importorskip("xarray")
@@ -203,3 +203,35 @@ def test_bad_files_get_clear_errors(tmp_path):
         g = fields.open(bare)
     with pytest.raises(FieldError, match="source_crs"):
         g.to_lonlat(0, 0)
+
+
+def test_scenario_field_file_and_cli_show(tmp_path):
+    import json
+
+    from cli_helpers import assert_clean_failure, run
+    from fieldscout import scenario
+
+    z = _smooth(20, 30)
+    _write_tif(tmp_path / "dem.tif", z, from_origin(-84.3, 36.3, 0.001, 0.001), "EPSG:4326", units="m")
+    text = """
+[field]
+file = "dem.tif"
+resampling = "nearest"
+[mission]
+text = "ascend(K1=0.05, K2=1) within 5"
+[run]
+start = [0.0, 0.0, 0.0]
+"""
+    sc = scenario.loads(text, base=tmp_path)
+    f = sc.field
+    assert f.crs.is_projected and f.units == "m" and f.source["resampling"] == "nearest"
+    assert f.has_data(np.array([0.0, 0.0]))  # the local frame's origin is the raster's centre
+    with pytest.raises(ScenarioError, match="field.file 'dem.tiff': no such file"):
+        scenario.loads(text.replace('"dem.tif"', '"dem.tiff"'), base=tmp_path)
+    res = run("fields", "show", tmp_path / "dem.tif", "--no-picture", "--json")
+    assert res.exit_code == 0, res.output
+    data = json.loads(res.stdout)
+    assert data["units"] == "m" and data["crs"].startswith("local TM") and data["source"]["source_crs"] == "EPSG:4326"
+    w, e, s, n = data["lonlat_box"]
+    assert w == pytest.approx(-84.3, abs=2e-3) and n == pytest.approx(36.3, abs=2e-3)
+    assert_clean_failure(run("fields", "show", tmp_path / "dem.tif", "--band", "3", "--no-picture"), 1, "band")

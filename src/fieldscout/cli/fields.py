@@ -60,17 +60,28 @@ def _value_range(field, n: int = 201) -> tuple[float, float]:
 
 
 @app.command("show", epilog="Examples:\n\n  fieldscout fields show hills\n\n"
-             "  fieldscout fields show bowl --out bowl.png")
+             "  fieldscout fields show bowl --out bowl.png\n\n  fieldscout fields show dem.tif --crs utm\n\n"
+             "  fieldscout fields show sst.nc --variable sst --time 0")
 @friendly("fields show")
 def show(
-    name: str = typer.Argument(..., help="a catalogue name (see `fieldscout fields`)"),
+    name: str = typer.Argument(..., help="a catalogue name (see `fieldscout fields`) or a file (GeoTIFF, NetCDF...)"),
     out_file: Annotated[Path | None, typer.Option("--out", "-o", help="picture to write (default: NAME.png)")] = None,
     picture: bool = typer.Option(True, "--picture/--no-picture", help="draw the field"),
+    variable: Annotated[str | None, typer.Option(help="a file's variable or channel (NetCDF, .gwy, .sxm)")] = None,
+    band: Annotated[int, typer.Option(help="a raster's band, from 1")] = 1,
+    crs: Annotated[str | None, typer.Option(help="frame to project to: 'local', 'utm' or a CRS (EPSG:...)")] = None,
+    time: Annotated[str | None, typer.Option(help="a NetCDF time: an index or a date")] = None,
     quiet: bool = QUIET,
     as_json: bool = JSON,
 ) -> None:
-    """Draw a catalogue field and print its box, value range and critical points."""
+    """Draw a catalogue field or a file and print its box, value range (and CRS, units, critical points)."""
     out = Out(quiet, as_json)
+    if Path(name).is_file() or Path(name).suffix:
+        t = int(time) if time is not None and time.lstrip("-").isdigit() else time
+        from ._field_file import show_file
+
+        show_file(out, Path(name), out_file=out_file, picture=picture, variable=variable, band=band, crs=crs, time=t)
+        return
     info = F.info(name)  # FieldNotFoundError suggests close names
     field = F.load(name)
     lo, hi = _value_range(field)

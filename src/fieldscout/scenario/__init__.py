@@ -23,7 +23,14 @@ from pathlib import Path
 import numpy as np
 from pydantic import ValidationError
 
-from ..errors import FieldError, FieldNotFoundError, MissionError, ScenarioError, did_you_mean
+from ..errors import (
+    FieldError,
+    FieldNotFoundError,
+    MissingDependencyError,
+    MissionError,
+    ScenarioError,
+    did_you_mean,
+)
 from ._errors import from_validation, scenario_error
 from ._toml import string_start_line
 from .models import Grid, RandomStarts, Ring, ScenarioSpec
@@ -112,8 +119,17 @@ class Scenario:
             except FieldError as exc:
                 raise self._err(f"field.expression: {exc}", "field", "expression") from None
         try:
-            return load_raster(self.base / fs.file, fs)
-        except (OSError, FieldError, ValueError) as exc:
+            path = self.base / fs.file
+            if path.suffix.lower() in (".npz", ".npy") and fs.variable is None and fs.crs is None and \
+                    fs.source_crs is None:  # fmt: skip
+                return load_raster(path, fs)
+            if fs.values or fs.x or fs.y or fs.extent:
+                raise FieldError("values, x, y and extent are for .npz/.npy rasters; a GeoTIFF or NetCDF file "
+                                 "says its own axes (use variable, band, crs)")  # fmt: skip
+            kw = {k: getattr(fs, k) for k in ("variable", "crs", "source_crs", "time", "resampling", "units")
+                  if getattr(fs, k) is not None}  # fmt: skip
+            return fields.open(path, band=fs.band or 1, name=fs.label, **kw)
+        except (OSError, FieldError, ValueError, MissingDependencyError) as exc:
             why = exc.strerror if isinstance(exc, OSError) and exc.strerror else str(exc)
             raise self._err(f"field.file {fs.file!r}: {why}", "field", "file") from None
 

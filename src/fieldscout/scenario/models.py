@@ -56,6 +56,12 @@ class FieldSpec(_Strict):
     x: str | None = None
     y: str | None = None
     extent: BoxT | None = None
+    variable: str | None = None
+    band: Annotated[int, Field(ge=1)] | None = None
+    crs: str | None = None
+    source_crs: str | None = None
+    time: int | str | None = None
+    resampling: Literal["linear", "nearest", "cubic"] | None = None
     label: str | None = None
     units: str | None = None
     xy_units: str | None = None
@@ -66,9 +72,11 @@ class FieldSpec(_Strict):
         if len(given) != 1:
             raise ValueError(
                 "give exactly one of name (a catalogue field, see `fieldscout fields`), expression "
-                f"(a formula in x and y, with bounds) or file (a .npz/.npy raster); got {given or 'none'}"
+                f"(a formula in x and y, with bounds) or file (a raster: GeoTIFF, NetCDF, .gwy, .sxm, .npz/.npy); "
+                f"got {given or 'none'}"
             )
-        raster_keys = [k for k in ("values", "x", "y", "extent") if getattr(self, k) is not None]
+        raster_keys = [k for k in ("values", "x", "y", "extent", "variable", "band", "crs", "source_crs", "time",
+                                   "resampling") if getattr(self, k) is not None]  # fmt: skip
         if self.file is None and raster_keys:
             raise ValueError(f"{', '.join(raster_keys)} only go with file (a raster)")
         if self.expression is not None and self.bounds is None:
