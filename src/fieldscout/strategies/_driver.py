@@ -11,6 +11,20 @@
   exact arc.
 
 Every part gets its own sensor stream, spawned from the strategy's seed (same seed, same run).
+
+The robot also knows when it can go no further, and then refuses every later move (``run`` and
+``drive`` return None, as when the budget is spent; ``ended`` is true), so no strategy loop can
+spin on moves that return at once:
+
+- it stands where the field has no data (the pose reads NaN: a raster's edge, a hole): the gradient
+  laws steer by the readings and have none there (``stopped = ("no_data", message)``); ``drive``
+  ends its controller at the first such sample;
+- a second move in a row made no path (``"stuck"``);
+- a move was asked with a gain (``K1``, ``K2``) that is not a positive finite number, computed
+  from readings that could not give one (``"gain"``): the move is not run.
+
+``drive_open_loop`` (a precomputed schedule, the raster's) steers by no reading and runs over
+no data (its readings there are NaN).
 `Robot.trajectory()` joins the parts into one `Trajectory`: times and sample numbers continue,
 atom indices are renumbered (labels ``"#k <label>"``, k = the decision) and
 ``meta["atoms"]`` records each atom's primitive and parameters for `fieldscout.mapping`.
@@ -33,6 +47,9 @@ from ..trajectory import Trajectory
 from ..vehicle import Unicycle, arc_step
 
 __all__ = ["Robot", "Controller"]
+
+#: why a Robot stops taking moves before its budget is spent (see the module doc)
+STOP_REASONS = ("no_data", "stuck", "gain")
 
 
 @nb.njit(cache=True)
@@ -74,6 +91,10 @@ class Robot:
         self.pose = (x, y, th)
         self.parts: list[Trajectory] = []
         self.log: list[dict] = []
+        self.stopped: tuple[str, str] | None = None
+        """``(reason, message)`` once the robot refuses moves (`STOP_REASONS`), else None"""
+        self._t = 0.0
+        self._still = 0  # moves in a row that made no path
 
     # --- bookkeeping ----------------------------------------------------------------------
     @property
@@ -86,7 +107,7 @@ class Robot:
 
     @property
     def t(self) -> float:
-        return sum(p.duration for p in self.parts)
+        return self._t
 
     @property
     def path_length(self) -> float:
@@ -100,6 +121,40 @@ class Robot:
     @property
     def out_of_budget(self) -> bool:
         return self.remaining < 2.0 * self.speed * self.dt
+
+    @property
+    def ended(self) -> bool:
+        """No move will run any more: the budget is spent or the robot stopped (`stopped`)."""
+        return self.stopped is not None or self.out_of_budget
+
+    def stop(self, reason: str, message: str) -> None:
+        """Refuse every later move, for ``reason`` (one of `STOP_REASONS`), said in ``message``."""
+        if self.stopped is None:
+            self.stopped = (reason, message)
+
+    def outcome(self, reason: str, message: str) -> tuple[str, str]:
+        """``(reason, message)`` a strategy ends with: the robot's own when it stopped (`stopped`),
+        ``"budget"`` when the strategy says it ended on the budget, else the strategy's."""
+        if self.stopped is not None:
+            return self.stopped
+        if reason == "budget":
+            return "budget", f"the budget of path {self.budget:.4g} ran out ({message})" if message else \
+                f"the budget of path {self.budget:.4g} ran out"
+        return reason, message
+
+    def _where(self) -> str:
+        x, y, _ = self.pose
+        return f"({x:.6g}, {y:.6g})"
+
+    def _in_data(self) -> bool:
+        """Whether the field has data at the pose; if not, stop (a closed-loop move cannot steer)."""
+        x, y, _ = self.pose
+        if math.isnan(self.field.value_at(x, y)):
+            where = f"reached {self._where()}, after a path of {self.path_length:.4g}," if self.parts else \
+                f"started at {self._where()},"
+            self.stop("no_data", f"the robot {where} where the field has no data, so no reading could steer it")
+            return False
+        return True
 
     def _sensor(self) -> PointSensor:
         child = np.random.SeedSequence(self._seeds.entropy, spawn_key=(*self._seeds.spawn_key, self._n_parts))
@@ -116,21 +171,21 @@ class Robot:
         """Run ``mission`` (text) from the current pose; ``atoms`` gives, per atom in text order,
         ``{"kind", "level", "K1", "K2"}``. Returns the part (None when the budget is spent)."""
         d = self._duration(within)
-        if d is None:
+        if d is None or self.stopped is not None or not self._in_data() or not self._gains_ok(atoms, note):
             return None
         kw = {} if self.estimator is None else {"estimator": self.estimator}
         part = simulate(self.field, mission, start=self.pose, vehicle=self.vehicle, sensor=self._sensor(),
                         duration=d, domain=self.domain, on_exit="continue", **kw)  # fmt: skip
         atom_nodes = [i for i, lab in enumerate(part.labels) if lab.split(" ", 1)[0] in ("follow", "ascend", "descend")]
         part.meta["atoms"] = {n: a for n, a in zip(atom_nodes, atoms, strict=False)}
-        return self._add(part, note)
+        return self._add(part, note, steered=True)
 
     def drive(self, controller: Controller, *, within: float, info: dict | None = None, note: str = "",
               stop=None) -> Trajectory | None:
         """Run ``controller`` for ``within`` seconds (or until ``controller.done()`` or
         ``stop(t, reading, pose)``) in the discrete time of `simulate`; ``t`` is the run's time."""
         d = self._duration(within)
-        if d is None:
+        if d is None or self.stopped is not None or not self._in_data():
             return None
         n = max(1, round(d * self.sensor.rate))
         dt, v, wmax = self.dt, self.speed, self.vehicle.turn_limit
@@ -147,7 +202,7 @@ class Robot:
             r = stream.read(f)
             rec[k] = (t, x, y, th, np.nan if r is None else r, f)
             got[k] = r is not None
-            if k == n or controller.done() or (stop is not None and stop(t0 + t, r, (x, y, th))):
+            if k == n or math.isnan(f) or controller.done() or (stop is not None and stop(t0 + t, r, (x, y, th))):
                 last = k
                 break
             w = max(-wmax, min(wmax, float(controller.step(t0 + t, r, (x, y, th)))))
@@ -162,7 +217,7 @@ class Robot:
                           f=rec[:, 5], phi=phi, ydot=np.full(last + 1, np.nan), omega=om,
                           atom=np.zeros(last + 1, dtype=np.int64), reason="done", events=ev, labels=[label],
                           meta={"atoms": {0: {"kind": controller.kind, **(info or {})}}})  # fmt: skip
-        return self._add(part, note)
+        return self._add(part, note, steered=True)
 
     def drive_open_loop(self, omegas, *, label: str, info: dict | None = None, note: str = "") -> Trajectory | None:
         """Apply a precomputed turn-rate schedule (one rate per period, clipped; cut to the
@@ -170,7 +225,7 @@ class Robot:
         the poses are integrated first and the field is read at all of them in one call."""
         w = np.asarray(omegas, dtype=float)
         d = self._duration(len(w) * self.dt)
-        if d is None:
+        if d is None or self.stopped is not None:
             return None
         n = min(len(w), max(1, round(d * self.sensor.rate)))
         wmax, v, dt = self.vehicle.turn_limit, self.speed, self.dt
@@ -199,11 +254,30 @@ class Robot:
                           meta={"atoms": {0: {"kind": "other", **(info or {})}}})  # fmt: skip
         return self._add(part, note)
 
-    def _add(self, part: Trajectory, note: str) -> Trajectory:
+    def _gains_ok(self, atoms: list[dict], note: str) -> bool:
+        """Whether every gain of ``atoms`` is a positive finite number; if not, stop (the move is
+        not run: a gain of 0, NaN or inf comes from readings that could not give a slope)."""
+        for a in atoms:
+            for k in ("K1", "K2"):
+                g = a.get(k)
+                if g is not None and not (math.isfinite(g) and g > 0):
+                    self.stop("gain", f"the move {note or a.get('kind', '')!r} at {self._where()} got the gain "
+                                      f"{k} = {g!r} from readings that could not give a slope, so it was not run")
+                    return False
+        return True
+
+    def _add(self, part: Trajectory, note: str, steered: bool = False) -> Trajectory:
+        """Append ``part``; a part ``steered`` by the readings that ended in no data stops the robot."""
         self.parts.append(part)
         self.pose = part.final
+        self._t += part.duration
         self.log.append({"part": len(self.parts) - 1, "note": note, "t_end": self.t, "path": self.path_length,
                          "reason": part.reason, "labels": list(part.labels)})  # fmt: skip
+        self._still = self._still + 1 if len(part) < 2 else 0
+        if self._still >= 2:
+            self.stop("stuck", f"two moves in a row ({note!r} the second) made no path at {self._where()}")
+        if steered:
+            self._in_data()
         return part
 
     # --- the whole run --------------------------------------------------------------------

@@ -136,7 +136,8 @@ class Scout(ClimbGains, LevelMoves):
 
     @property
     def done(self) -> bool:
-        return self.r.out_of_budget
+        """No move will run any more (budget spent, or the robot stopped: `Robot.ended`)."""
+        return self.r.ended
 
     # --- calibration ----------------------------------------------------------------------------
     def calibrate(self, align: bool = True) -> None:
@@ -146,8 +147,8 @@ class Scout(ClimbGains, LevelMoves):
         lap = 2.0 * math.pi / self.K1a
         part = self.r.run(f"ascend(K1={_g(self.K1a)}, K2=1e-9) within {_g(lap)}",
                           [{"kind": "other"}], within=lap + 2 * self.r.dt, note="calibrate")  # fmt: skip
-        if part is None:
-            return
+        if part is None or (self.done and np.isfinite(part.Y).sum() < 4):
+            return  # (a lap cut short where the field has no data: no slope to fit)
         self._seen(part)
         g, _ = gradient_fit(part.points, part.Y)
         self.M = max(float(np.hypot(*g)), 1e-12)

@@ -34,16 +34,24 @@ from .result import StrategyResult
 __all__ = ["chemotaxis", "extremum_seeking", "sliding_mode_isoline"]
 
 
-def _finish(name, robot: Robot, box, maxima, params, minima=None) -> StrategyResult:
+def _finish(name, robot: Robot, box, maxima, params, minima=None, *, reason: str = "budget",
+            message: str = "") -> StrategyResult:
+    """The result; a run the robot stopped (no data under it) claims nothing: its claim is where
+    the whole budget's run ends up."""
+    reason, message = robot.outcome(reason, message)
+    if robot.stopped is not None:
+        maxima = minima = None
+        message += "; it claims nothing"
     traj = robot.trajectory()
     m = build_map(traj, domain=box)
     m.meta.update(strategy=name)
-    maxima = np.asarray(maxima, dtype=float).reshape(-1, 2)
+    maxima = np.zeros((0, 2)) if maxima is None else np.asarray(maxima, dtype=float).reshape(-1, 2)
     minima = np.zeros((0, 2)) if minima is None else np.asarray(minima, dtype=float).reshape(-1, 2)
     L = robot.path_length
     found = {"max": np.full(len(maxima), L), "min": np.full(len(minima), L)}
     return StrategyResult(name=name, maxima=maxima, minima=minima, path_length=L, duration=robot.t, trajectory=traj,
-                          map=m, log=robot.log, found_at=found, params=params)  # fmt: skip
+                          map=m, log=robot.log, found_at=found, params=params, reason=reason,
+                          message=message)  # fmt: skip
 
 
 def _tail(traj, frac: float = 0.25) -> np.ndarray:
@@ -99,8 +107,11 @@ def chemotaxis(field, *, start, domain=None, budget: float, vehicle=None, sensor
     ctl = RunAndTumble(rng, robot.dt, tumble_rate=tumble_rate, gain=gain, memory=memory, turn_rate=wt)
     robot.drive(ctl, within=budget / robot.speed, note="run and tumble")
     tail = _tail(robot.trajectory())
-    return _finish("chemotaxis", robot, box, tail.mean(axis=0),
-                   {"tumble_rate": tumble_rate, "gain": gain, "memory": memory, "turn_rate": wt})  # fmt: skip
+    c = tail.mean(axis=0)
+    return _finish("chemotaxis", robot, box, c,
+                   {"tumble_rate": tumble_rate, "gain": gain, "memory": memory, "turn_rate": wt},
+                   message=f"ran and tumbled for its whole budget; it claims a maximum at the mean of the last "
+                           f"quarter of its path, ({c[0]:.6g}, {c[1]:.6g})")  # fmt: skip
 
 
 # --- extremum seeking ---------------------------------------------------------------------------
@@ -159,9 +170,12 @@ def extremum_seeking(field, *, start, domain=None, budget: float, vehicle=None, 
     cx, cy, r, _ = fit_circle(tail)
     centre = (cx, cy) if r < 0.5 * box.diagonal else tail.mean(axis=0)
     found = [] if minimize else [centre]
+    kind = "minimum" if minimize else "maximum"
     return _finish("extremum_seeking", robot, box, found, {"frequency": w, "amplitude": a, "gain": c,
                                                             "washout": h, "normalize": normalize},
-                   minima=[centre] if minimize else None)  # fmt: skip
+                   minima=[centre] if minimize else None,
+                   message=f"ran for its whole budget; it claims a {kind} at the centre of the last quarter of "
+                           f"its path, ({centre[0]:.6g}, {centre[1]:.6g})")  # fmt: skip
 
 
 # --- sliding mode isoline tracking -----------------------------------------------------------------
@@ -201,7 +215,7 @@ def sliding_mode_isoline(field, *, start, level: float, domain=None, budget: flo
     ctl = SlidingMode(robot.dt, est, level=level, W=W, chi=chi)
     atol = acquire_tol if acquire_tol is not None else 0.01 * max(abs(level), 1e-12)
     ctol = close_tol if close_tol is not None else 4.0 * robot.speed / W
-    state = {"anchor": None, "far": False}
+    state = {"anchor": None, "far": False, "closed": False}
 
     def acquired(t, r, pose):
         return r is not None and abs(r - level) < atol
@@ -212,7 +226,8 @@ def sliding_mode_isoline(field, *, start, level: float, domain=None, budget: flo
             state["anchor"] = (x, y)
         d = math.hypot(x - state["anchor"][0], y - state["anchor"][1])
         state["far"] = state["far"] or d > 4.0 * ctol
-        return state["far"] and d < ctol
+        state["closed"] = state["far"] and d < ctol
+        return state["closed"]
 
     # two parts, one controller (its filter goes on): the approach, then the isoline from the
     # first reading within acquire_tol of the level until back there
@@ -222,5 +237,12 @@ def sliding_mode_isoline(field, *, start, level: float, domain=None, budget: flo
     ctl.kind, ctl.label = "follow", "sliding-mode (follow)"
     robot.drive(ctl, within=budget / robot.speed, info={"level": level, "close_tol": ctol}, stop=closed,
                 note="sliding mode")  # fmt: skip
+    what = f"the isoline f = {level:.6g}"
+    if state["closed"]:
+        reason, message = "complete", f"followed {what} back to where it was acquired"
+    else:
+        reason = "budget"
+        message = f"{what} was not closed" if state["anchor"] is not None else f"{what} was never reached"
     return _finish("sliding_mode_isoline", robot, box, [], {"level": level, "turn_rate": W, "chi": chi,
-                                                            "acquired_path": acquired_path})
+                                                            "acquired_path": acquired_path},
+                   reason=reason, message=message)  # fmt: skip

@@ -20,6 +20,8 @@ damping (``zeta``) help `jacksboro` a little more but cost `twin-peaks` (2.5 v /
 
 from __future__ import annotations
 
+import numpy as np
+
 from ..mapping import build_map
 from ._moves import new_scout
 from .result import StrategyResult
@@ -33,7 +35,9 @@ def map_isoline(field, *, start, level: float, domain=None, budget: float | None
     """Map the isoline ``f = level`` that the robot reaches from ``start`` (see the module doc).
 
     ``params["acquired_path"]`` is the path travelled before the mapping atom started (calibration,
-    crossing and settling), ``params["status"]`` how the mapping ended (``closed``, ``edge``...).
+    crossing and settling), ``params["status"]`` how the mapping ended (``closed``, ``edge``,
+    ``open``, ``stalled``, ``budget`` or the robot's stop); ``reason`` says it as `StrategyResult`
+    does (``"complete"`` for a closed loop).
     """
     box, robot, S = new_scout(field, start=start, domain=domain, budget=budget, diagonals=20.0, vehicle=vehicle,
                               sensor=sensor, seed=seed, rho=rho, estimator=estimator,
@@ -51,12 +55,28 @@ def map_isoline(field, *, start, level: float, domain=None, budget: float | None
                               note=f"map level {level:.4g}")  # fmt: skip
         settle_path = robot.parts[-2].duration * robot.speed if len(robot.parts) > 1 else 0.0
         acquired += settle_path
+    reason, message = robot.outcome(*_ending(status, level, iso))
+    if robot.stopped is not None:
+        status = reason
     traj = robot.trajectory()
     m = build_map(traj, domain=box)
     m.meta.update(strategy="map_isoline", level=level)
-    import numpy as np
-
     return StrategyResult(name="map_isoline", maxima=np.zeros((0, 2)), minima=np.zeros((0, 2)),
                           path_length=robot.path_length, duration=robot.t, trajectory=traj, map=m, log=robot.log,
                           params={"level": level, "acquired_path": acquired, "status": status, "rho": S.rho,
-                                  "isoline": iso})  # fmt: skip
+                                  "isoline": iso}, reason=reason, message=message)  # fmt: skip
+
+
+def _ending(status: str, level: float, iso) -> tuple[str, str]:
+    """The result's ``(reason, message)`` for how the mapping ended (``status``)."""
+    what = f"the isoline f = {level:.6g}"
+    if status == "closed":
+        return "complete", f"mapped {what}, a closed loop of length {iso.length:.4g}"
+    if status == "edge":
+        return "edge", f"{what} runs out of the domain" if iso is not None else \
+            f"the robot left the domain before it reached {what}"
+    if status == "stalled":
+        return "unreached", f"the climb towards {what} ended at an extremum or a flat without reaching it"
+    if status == "open":
+        return "open", f"{what} did not close within the path allowed"
+    return "budget", f"{what} was not closed"

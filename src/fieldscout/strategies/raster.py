@@ -88,6 +88,8 @@ def raster(field, *, domain=None, spacing: float, start=None, vehicle=None, sens
     ``start`` is accepted for a uniform interface and ignored: the scan starts at its own
     corner. ``budget`` cuts the scan short. ``offset`` places the first lane ``offset x
     spacing`` above the lower edge (0.5: the coverage is complete with a swath of ``spacing``).
+    The scan steers by no reading, so it runs over no data (those readings are NaN, gaps in the
+    map); ``reason`` is ``"complete"`` or ``"budget"`` (cut short).
     """
     from ..vehicle import Unicycle
 
@@ -107,10 +109,17 @@ def raster(field, *, domain=None, spacing: float, start=None, vehicle=None, sens
     m.meta.update(strategy="raster", spacing=spacing)
     maxima, minima = raster_extrema(m, box, spacing, min_prominence=min_prominence, grid=grid, method=method)
     L = robot.path_length
+    blind = float(np.mean(np.isnan(traj.f))) if len(traj) else 0.0
+    gaps = f"; {blind:.0%} of its readings fell where the field has no data" if blind > 0 else ""
+    found = f"found {len(maxima)} maxima and {len(minima)} minima"
+    if L >= total - 2.0 * robot.speed * robot.dt:
+        reason, message = "complete", f"scanned the whole domain (path {L:.4g}) and {found}{gaps}"
+    else:
+        reason, message = robot.outcome("budget", f"the scan was cut at path {L:.4g} of {total:.4g}; {found}{gaps}")
     return StrategyResult(
         name="raster", maxima=maxima, minima=minima, path_length=L, duration=robot.t, trajectory=traj, map=m,
         log=robot.log, found_at={"max": np.full(len(maxima), L), "min": np.full(len(minima), L)},
-        params={"spacing": spacing, "planned_path": total, "offset": offset},
+        params={"spacing": spacing, "planned_path": total, "offset": offset}, reason=reason, message=message,
     )  # fmt: skip
 
 

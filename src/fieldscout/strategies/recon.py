@@ -103,6 +103,12 @@ def reconnoitre(field, *, start, domain=None, budget: float | None = None, varia
         it on, ``hills`` finds all 7 maxima in both variants (the conservative one too), but
         ``jacksboro`` from 4 starts finds fewer (16/24 and 13/24 against 18/24 and 18/24;
         docs/mapping.md).
+
+    Returns
+    -------
+    StrategyResult
+        ``reason`` ``"complete"`` (every phase done), ``"budget"``, or the robot's stop
+        (``"no_data"``: it reached a place where the field has no data).
     """
     if variant not in VARIANTS:
         raise ConfigurationError(f"variant must be 'conservative' or 'aggressive', got {variant!r}")
@@ -156,6 +162,11 @@ def reconnoitre(field, *, start, domain=None, budget: float | None = None, varia
         if status == "new":
             work.append(g)
             misses = 0
+    found = f"{len(S.maxima)} maxima and {len(S.minima)} minima found, {len(S.isolines)} isolines mapped"
+    if S.done:
+        reason, message = robot.outcome("budget", found)
+    else:
+        reason, message = "complete", f"explored until no part of the domain was left far from its path: {found}"
     traj = robot.trajectory()
     m = build_map(traj, domain=box)
     m.isolines = _stitched_map_isolines(m.isolines, S.isolines)
@@ -165,6 +176,7 @@ def reconnoitre(field, *, start, domain=None, budget: float | None = None, varia
         duration=robot.t, trajectory=traj, map=m, log=robot.log,
         found_at={"max": np.array([f.path for f in S.maxima]), "min": np.array([f.path for f in S.minima])},
         params={**cfg, "rho": S.rho, "budget": budget, "information_by_level": info_hist},
+        reason=reason, message=message,
     )  # fmt: skip
 
 

@@ -6,10 +6,27 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from ..errors import ConfigurationError
 from ..mapping import Map
 from ..trajectory import Trajectory
 
-__all__ = ["StrategyResult"]
+__all__ = ["StrategyResult", "REASONS"]
+
+#: why a strategy ended: ``StrategyResult.reason`` is one of these words (stable names; the
+#: sentence in ``StrategyResult.message`` says the particulars)
+REASONS = {
+    "complete": "it did all it set out to do (claimed its extremum, closed its isoline, finished its scan, or "
+                "explored until nothing was left to explore)",
+    "budget": "the path budget ran out first (the baselines that run for their whole budget end so)",
+    "no_data": "the robot reached a place where the field has no data (a raster's edge, a hole), where no "
+               "reading can steer it",
+    "edge": "the robot left the domain",
+    "flat": "the readings showed no slope to follow (a plateau, a far tail)",
+    "open": "the isoline it followed did not close within what it was allowed",
+    "unreached": "a level it had to reach was not: the climb towards it ended at an extremum or a flat",
+    "stuck": "two moves in a row made no path",
+    "gain": "a gain computed from the readings was not a positive finite number, so the move was not run",
+}  # fmt: skip
 
 
 @dataclass
@@ -21,6 +38,10 @@ class StrategyResult:
     minimum, the path length at which it was first claimed (for "path needed to find them");
     ``map`` is `fieldscout.mapping.build_map` of the whole trajectory (isolines, extrema,
     ``topology()``, ``information()``); ``log`` lists the decisions.
+
+    ``reason`` says in one word why the run ended, one of `REASONS`: ``"complete"``,
+    ``"budget"``, ``"no_data"``, ``"edge"``, ``"flat"``, ``"open"``, ``"unreached"``,
+    ``"stuck"``, ``"gain"``; ``message`` says it in a sentence for a person.
     """
 
     name: str
@@ -33,6 +54,8 @@ class StrategyResult:
     log: list[dict] = field(default_factory=list)
     found_at: dict = field(default_factory=lambda: {"max": np.zeros(0), "min": np.zeros(0)})
     params: dict = field(default_factory=dict)
+    reason: str = "complete"
+    message: str = ""
     _info: object = field(default=None, repr=False)
 
     @property
@@ -52,8 +75,13 @@ class StrategyResult:
             self._info = df
         return self._info
 
+    def __post_init__(self):
+        if self.reason not in REASONS:
+            raise ConfigurationError(f"reason must be one of {', '.join(REASONS)}, got {self.reason!r}")
+
     def summary(self) -> dict:
-        return {"name": self.name, "maxima": self.maxima.tolist(), "minima": self.minima.tolist(),
+        return {"name": self.name, "reason": self.reason, "message": self.message,
+                "maxima": self.maxima.tolist(), "minima": self.minima.tolist(),
                 "path_length": self.path_length, "duration": self.duration,
                 "isolines": len(self.map.isolines), "decisions": len(self.log)}  # fmt: skip
 

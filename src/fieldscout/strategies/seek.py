@@ -67,6 +67,10 @@ def seek_extremum(field, *, start, up: bool = True, domain=None, budget: float |
         status, found = "flat", None
     else:
         status, found = S.climb(up, note="seek " + ("max" if up else "min"))
+    kind = "maximum" if up else "minimum"
+    reason, message = robot.outcome(*_ending(status, found, kind, robot.path_length))
+    if robot.stopped is not None:
+        status = reason
     traj = robot.trajectory()
     m = build_map(traj, domain=box)
     m.meta.update(strategy="seek_extremum", up=up)
@@ -80,4 +84,17 @@ def seek_extremum(field, *, start, up: bool = True, domain=None, budget: float |
         params={"status": status, "acquired_path": acquired, "rho": S.rho, "acquisition": acquisition,
                 "climb_rule": climb_rule, "catch_falls": catch_falls,
                 "extremum": found.extremum if found is not None else None},
+        reason=reason, message=message,
     )  # fmt: skip
+
+
+def _ending(status: str, found, kind: str, path: float) -> tuple[str, str]:
+    """The result's ``(reason, message)`` for how the climb ended (``status``)."""
+    if status == "new":
+        x, y = found.xy
+        return "complete", f"claimed a {kind} at ({x:.6g}, {y:.6g}) after a path of {path:.4g}"
+    if status == "edge":
+        return "edge", f"the climb left the domain after a path of {path:.4g}, claiming no {kind}"
+    if status == "flat":
+        return "flat", f"the readings showed no slope to climb (a plateau or a far tail); no {kind} claimed"
+    return "budget", f"no {kind} claimed"
