@@ -9,7 +9,7 @@ import pytest
 
 import fieldscout as fs
 from fieldscout.fields import Gaussian, Radial
-from fieldscout.mapping import build_map, fit_circle
+from fieldscout.mapping import build_map, critical_points, distinct, fit_circle
 from fieldscout.mapping.extrema import extremum_from_samples
 from mapping_helpers import synthetic
 
@@ -87,3 +87,51 @@ def test_an_ascent_on_a_gaussian_ends_at_its_maximum():
     assert e.ring_radius == pytest.approx(v / K1, rel=0.1)  # Corollary 3
     last = math.hypot(tr.x[-1] - C[0], tr.y[-1] - C[1])
     assert err < 0.5 * last  # better than the last position
+
+
+def approach_then_arc(rho, centre, turn, n_line=300, n_arc=400):
+    """A straight approach tangent to the circle of radius ``rho`` about ``centre``, then ``turn``
+    radians of that circle counter-clockwise (as the ascent law rings a maximum): a climb stopped
+    on its ring before a full lap."""
+    cx, cy = centre
+    line = np.column_stack([np.full(n_line, cx + rho), np.linspace(cy - 1.5, cy, n_line, endpoint=False)])
+    a = np.linspace(0.0, turn, n_arc)
+    return np.vstack([line, np.column_stack([cx + rho * np.cos(a), cy + rho * np.sin(a)])])
+
+
+def test_a_climb_stopped_short_of_a_full_ring_locates_its_extremum_with_a_wider_bound():
+    rho = 0.1
+    full = build_map(synthetic(spiral_to_ring(rho, C), kind="ascend", field=F)).extrema[0]
+    errs, sigmas = [], []
+    for turn in (0.6 * 2 * math.pi, 0.9 * 2 * math.pi):
+        m = build_map(synthetic(approach_then_arc(rho, C, turn), kind="ascend", field=F))
+        assert [e.kind for e in m.extrema] == ["max"]
+        e = m.extrema[0]
+        assert not e.converged  # the ring was not completed
+        err = math.hypot(e.x - C[0], e.y - C[1])
+        assert err < 1e-3 and err <= e.radius_bound
+        unseen = (1 - turn / (2 * math.pi)) * rho
+        assert e.sigma >= unseen - 1e-12 and e.radius_bound == pytest.approx(rho + unseen, rel=0.05)
+        errs.append(err)
+        sigmas.append(e.sigma)
+    assert sigmas[0] > sigmas[1] > full.sigma  # less of the ring seen, less certain
+    # under half a ring, or a turn in transit (readings not level), no extremum
+    assert build_map(synthetic(approach_then_arc(rho, C, 0.4 * 2 * math.pi), kind="ascend", field=F)).extrema == []
+    slope = Radial(Gaussian(1.0, 1.0), center=(C[0] + 0.5, C[1]), bounds=(-4, 4, -4, 4))
+    assert build_map(synthetic(approach_then_arc(0.4, C, 0.8 * 2 * math.pi), kind="ascend", field=slope)).extrema == []
+
+
+def test_a_batch_keeping_every_other_sample_maps_each_peak_once():
+    hills = fs.fields.load("hills")
+    tops = [(x, y) for x, y, kind, *_ in critical_points(hills) if kind == "max"][:2]  # the two highest
+    starts = [(x + dx, y + dy, 0.0) for x, y in tops for dx, dy in ((0.6, 0.0), (-0.5, 0.3))]
+    res = fs.simulate_batch(hills, "ascend(K1=2, K2=20) until stalled(window=4) or left_domain within 300",
+                            starts=starts, vehicle=fs.Unicycle(speed=0.25), sensor=fs.PointSensor(rate=20),
+                            duration=60, record=2)  # fmt: skip
+    m = build_map(res)  # the batch's trajectories do not record the speed: read from their steps
+    assert len(m.extrema) == 4 and all(e.kind == "max" for e in m.extrema)
+    peaks = distinct(m.extrema, "max")
+    assert len(peaks) == 2
+    for top in tops:
+        e = min(peaks, key=lambda e: math.hypot(e.x - top[0], e.y - top[1]))
+        assert math.hypot(e.x - top[0], e.y - top[1]) <= e.radius_bound

@@ -68,7 +68,7 @@ def zoom_box(traj: Trajectory, field, margin: float = 0.15):
 def build_run_map(result, field):
     """``(Map or None, summary)``: the map of everything the run recorded (`build_map` over the
     field's box), or why there is none (a batch that kept only final states)."""
-    from ..mapping import build_map
+    from ..mapping import build_map, distinct
 
     if not isinstance(result, Trajectory) and result.every <= 0:
         return None, {"made": False, "why": "no samples recorded (record='final' or 'events')"}
@@ -77,8 +77,9 @@ def build_run_map(result, field):
                 for i in m.isolines]  # fmt: skip
     extrema = [{"kind": e.kind, "x": e.x, "y": e.y, "value": e.value, "radius_bound": e.radius_bound,
                 "converged": e.converged, "run": e.run} for e in m.extrema]  # fmt: skip
-    return m, {"made": True, "file": "map.geojson", "isolines": isolines, "extrema": extrema,
-               "samples": len(m.samples)}  # fmt: skip
+    found = {kind: len(distinct(m.extrema, kind)) for kind in ("max", "min")}  # robots on one peak count once
+    return m, {"made": True, "file": "map.geojson", "maxima": found["max"], "minima": found["min"],
+               "isolines": isolines, "extrema": extrema, "samples": len(m.samples)}  # fmt: skip
 
 
 def draw(result, field, folder: Path, *, level=None, highlight=(), animate: str | None = None,

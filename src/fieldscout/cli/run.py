@@ -94,6 +94,10 @@ def print_result(out: Out, summary: dict, folder: Path) -> None:
     if summary["record_every"] == 0:
         out.print("(record = 'final' or 'events' keeps no paths: trajectory.parquet has one row per robot, its "
                   "final state, and run.png the starts and final positions)")  # fmt: skip
+    found = summary.get("map") or {}
+    if found.get("made"):
+        out.print(f"map: {found['maxima']} maxima and {found['minima']} minima found, "
+                  f"{len(found['isolines'])} isolines mapped")  # fmt: skip
     names = ", ".join(Path(f).name for f in summary["files"])
     out.print(f"files in [bold]{folder}[/bold]: {names}")
 

@@ -4,7 +4,7 @@ field, the topology of what has been discovered and how much is still unknown.
 ``build_map(traj_or_batch)`` is the entry point; see ``docs/mapping.md``.
 """
 
-from .extrema import Extremum, fit_circle
+from .extrema import Extremum, distinct, fit_circle
 from .isolines import MappedIsoline
 from .map import Map, build_map
 from .metrics import critical_points, isoline_hausdorff, match, persistence, swath_coverage, true_contours
@@ -17,6 +17,7 @@ __all__ = [
     "MappedIsoline",
     "Extremum",
     "fit_circle",
+    "distinct",
     "Samples",
     "GridMap",
     "reconstruct",

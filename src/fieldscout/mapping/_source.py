@@ -73,6 +73,18 @@ def runs_of(source) -> list[tuple[Trajectory, dict[str, float]]]:
     raise ConfigurationError(f"cannot build a map from {type(source).__name__}: give a Trajectory or a BatchResult")
 
 
+def speed_of(traj: Trajectory) -> float:
+    """The vehicle's speed: ``meta["speed"]``, or (a trajectory that does not record it) the
+    median step length over time of its samples (the unicycle's speed is constant)."""
+    meta = traj.meta if isinstance(traj.meta, dict) else {}
+    if meta.get("speed") is not None:
+        return float(meta["speed"])
+    dt = np.diff(np.asarray(traj.t, dtype=float))
+    step = np.hypot(np.diff(np.asarray(traj.x, dtype=float)), np.diff(np.asarray(traj.y, dtype=float)))
+    ok = (dt > 0) & np.isfinite(step)
+    return float(np.median(step[ok] / dt[ok])) if ok.any() else 1.0
+
+
 def _program(traj: Trajectory):
     text = traj.meta.get("mission") if isinstance(traj.meta, dict) else None
     if not text:
@@ -87,7 +99,16 @@ def _program(traj: Trajectory):
 
 
 def _end_reasons(traj: Trajectory) -> dict[tuple[int, int], str]:
-    return {(e.node, e.sample): e.reason for e in traj.events if e.kind == "end"}
+    """``{(node, index): reason}`` of the atoms' end events, ``index`` the trajectory's row at the
+    event's time (a batch that kept every k-th sample numbers its events by the full run's
+    samples, its rows by those kept)."""
+    t = np.asarray(traj.t, dtype=float)
+    ends = [e for e in traj.events if e.kind == "end"]
+    if not ends or not len(t):
+        return {}
+    tol = 1e-9 * max(1.0, abs(float(t[-1])))
+    rows = np.searchsorted(t, np.array([e.t for e in ends]) - tol)
+    return {(e.node, int(i)): e.reason for e, i in zip(ends, rows, strict=True)}
 
 
 def activations(traj: Trajectory, params: dict[str, float] | None = None, run: int = 0) -> list[Activation]:
@@ -95,7 +116,7 @@ def activations(traj: Trajectory, params: dict[str, float] | None = None, run: i
     info = traj.meta.get("atoms") if isinstance(traj.meta, dict) else None
     prog = None if info else _program(traj)
     ends = _end_reasons(traj)
-    speed = float(traj.meta.get("speed", 1.0)) if isinstance(traj.meta, dict) else 1.0
+    speed = speed_of(traj)
     out = []
     for sl in traj.segments():
         node = int(traj.atom[sl.start])

@@ -31,7 +31,10 @@ import numpy as np
 
 from ._source import Activation
 
-__all__ = ["Extremum", "fit_circle", "extremum_from_activation"]
+__all__ = ["Extremum", "fit_circle", "extremum_from_activation", "extremum_from_arc", "distinct"]
+
+#: least turn (radians) of the partial ring a stalled ascent ended on, for `extremum_from_arc`
+MIN_ARC = math.pi
 
 
 @dataclass(frozen=True)
@@ -124,18 +127,36 @@ def _is_ring(r, rms, dY, rise, expected, noise) -> bool:
 def extremum_from_activation(traj, act: Activation, *, speed: float | None = None,
                              noise: float = 0.0) -> Extremum | None:
     """The extremum an ascent (max) or descent (min) activation ended around (see
-    `extremum_from_samples`)."""
+    `extremum_from_samples`); one that ended before a full lap (``stalled``, or the run's end)
+    gives one from its partial ring when that looks like the limit cycle (`extremum_from_arc`)."""
     if act.kind not in ("ascend", "descend"):
         return None
     sl = act.slice
     kind = "max" if act.kind == "ascend" else "min"
-    e = extremum_from_samples(np.column_stack([traj.x[sl], traj.y[sl]]), traj.Y[sl], traj.theta[sl], traj.t[sl],
-                              kind, expected_radius=(speed / act.K1) if (speed and act.K1) else None, noise=noise)
+    args = (np.column_stack([traj.x[sl], traj.y[sl]]), traj.Y[sl], traj.theta[sl], traj.t[sl], kind)
+    expected = (speed / act.K1) if (speed and act.K1) else None
+    e = extremum_from_samples(*args, expected_radius=expected, noise=noise)
+    if e is None and _last_lap(np.asarray(traj.theta[sl], dtype=float)) < 0:
+        e = extremum_from_arc(*args, expected_radius=expected, noise=noise)
     if e is None:
         return None
     from dataclasses import replace
 
     return replace(e, run=act.run, samples=(act.start + e.samples[0], act.start + e.samples[1]), label=act.label)
+
+
+def _offset(P, Y, a, cx, cy, r, ymean, dY, sign) -> float:
+    """How far the ring's centre may be off the extremum, from the variation ``dY`` of the ring's
+    readings and its depth below the extremum (from the approach's readings at about 2 rho,
+    before sample ``a``; see the module doc); ``r`` when there are none."""
+    before = np.arange(len(P)) < a
+    dist = np.hypot(P[:, 0] - cx, P[:, 1] - cy)
+    band = before & (dist > 1.7 * r) & (dist < 2.3 * r) & np.isfinite(Y)
+    if band.any() and r > 0:
+        rise2 = sign * (ymean - float(np.median(Y[band])))  # = 4D - D = 3D on a quadratic
+        if rise2 > 0:
+            return min(r, dY * r / (4.0 * rise2 / 3.0))
+    return r
 
 
 def extremum_from_samples(P, Y, theta, t, kind: str, *, expected_radius: float | None = None,
@@ -165,15 +186,78 @@ def extremum_from_samples(P, Y, theta, t, kind: str, *, expected_radius: float |
     rise = sign * (ymean - y_start)
     if check and not _is_ring(r, rms, dY, rise, expected_radius or r, noise):
         return None
-    # depth of the ring below the extremum, from the approach's readings at about 2 rho
-    before = np.arange(len(P)) < a
-    dist = np.hypot(P[:, 0] - cx, P[:, 1] - cy)
-    band = before & (dist > 1.7 * r) & (dist < 2.3 * r) & fin
-    offset = r
-    if band.any() and r > 0:
-        rise2 = sign * (ymean - float(np.median(Y[band])))  # = 4D - D = 3D on a quadratic
-        if rise2 > 0:
-            offset = min(r, dY * r / (4.0 * rise2 / 3.0))
-    sigma = float(math.hypot(rms, offset))
+    sigma = float(math.hypot(rms, _offset(P, Y, a, cx, cy, r, ymean, dY, sign)))
     return Extremum(cx, cy, kind, ymean, sigma, r + 2.0 * rms, ring_radius=r, residual=rms, converged=True,
                     t=float(t[-1]), samples=(a, len(P)), prominence=rise)  # fmt: skip
+
+
+def extremum_from_arc(P, Y, theta, t, kind: str, *, expected_radius: float | None = None,
+                      noise: float = 0.0) -> Extremum | None:
+    """The extremum of a climb that stopped (``stalled``) on its ring before a full lap: the
+    circle fit of its last arc, the samples since the turn rate last stayed under half its final
+    value for three periods (the ring turns at about ``K1``, the approach much slower), when that arc turned at
+    least ``MIN_ARC`` and passes the ring tests of `extremum_from_samples`.
+
+    ``converged`` is False (the ring was not completed). The uncertainty grows with the part of
+    the ring not seen, ``u = (1 - turned / 2 pi) r``: ``sigma = hypot(rms, offset, u)`` and
+    ``radius_bound = r + 2 rms + u`` (a full ring's bound, ``r + 2 rms``, holds because its
+    level readings enclose the extremum; an arc encloses nothing, so the bound widens by the
+    share of the ring it did not run)."""
+    P = np.asarray(P, dtype=float)
+    Y = np.asarray(Y, dtype=float)
+    th = np.asarray(theta, dtype=float)
+    t = np.asarray(t, dtype=float)
+    if len(P) < 6:
+        return None
+    dt = np.diff(t)
+    w = np.abs(np.diff(th)) / np.where(dt > 0, dt, np.inf)
+    w_ring = float(np.median(w[-max(3, len(w) // 10):]))
+    if not w_ring > 0:
+        return None
+    slow = w < 0.5 * w_ring
+    run3 = np.flatnonzero(slow[2:] & slow[1:-1] & slow[:-2])  # three slow periods in a row: not the ring
+    a = int(run3[-1]) + 3 if len(run3) else 0
+    turned = abs(th[-1] - th[a])
+    if turned < MIN_ARC or len(P) - a < 6:
+        return None
+    arc = P[a:]
+    cx, cy, r, rms = fit_circle(arc)
+    fin = np.isfinite(Y)
+    yr = Y[a:][np.isfinite(Y[a:])]
+    if len(yr) < 3 or not fin.any():
+        return None
+    sign = 1.0 if kind == "max" else -1.0
+    ymean = float(np.mean(yr))
+    dY = float(np.percentile(yr, 95) - np.percentile(yr, 5))
+    rise = sign * (ymean - float(Y[fin][0]))
+    if not _is_ring(r, rms, dY, rise, expected_radius or r, noise):
+        return None
+    unseen = (1.0 - min(turned, 2.0 * math.pi) / (2.0 * math.pi)) * r
+    sigma = float(math.sqrt(rms**2 + _offset(P, Y, a, cx, cy, r, ymean, dY, sign) ** 2 + unseen**2))
+    return Extremum(cx, cy, kind, ymean, sigma, r + 2.0 * rms + unseen, ring_radius=r, residual=rms,
+                    converged=False, t=float(t[-1]), samples=(a, len(P)), prominence=rise)  # fmt: skip
+
+
+def distinct(extrema: list[Extremum], kind: str | None = None) -> list[Extremum]:
+    """One extremum per place: extrema (of ``kind``, default all but saddles) whose discs of
+    radius ``radius_bound`` overlap (each may hold the other's extremum) count once, as the one
+    with the smallest ``sigma``.
+
+    Examples
+    --------
+    >>> a = Extremum(0.0, 0.0, "max", 1.0, 0.01, 0.1)
+    >>> b = Extremum(0.05, 0.0, "max", 1.0, 0.02, 0.1)
+    >>> c = Extremum(2.0, 0.0, "max", 0.5, 0.01, 0.1)
+    >>> [(e.x, e.y) for e in distinct([a, b, c])]
+    [(0.0, 0.0), (2.0, 0.0)]
+    """
+    es = sorted((e for e in extrema if (e.kind == kind if kind else e.kind != "saddle")),
+                key=lambda e: (e.sigma if math.isfinite(e.sigma) else math.inf))  # fmt: skip
+    out: list[Extremum] = []
+    for e in es:
+        def near(o, e=e):  # their bounds overlap: both may hold the same extremum
+            return o.kind == e.kind and math.hypot(e.x - o.x, e.y - o.y) <= e.radius_bound + o.radius_bound
+
+        if not any(near(o) for o in out):
+            out.append(e)
+    return out

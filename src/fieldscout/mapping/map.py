@@ -22,7 +22,7 @@ from pathlib import Path
 import numpy as np
 
 from ..fields import Box
-from ._source import activations, runs_of
+from ._source import activations, runs_of, speed_of
 from .extrema import Extremum, extremum_from_activation
 from .isolines import MappedIsoline, isoline_from_activation
 from .reconstruct import GridMap, Samples, reconstruct
@@ -169,7 +169,7 @@ def build_map(source, *, speed: float | None = None, domain=None, acquire_tol: f
     pts, vals, ts = [], [], []
     for r, (traj, params) in enumerate(runs):
         meta = traj.meta if isinstance(traj.meta, dict) else {}
-        v = speed if speed is not None else float(meta.get("speed", 1.0))
+        v = speed if speed is not None else speed_of(traj)
         for act in _merge_climbs(activations(traj, params, run=r)):
             if act.kind == "follow":
                 ctol = close_tol
