@@ -87,3 +87,10 @@ def test_unknown_names_fail_cleanly(args, needle):
 def test_missing_output_folder(tmp_path):
     result = run("bench", "recon", "--field", "radial-gaussian", "--task", "ascent", "--out", tmp_path / "no" / "t")
     assert_clean_failure(result, 2, "does not exist")
+
+
+@pytest.mark.parametrize(("args", "needle"), [(("--suite", "randm"), "random"),
+                                              (("--suite", "catalogue", "--method", "gp"), "gp-adaptive"),
+                                              (("--suite", "catalogue", "--field", "hils"), "hills")])  # fmt: skip
+def test_suite_refuses_unknown_names(args, needle):
+    assert_clean_failure(run("bench", "recon", *args, "--quiet"), 2 if "--method" in args else 1, needle)

@@ -52,14 +52,22 @@ def w1(
 @bench_app.command("recon")
 @friendly("bench recon")
 def recon(
-    fields: Annotated[list[str] | None, typer.Option("--field", "-f", help="A benchmark field (repeat for more); "
-                                                     "default: all of them.")] = None,  # fmt: skip
+    fields: Annotated[list[str] | None, typer.Option("--field", "--fields", "-f", help="A benchmark field (repeat "
+                                                     "for more); default: all of them.")] = None,  # fmt: skip
     tasks: Annotated[list[str] | None, typer.Option("--task", help="maxima, ascent, isoline or reconstruction "
                                                     "(repeat for more); default: all.")] = None,  # fmt: skip
     variants: Annotated[list[str] | None, typer.Option("--variant", help="conservative and/or aggressive.")] = None,
     eps: Annotated[list[float] | None, typer.Option("--eps", help="Localisation tolerance(s) of the maxima task "
                                                     "(default: each field's own).")] = None,  # fmt: skip
     seed: Annotated[int, typer.Option("--seed", help="Seed of every sensor and strategy.")] = 0,
+    suite: Annotated[str | None, typer.Option("--suite", help="Run the suite benchmark instead: catalogue, random "
+                                              "or random-tune (one row per field and method).")] = None,  # fmt: skip
+    limit: Annotated[int | None, typer.Option("--limit", min=1, help="With --suite: at most N fields, spread over "
+                                              "the suite.")] = None,  # fmt: skip
+    methods: Annotated[list[str] | None, typer.Option("--method", help="With --suite: the methods (repeat); "
+                                                      "default: all.")] = None,  # fmt: skip
+    start_seed: Annotated[int, typer.Option("--start-seed", help="With --suite: seed of each field's start.")] = 0,
+    workers: Annotated[int, typer.Option("--workers", min=1, help="With --suite: worker processes.")] = 2,
     out: Annotated[Path | None, typer.Option("--out", "-o", help="Also write OUT.csv and OUT.md.")] = None,
     quiet: Annotated[bool, typer.Option("--quiet", "-q", help="No progress bar.")] = False,
     as_json: Annotated[bool, typer.Option("--json", help="Print the rows as a JSON list instead of a table.")] = False,
@@ -70,8 +78,19 @@ def recon(
 
     The full table takes tens of minutes; one field and task takes seconds to a minute.
 
+    With --suite: every method (reconnoitre's two variants, the lawnmower with an RBF
+    reconstruction at its best spacing, the samples-only lawnmower, the GP adaptive sampler, the
+    oracle tour) on every field of the suite: recall, false claims, path until the last
+    significant maximum was claimed, ratios to the lawnmower and to the GP sampler, and how each
+    run stopped; then summary lines. The whole random suite takes hours; --limit 4 minutes.
+
     Example: fieldscout bench recon --field radial-gaussian --task ascent --task isoline
+
+    Example: fieldscout bench recon --suite random --limit 4 --out benchmarks/results/recon_random
     """
+    if suite is not None:
+        _suite(suite, fields, limit, methods, start_seed, seed, workers, out, quiet, as_json)
+        return
     import sys
 
     from rich.console import Console
@@ -125,3 +144,45 @@ def recon(
         typer.echo(df.to_json(orient="records"))
         return
     typer.echo(to_markdown(df))
+
+
+def _suite(suite, fields, limit, methods, start_seed, seed, workers, out, quiet, as_json) -> None:
+    """``bench recon --suite``: `fieldscout.bench.recon_suite` with a progress bar."""
+    import sys
+
+    from rich.console import Console
+    from rich.progress import BarColumn, MofNCompleteColumn, Progress, TextColumn, TimeElapsedColumn
+
+    from ..bench.suite import METHODS, recon_suite
+    from ..bench.suite_report import suite_markdown, write_suite
+    from ..errors import did_you_mean
+    from ._common import fail
+
+    for m in methods or ():
+        if m not in METHODS:
+            fail(f"no method {m!r}{did_you_mean(m, METHODS)}; the methods are {', '.join(METHODS)}.", 2)
+    if out is not None and not out.parent.exists():
+        fail(f"the folder of --out ({out.parent}) does not exist.", 2)
+    kw = dict(fields=fields, limit=limit, methods=tuple(methods or METHODS), start_seed=start_seed, seed=seed,
+              workers=workers)  # fmt: skip
+    try:
+        if quiet or as_json:
+            df = recon_suite(suite, **kw)
+        else:
+            bar = Progress(TextColumn("{task.description:<40}"), BarColumn(), MofNCompleteColumn(),
+                           TimeElapsedColumn(), console=Console(file=sys.stderr), transient=True)  # fmt: skip
+            with bar:
+                task = bar.add_task(f"suite {suite}", total=None)
+
+                def progress(done, total, row):
+                    bar.update(task, total=total, completed=done, description=f"{row['field']}: {row['method']}")
+
+                df = recon_suite(suite, progress=progress, **kw)
+    except KeyboardInterrupt:
+        fail("interrupted; nothing was written.", 130)
+    if out is not None:
+        write_suite(df, out)
+    if as_json:
+        typer.echo(df.to_json(orient="records"))
+        return
+    typer.echo(suite_markdown(df))

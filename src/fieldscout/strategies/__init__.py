@@ -1,5 +1,6 @@
 """Reconnaissance strategies built from the two primitives, and the baselines they are judged
-against (raster, run-and-tumble chemotaxis, extremum seeking, sliding-mode isoline tracking).
+against (raster, Gaussian-process adaptive sampling, run-and-tumble chemotaxis, extremum seeking,
+sliding-mode isoline tracking).
 
 Every strategy takes ``start=(x, y, theta)``, ``domain=(xmin, xmax, ymin, ymax)``, the same
 `Unicycle` and `PointSensor` models, a ``seed``, and returns a `StrategyResult` (``maxima``,
@@ -9,6 +10,7 @@ it may travel. The benchmark is `fieldscout.bench.recon_table`. See
 """
 
 from .baselines import chemotaxis, extremum_seeking, sliding_mode_isoline
+from .gp_sampler import GPSamplerParams, gp_adaptive
 from .isoline import map_isoline
 from .raster import raster
 from .recon import reconnoitre
@@ -20,6 +22,8 @@ __all__ = [
     "map_isoline",
     "seek_extremum",
     "raster",
+    "gp_adaptive",
+    "GPSamplerParams",
     "chemotaxis",
     "extremum_seeking",
     "sliding_mode_isoline",

@@ -1,0 +1,297 @@
+"""`gp_adaptive`: Gaussian-process adaptive sampling, the informative-path-planning baseline.
+
+The robot keeps a Gaussian-process posterior of its readings (scikit-learn's
+`GaussianProcessRegressor`: a constant times a Matern-5/2 kernel plus white noise, the
+readings standardised, hyperparameters fitted by maximising the marginal likelihood every
+``refit_every`` waypoints and kept fixed in between). Readings are taken every sample along
+the whole path; the GP keeps one every ``thin`` domain diagonals of path (and at most
+``max_points``, evenly thinned further), so it stays tractable.
+
+Each decision: the posterior mean ``mu`` and standard deviation ``sd`` on a ``grid`` x
+``grid`` lattice of the domain; the next waypoint maximises the distance-discounted upper
+confidence bound (both terms in units of the GP's prior standard deviation ``s``)::
+
+    a(x) = (mu(x) - min mu + beta sd(x)) / s - distance_weight * travel(x) / diagonal
+
+(with local penalisation, after González et al. 2016: within about ``exclusion`` diagonals of
+a claimed maximum the mean term fades, so a found peak stops drawing the robot back and the
+lesser maxima get their turn). ``travel`` is the straight distance plus the arc the vehicle turns through at its minimum
+turn radius to face ``x``. The robot drives there with a pure-pursuit law (turn rate
+``2 v sin(bearing error) / distance``, clipped to the vehicle's limit) with the same
+`Unicycle` and `PointSensor` as every strategy, until within ``reach`` diagonals.
+
+Claims: the local maxima and minima of ``mu`` of persistence at least ``claim_persistence``
+of the range of ``mu``, where ``sd`` is below ``claim_sd`` of ``s``, each polished on a finer
+lattice of ``mu`` around it. A claim keeps the place and path at which it was made until the
+posterior's extremum moves more than ``claim_tolerance`` diagonals from it (then it is claimed
+anew there), so ``found_at`` is the path at which each claimed position was first claimed.
+
+It stops by itself (``params["reason"] == "converged"``) when ``sd`` is below ``stop_sd`` of
+``s`` everywhere on the lattice, else when the budget is spent (``"budget"``).
+"""
+
+from __future__ import annotations
+
+import math
+import warnings
+from dataclasses import dataclass
+
+import numpy as np
+
+from ..errors import ConfigurationError
+from ..fields import Box
+from ..mapping import build_map
+from ..mapping.metrics import grid_extrema
+from ._driver import Controller, Robot
+from .result import StrategyResult
+
+__all__ = ["gp_adaptive", "GPSamplerParams"]
+
+
+@dataclass(frozen=True)
+class GPSamplerParams:
+    """The sampler's settings (lengths in domain diagonals, values in the prior std ``s``)."""
+
+    beta: float = 2.0  # weight of the posterior std in the UCB (exploration)
+    distance_weight: float = 1.0  # acquisition lost per diagonal of travel (how far a waypoint may be)
+    thin: float = 1.0 / 150.0  # path between two readings the GP keeps
+    refit_every: int = 5  # waypoints between two marginal-likelihood fits of the kernel
+    max_points: int = 400  # readings the GP keeps at most (O(n^3) per fit)
+    grid: int = 41  # lattice per side for the acquisition and the claims
+    reach: float = 1.0 / 100.0  # a waypoint is reached within this distance
+    min_leg: float = 1.0 / 20.0  # no waypoint closer than this (a leg must buy new readings)
+    first_leg: float = 1.0 / 8.0  # the first leg, straight ahead, before any GP exists
+    claim_persistence: float = 0.05  # of the range of mu: smaller bumps of the mean are not claimed
+    claim_sd: float = 0.1  # claim only where the posterior std is this small (the place was seen)
+    claim_tolerance: float = 1.0 / 800.0  # a claim moves only when the posterior's extremum moved this far
+    exclusion: float = 1.0 / 20.0  # radius around a claimed maximum where the mean no longer attracts
+    stop_sd: float = 0.15  # the map is known everywhere (to this fraction of the prior std): stop
+
+
+def _wrap(a: float) -> float:
+    return (a + math.pi) % (2.0 * math.pi) - math.pi
+
+
+class _PursueWaypoint(Controller):
+    """Pure pursuit of a fixed point: ``omega = 2 v sin(err) / d`` (the arc through the point)."""
+
+    label = "gp waypoint"
+    kind = "other"
+
+    def __init__(self, goal, speed: float, turn_limit: float):
+        self.gx, self.gy, self.v = float(goal[0]), float(goal[1]), float(speed)
+        self.wmax = float(turn_limit) if math.isfinite(turn_limit) else math.inf
+
+    def step(self, t, reading, pose):
+        x, y, th = pose
+        d = max(math.hypot(self.gx - x, self.gy - y), 1e-9)
+        err = _wrap(math.atan2(self.gy - y, self.gx - x) - th)
+        if abs(err) > 0.5 * math.pi:  # behind: the pursuit arc degenerates; turn round as fast as allowed
+            return math.copysign(self.wmax if math.isfinite(self.wmax) else 4.0 * self.v / d, err)
+        return 2.0 * self.v * math.sin(err) / d
+
+
+class _Posterior:
+    """The GP of the kept readings; refits the kernel by marginal likelihood when asked."""
+
+    def __init__(self, box: Box, seed):
+        from sklearn.gaussian_process.kernels import ConstantKernel, Matern, WhiteKernel
+
+        D = box.diagonal
+        self.kernel = (ConstantKernel(1.0, (1e-3, 1e3)) * Matern(D / 10.0, (D / 300.0, D), nu=2.5)
+                       + WhiteKernel(1e-4, (1e-9, 1e-1)))  # fmt: skip
+        self.seed = seed
+        self.gp = None
+
+    def fit(self, P: np.ndarray, Y: np.ndarray, refit: bool) -> float:
+        """Fit to the readings (standardised here, so the kernel's constant is the prior
+        variance in units of their spread); returns the prior std ``s`` in reading units."""
+        from sklearn.exceptions import ConvergenceWarning
+        from sklearn.gaussian_process import GaussianProcessRegressor
+
+        self.m, self.sy = float(np.mean(Y)), float(np.std(Y)) or 1.0
+        gp = GaussianProcessRegressor(self.kernel, optimizer="fmin_l_bfgs_b" if refit else None,
+                                      random_state=self.seed)  # fmt: skip
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore", ConvergenceWarning)
+            gp.fit(P, (Y - self.m) / self.sy)
+        self.kernel = gp.kernel_
+        self.gp = gp
+        return math.sqrt(float(gp.kernel_.k1(np.zeros((1, 2)))[0, 0])) * self.sy
+
+    def predict(self, Q: np.ndarray, return_std: bool = True):
+        out = self.gp.predict(Q, return_std=return_std)
+        if return_std:
+            return self.m + self.sy * out[0], self.sy * out[1]
+        return self.m + self.sy * out
+
+
+def _keep(part, every: float, since: float) -> tuple[np.ndarray, np.ndarray, float]:
+    """The readings of ``part`` one every ``every`` path (``since``: path since the last kept)."""
+    ok = np.isfinite(part.Y)
+    P, Y = part.points, part.Y
+    step = np.r_[0.0, np.hypot(*np.diff(P, axis=0).T)]
+    keep = []
+    acc = since
+    for k in range(1, len(P)):  # sample 0 is the previous part's last (already seen)
+        acc += step[k]
+        if acc >= every and ok[k]:
+            keep.append(k)
+            acc = 0.0
+    return P[keep], Y[keep], acc
+
+
+def _claims(post: _Posterior, xs, ys, mu, sd, s: float, p: GPSamplerParams, kind: str) -> np.ndarray:
+    """Extrema of ``mu`` on the lattice worth claiming, each polished on a finer lattice of
+    ``mu`` around it (one cell either side, ``POLISH`` nodes a side, then `grid_extrema`'s
+    quadratic)."""
+    rng = float(np.ptp(mu))
+    ext = grid_extrema(xs, ys, mu, kind=kind, min_prominence=p.claim_persistence * rng)
+    hx, hy = xs[1] - xs[0], ys[1] - ys[0]
+    out = []
+    for q in ext:
+        i, j = int(round((q[0] - xs[0]) / hx)), int(round((q[1] - ys[0]) / hy))
+        if sd[min(j, len(ys) - 1), min(i, len(xs) - 1)] > p.claim_sd * s:
+            continue
+        fx = np.linspace(q[0] - 1.5 * hx, q[0] + 1.5 * hx, POLISH)
+        fy = np.linspace(q[1] - 1.5 * hy, q[1] + 1.5 * hy, POLISH)
+        F = post.predict(np.column_stack([g.ravel() for g in np.meshgrid(fx, fy)]), return_std=False)
+        fine = grid_extrema(fx, fy, F.reshape(POLISH, POLISH), kind=kind)
+        out.append(fine[np.argmin(np.hypot(*(fine - q).T))] if len(fine) else q)
+    return np.array(out).reshape(-1, 2)
+
+
+#: nodes a side of the lattice a claim is polished on (its step: a tenth of a grid cell)
+POLISH = 31
+
+
+def _track(claims: list, new: np.ndarray, path: float, tol: float) -> list:
+    """Keep each old claim ``(point, found_at)`` that lies within ``tol`` of a new extremum; a
+    new extremum with no claim that close is claimed now, at ``path``."""
+    out = []
+    for q in new:
+        old = [c for c in claims if math.hypot(*(c[0] - q)) <= tol]
+        out.append(min(old, key=lambda c: c[1]) if old else (q, path))
+    return out
+
+
+def gp_adaptive(field, *, start, domain=None, budget: float | None = None, vehicle=None, sensor=None, seed=None,
+                params: GPSamplerParams | None = None, **overrides) -> StrategyResult:
+    """Sample ``field`` where a Gaussian-process UCB says it pays, and claim the extrema of the
+    posterior mean (see the module doc).
+
+    Parameters
+    ----------
+    field : Field
+        The unknown field (read only through the sensor).
+    start : (x, y, theta)
+        The start pose.
+    domain : (xmin, xmax, ymin, ymax), optional
+        Where to sample (the field's bounds by default); waypoints lie inside it.
+    budget : float, optional
+        The most path the robot may travel (default 60 domain diagonals).
+    vehicle, sensor : Unicycle, PointSensor, optional
+        The same models every strategy uses.
+    seed : int, optional
+        Seeds the sensor streams and the GP's optimiser (same seed, same run).
+    params : GPSamplerParams, optional
+        The settings; ``**overrides`` replace single fields of it (``beta=3.0``).
+
+    Returns
+    -------
+    StrategyResult
+        ``maxima``/``minima`` claimed, ``found_at`` the path at which each was claimed,
+        ``params["reason"]`` ``"converged"`` or ``"budget"``, ``params["decisions"]``.
+
+    Examples
+    --------
+    >>> import fieldscout as fs
+    >>> from fieldscout.strategies import gp_adaptive
+    >>> r = gp_adaptive(fs.fields.load("radial-gaussian"), start=(2.0, 1.0, 0.0), budget=30.0, seed=0,
+    ...                 vehicle=fs.Unicycle(speed=0.25, max_turn_rate=6.0))  # doctest: +SKIP
+    >>> r.maxima  # doctest: +SKIP
+    array([[0.0003, -0.0002]])
+    """
+    from dataclasses import replace
+
+    from ..vehicle import Unicycle
+
+    p = replace(params or GPSamplerParams(), **overrides)
+    box = Box.of(domain) or field.bounds
+    D = box.diagonal
+    vehicle = vehicle or Unicycle()
+    budget = 60.0 * D if budget is None else float(budget)
+    if not (p.beta >= 0 and p.distance_weight >= 0 and p.thin > 0 and p.refit_every >= 1 and p.grid >= 5):
+        raise ConfigurationError(f"gp_adaptive: bad settings {p}")
+    robot = Robot(field, start, vehicle=vehicle, sensor=sensor, domain=box, budget=budget, seed=seed)
+    v, R = robot.speed, vehicle.min_turn_radius
+    post = _Posterior(box, seed)
+    xs, ys = np.linspace(box.xmin, box.xmax, p.grid), np.linspace(box.ymin, box.ymax, p.grid)
+    Q = np.column_stack([g.ravel() for g in np.meshgrid(xs, ys)])
+    P, Y, since = np.zeros((0, 2)), np.zeros(0), 0.0
+    claims = {"max": [], "min": []}
+    x0, y0, th0 = robot.pose
+    goal = (min(max(x0 + p.first_leg * D * math.cos(th0), box.xmin), box.xmax),
+            min(max(y0 + p.first_leg * D * math.sin(th0), box.ymin), box.ymax))  # fmt: skip
+    reason, decisions = "budget", 0
+    while True:
+        d = math.hypot(goal[0] - robot.pose[0], goal[1] - robot.pose[1])
+        part = robot.drive(_PursueWaypoint(goal, v, vehicle.turn_limit),
+                           within=1.5 * (d + 2.0 * math.pi * R) / v + robot.dt,
+                           note=f"waypoint ({goal[0]:.4g}, {goal[1]:.4g})",
+                           stop=lambda t, r, pose, g=goal: math.hypot(g[0] - pose[0], g[1] - pose[1]) < p.reach * D)
+        if part is None:
+            break
+        kp, ky, since = _keep(part, p.thin * D, since)
+        P, Y = np.vstack([P, kp]), np.r_[Y, ky]
+        if robot.out_of_budget:
+            break
+        if len(Y) < 5:  # too few readings for a GP (no data here?): go on straight
+            goal = _straight_on(robot.pose, box, p.first_leg * D)
+            continue
+        use = np.arange(len(Y)) if len(Y) <= p.max_points else np.linspace(0, len(Y) - 1, p.max_points).astype(int)
+        s = post.fit(P[use], Y[use], refit=decisions % p.refit_every == 0)
+        decisions += 1
+        mu, sd = post.predict(Q)
+        MU, SD = mu.reshape(p.grid, p.grid), sd.reshape(p.grid, p.grid)
+        for kind in ("max", "min"):
+            new = _claims(post, xs, ys, MU, SD, s, p, kind)
+            claims[kind] = _track(claims[kind], new, robot.path_length, p.claim_tolerance * D)
+        if float(sd.max()) < p.stop_sd * s:
+            reason = "converged"
+            break
+        goal = _next_waypoint(Q, mu, sd, s, robot.pose, R, D, p, [c[0] for c in claims["max"]])
+    traj = robot.trajectory()
+    m = build_map(traj, domain=box)
+    m.meta.update(strategy="gp_adaptive")
+    mx = np.array([c[0] for c in claims["max"]]).reshape(-1, 2)
+    mn = np.array([c[0] for c in claims["min"]]).reshape(-1, 2)
+    found = {"max": np.array([c[1] for c in claims["max"]]), "min": np.array([c[1] for c in claims["min"]])}
+    return StrategyResult(name="gp_adaptive", maxima=mx, minima=mn, path_length=robot.path_length, duration=robot.t,
+                          trajectory=traj, map=m, log=robot.log, found_at=found,
+                          params={"reason": reason, "decisions": decisions, "readings_kept": len(Y),
+                                  "kernel": str(post.kernel), "settings": p})  # fmt: skip
+
+
+def _straight_on(pose, box: Box, length: float):
+    x, y, th = pose
+    gx, gy = x + length * math.cos(th), y + length * math.sin(th)
+    if not box.contains_xy(gx, gy):  # turn back toward the centre
+        gx, gy = 0.5 * (box.xmin + box.xmax), 0.5 * (box.ymin + box.ymax)
+    return gx, gy
+
+
+def _next_waypoint(Q, mu, sd, s: float, pose, R: float, D: float, p: GPSamplerParams, claimed):
+    """The lattice point of largest distance-discounted, locally penalised UCB at least
+    ``min_leg`` away."""
+    x, y, th = pose
+    dx, dy = Q[:, 0] - x, Q[:, 1] - y
+    dist = np.hypot(dx, dy)
+    turn = np.abs((np.arctan2(dy, dx) - th + np.pi) % (2.0 * np.pi) - np.pi)
+    keep = np.ones(len(Q))
+    for c in claimed:  # a claimed maximum attracts no more: its neighbourhood pays for exploration only
+        keep *= 1.0 - np.exp(-0.5 * ((Q[:, 0] - c[0]) ** 2 + (Q[:, 1] - c[1]) ** 2) / (p.exclusion * D) ** 2)
+    a = (keep * (mu - mu.min()) + p.beta * sd) / s - p.distance_weight * (dist + R * turn) / D
+    a[dist < p.min_leg * D] = -np.inf
+    k = int(np.argmax(a))
+    return float(Q[k, 0]), float(Q[k, 1])
