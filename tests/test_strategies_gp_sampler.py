@@ -42,14 +42,14 @@ def test_claims_are_dated_and_within_budget(run):
     assert run.path_length <= 14.0 + 1e-9
     assert len(run.found_at["max"]) == len(run.maxima)
     assert np.all((run.found_at["max"] > 0) & (run.found_at["max"] <= run.path_length))
-    assert run.params["reason"] in ("converged", "budget")
+    assert run.reason in ("complete", "budget")
     # readings all along the path, thinned for the GP
     assert run.params["readings_kept"] < np.isfinite(run.trajectory.Y).sum()
 
 
 def test_stops_by_itself_when_the_posterior_is_sure():
     r = _run(budget=40.0, stop_sd=0.6)  # a loose bar: met long before the budget
-    assert r.params["reason"] == "converged"
+    assert r.reason == "complete" and "posterior std" in r.message
     assert r.path_length < 40.0
 
 

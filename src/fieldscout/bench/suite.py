@@ -25,7 +25,7 @@ Methods (``METHODS``) and what their ``path`` is:
 
 Per row also: ``found`` of ``significant``, ``claims`` and ``false`` (claims of a maximum or
 minimum with no extremum of that kind of any persistence within ε: `near_extremum`), the run's
-own ``stop`` (``result.reason``; ``self_stop`` unless it ran out of budget) and ``stop_multiple``
+own ``stop`` (``result.reason``; ``self_stop`` when that is ``"complete"``) and ``stop_multiple``
 (its whole path over the path at which its last true maximum was claimed).
 """
 
@@ -70,7 +70,7 @@ def suite_fields(suite: str) -> list[str]:
 @functools.lru_cache(maxsize=8)
 def _case(name: str, start_seed: int):
     """``(field, box, eps, significant maxima, vehicle, sensor, start)`` of one field."""
-    from ..fields import Box, load
+    from ..fields import Box, load, truth
     from ..sensor import PointSensor
     from ..vehicle import Unicycle
 
@@ -80,7 +80,7 @@ def _case(name: str, start_seed: int):
         box, vehicle, rate = s.box, s.vehicle(), s.rate
     else:
         box, vehicle, rate = Box.of(fld.bounds), Unicycle(speed=SPEED, max_turn_rate=TURN_RATE), RATE
-    t = _truth(fld, box)
+    t = truth(fld, box)
     sig = t.significant("max", SIGNIFICANT).xy
     rng = np.random.default_rng([start_seed, zlib.crc32(name.encode())])
     inner = 0.1  # starts keep a tenth of the domain from its edges
@@ -88,31 +88,6 @@ def _case(name: str, start_seed: int):
              float(rng.uniform(box.ymin + inner * box.height, box.ymax - inner * box.height)),
              float(rng.uniform(-math.pi, math.pi)))  # fmt: skip
     return fld, box, EPS_DIAGONALS * box.diagonal, sig, vehicle, PointSensor(rate=rate), start, t
-
-
-def _truth(fld, box):
-    """`fieldscout.fields.truth` where the fields layer has it; before that, the same answers
-    from `mapping.critical_points` (maxima, minima and their persistence)."""
-    try:
-        from ..fields import truth
-    except ImportError:
-        pass
-    else:
-        return truth(fld, box)
-    from types import SimpleNamespace
-
-    from ..mapping import critical_points
-    from ..mapping.metrics import _grid
-
-    Z = _grid(fld, box, 201)[-1]
-    rng = float(np.nanmax(Z) - np.nanmin(Z))
-    cps = critical_points(fld, box, n=31, grid=301)
-
-    def of(kind, min_p=0.0):
-        xy = np.array([(x, y) for x, y, k, _, p in cps if k == kind and p >= min_p]).reshape(-1, 2)
-        return SimpleNamespace(xy=xy)
-
-    return SimpleNamespace(range=rng, of=of, significant=lambda kind, frac: of(kind, frac * rng))
 
 
 def _first_within(targets, claims, found_at, eps):
@@ -140,12 +115,12 @@ def _strategy_row(r, fld, t, sig, eps) -> dict:
     fa = _first_within(sig, r.maxima, r.found_at["max"], eps)
     hit = np.isfinite(fa)
     last_true = float(fa[hit].max()) if hit.any() else math.nan
-    reason = getattr(r, "reason", None) or r.params.get("reason") or "budget"
+    reason = r.reason
     claims = len(r.maxima) + len(r.minima)
     return {"found": int(hit.sum()), "path": float(fa.max()) if len(fa) and hit.all() else math.inf,
             "path_total": float(r.path_length), "claims": claims,
             "false": _false(fld, t, r.maxima, "max", eps) + _false(fld, t, r.minima, "min", eps),
-            "stop": str(reason), "self_stop": "budget" not in str(reason),
+            "stop": str(reason), "self_stop": reason == "complete",
             "stop_multiple": float(r.path_length) / last_true if last_true > 0 else math.nan}  # fmt: skip
 
 

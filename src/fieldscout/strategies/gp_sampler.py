@@ -26,8 +26,9 @@ lattice of ``mu`` around it. A claim keeps the place and path at which it was ma
 posterior's extremum moves more than ``claim_tolerance`` diagonals from it (then it is claimed
 anew there), so ``found_at`` is the path at which each claimed position was first claimed.
 
-It stops by itself (``params["reason"] == "converged"``) when ``sd`` is below ``stop_sd`` of
-``s`` everywhere on the lattice, else when the budget is spent (``"budget"``).
+It stops by itself (``reason == "complete"``) when ``sd`` is below ``stop_sd`` of ``s``
+everywhere on the lattice, else when the budget is spent (``"budget"``) or the robot cannot go
+on (`Robot`'s own reasons: ``"no_data"``, ``"stuck"``).
 """
 
 from __future__ import annotations
@@ -201,7 +202,7 @@ def gp_adaptive(field, *, start, domain=None, budget: float | None = None, vehic
     -------
     StrategyResult
         ``maxima``/``minima`` claimed, ``found_at`` the path at which each was claimed,
-        ``params["reason"]`` ``"converged"`` or ``"budget"``, ``params["decisions"]``.
+        ``reason`` ``"complete"`` (stopped by itself) or ``"budget"``, ``params["decisions"]``.
 
     Examples
     --------
@@ -233,7 +234,7 @@ def gp_adaptive(field, *, start, domain=None, budget: float | None = None, vehic
     x0, y0, th0 = robot.pose
     goal = (min(max(x0 + p.first_leg * D * math.cos(th0), box.xmin), box.xmax),
             min(max(y0 + p.first_leg * D * math.sin(th0), box.ymin), box.ymax))  # fmt: skip
-    reason, decisions = "budget", 0
+    reason, message, decisions = "budget", "", 0
     while True:
         d = math.hypot(goal[0] - robot.pose[0], goal[1] - robot.pose[1])
         part = robot.drive(_PursueWaypoint(goal, v, vehicle.turn_limit),
@@ -258,9 +259,11 @@ def gp_adaptive(field, *, start, domain=None, budget: float | None = None, vehic
             new = _claims(post, xs, ys, MU, SD, s, p, kind)
             claims[kind] = _track(claims[kind], new, robot.path_length, p.claim_tolerance * D)
         if float(sd.max()) < p.stop_sd * s:
-            reason = "converged"
+            reason = "complete"
+            message = f"the posterior std is below {p.stop_sd:g} of the prior's everywhere after {decisions} waypoints"
             break
         goal = _next_waypoint(Q, mu, sd, s, robot.pose, R, D, p, [c[0] for c in claims["max"]])
+    reason, message = robot.outcome(reason, message)
     traj = robot.trajectory()
     m = build_map(traj, domain=box)
     m.meta.update(strategy="gp_adaptive")
@@ -269,7 +272,8 @@ def gp_adaptive(field, *, start, domain=None, budget: float | None = None, vehic
     found = {"max": np.array([c[1] for c in claims["max"]]), "min": np.array([c[1] for c in claims["min"]])}
     return StrategyResult(name="gp_adaptive", maxima=mx, minima=mn, path_length=robot.path_length, duration=robot.t,
                           trajectory=traj, map=m, log=robot.log, found_at=found,
-                          params={"reason": reason, "decisions": decisions, "readings_kept": len(Y),
+                          reason=reason, message=message,
+                          params={"decisions": decisions, "readings_kept": len(Y),
                                   "kernel": str(post.kernel), "settings": p})  # fmt: skip
 
 
