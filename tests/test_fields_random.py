@@ -144,3 +144,12 @@ def test_suites_seeds_and_significant_maxima_within_the_design():
     assert all(1 <= c <= 14 for c in counts), counts
     assert 3 <= np.median(counts) <= 12, counts
     assert math.isfinite(truth(tune[0][1], grid=160).range)
+
+
+def test_catalogue_knows_the_random_names():
+    meta = fs.fields.info("random-mixture-3")
+    t = truth(load("random-mixture-3"))
+    inside = sum(int((s.refined & ~s.on_edge).sum()) for s in (t.maxima, t.minima)) + len(t.saddles)
+    assert len(meta.critical_points) == inside and meta.bounds == DEFAULT_DOMAIN
+    with pytest.raises(fs.errors.FieldNotFoundError, match="random-gp-<seed>"):
+        load("random-gp-x")

@@ -1,7 +1,9 @@
 """Scalar fields: analytic models, real rasters, a catalogue, and their geometry."""
 
 from ._base import Box, Field, as_points
+from ._persistence import grid_persistence
 from .catalogue import FieldInfo, info, load, names
+from .critical import CriticalSet, FieldTruth, truth
 from .expression import Expression, parse_formula
 from .fourier import FourierSeries
 from .geometry import Geometry, geometry, heading_angle, wrap_angle
@@ -11,7 +13,6 @@ from .mixture import GaussianMixture
 from .radial import ExpressionProfile, Gaussian, InverseQuadratic, Profile, Quadratic, Radial
 from .random import DEFAULT_DOMAIN, random_field, random_suite
 from .readers import from_xarray, open
-from .truth import CriticalSet, FieldTruth, truth
 
 __all__ = [
     "Box",
@@ -45,4 +46,5 @@ __all__ = [
     "truth",
     "FieldTruth",
     "CriticalSet",
+    "grid_persistence",
 ]

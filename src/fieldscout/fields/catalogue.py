@@ -229,11 +229,15 @@ def names() -> list[str]:
     return sorted(_CATALOGUE)
 
 
+#: the seeded random fields' name patterns, listed with the catalogue's names in errors
+RANDOM_PATTERNS = ("random-mixture-<seed>", "random-gp-<seed>")
+
+
 def _entry(name: str) -> _Entry:
     try:
         return _CATALOGUE[name]
     except (KeyError, TypeError):
-        raise FieldNotFoundError(str(name), _CATALOGUE) from None
+        raise FieldNotFoundError(str(name), [*_CATALOGUE, *RANDOM_PATTERNS]) from None
 
 
 @functools.cache
@@ -255,8 +259,39 @@ def load(name: str) -> Field:
     return _build(name)
 
 
+def _random_info(name: str, kind: str, seed: int) -> FieldInfo:
+    from .critical import truth
+
+    field = load(name)
+    t = truth(field)
+    cps = [(float(x), float(y), s.kind) for s in (t.maxima, t.minima, t.saddles)
+           for (x, y), edge, exact in zip(s.xy, s.on_edge, s.refined, strict=True)
+           if exact and not edge]  # fmt: skip
+    what = (f"Gaussian mixture of {len(field.amplitudes)} anisotropic bumps" if kind == "mixture"
+            else f"Gaussian-random-field sample ({len(field.amplitudes)} random Fourier features)")
+    return FieldInfo(
+        name=name,
+        description=f"seeded random {what}, seed {seed}",
+        kind=type(field).__name__,
+        units="dimensionless",
+        xy_units="",
+        bounds=field.bounds,
+        critical_points=tuple(cps),
+        notes="critical points located by fieldscout.fields.truth (Newton on the exact gradient "
+        f"from a {t.grid} x {t.grid} grid); truth() also has the extrema on the box's edge and "
+        "every extremum's persistence",
+    )
+
+
 def info(name: str) -> FieldInfo:
-    """Description, units, bounds and known critical points of a catalogue field."""
+    """Description, units, bounds and known critical points of a catalogue field.
+
+    For a seeded random field (``"random-gp-17"``) the critical points are those `truth` finds
+    inside the box.
+    """
+    seeded = parse_random_name(name)
+    if seeded is not None:
+        return _random_info(name, *seeded)
     e = _entry(name)
     field = load(name)
     return FieldInfo(

@@ -5,9 +5,8 @@
 - `isoline_hausdorff`: symmetric Hausdorff distance between a mapped isoline and the true
   contour component nearest to it (both densified to ``step``); ``accuracy`` is the one-sided
   distance from the mapped points to the contour.
-- `critical_points`: every critical point in a box (Newton on the gradient from an ``n x n``
-  seed grid, classified by the Hessian), with *persistence* (prominence) from a union-find
-  merge tree on a grid: a maximum's persistence is its value minus the level at which its
+- `critical_points`: every critical point in a box, with *persistence* (prominence), from
+  `fieldscout.fields.truth`: a maximum's persistence is its value minus the level at which its
   superlevel component merges with that of a higher maximum (the highest maximum gets its
   height above the domain's lowest value), likewise for minima.
 - `match`: distance from each true point to the nearest found one.
@@ -20,10 +19,9 @@ from __future__ import annotations
 
 import math
 
-import numba as nb
 import numpy as np
 
-from ..fields import Box, Field
+from ..fields import Box, Field, grid_persistence, truth
 
 __all__ = [
     "true_contours",
@@ -143,135 +141,34 @@ def point_set_diameter(p: np.ndarray) -> float:
 
 def persistence(Z: np.ndarray, kind: str = "max") -> dict[int, float]:
     """``{flat index: persistence}`` of the grid's local maxima (minima) by a union-find merge tree
-    over 8-neighbours (NaN nodes are left out)."""
-    z = np.asarray(Z, dtype=float)
-    z = np.where(np.isfinite(z), z if kind == "max" else -z, -np.inf)
-    order = np.argsort(-z, axis=None, kind="stable").astype(np.int64)
-    idx, val = _persistence_kernel(z.ravel(), order, z.shape[0], z.shape[1])
-    return {int(i): float(v) for i, v in zip(idx, val, strict=True)}
-
-
-@nb.njit(cache=True)
-def _find(parent, i):
-    root = i
-    while parent[root] != root:
-        root = parent[root]
-    while parent[i] != root:
-        nxt = parent[i]
-        parent[i] = root
-        i = nxt
-    return root
-
-
-@nb.njit(cache=True)
-def _persistence_kernel(flat, order, ny, nx):
-    n = flat.size
-    parent = np.full(n, -1, dtype=np.int64)
-    peak = np.full(n, -1, dtype=np.int64)
-    out_i = np.empty(n, dtype=np.int64)
-    out_v = np.empty(n)
-    m = 0
-    lowest = np.inf
-    for i in order:
-        if not np.isfinite(flat[i]):
-            break
-        lowest = flat[i]
-        parent[i] = i
-        peak[i] = i
-        r = i // nx
-        c = i % nx
-        for dr in (-1, 0, 1):
-            for dc in (-1, 0, 1):
-                rr = r + dr
-                cc = c + dc
-                if (dr != 0 or dc != 0) and 0 <= rr < ny and 0 <= cc < nx:
-                    j = rr * nx + cc
-                    if parent[j] < 0:
-                        continue
-                    a = _find(parent, i)
-                    b = _find(parent, j)
-                    if a == b:
-                        continue
-                    if flat[peak[a]] < flat[peak[b]]:
-                        lo, hi = a, b
-                    else:
-                        lo, hi = b, a
-                    if peak[lo] != i:  # a real component dies here (not the newcomer itself)
-                        out_i[m] = peak[lo]
-                        out_v[m] = flat[peak[lo]] - flat[i]
-                        m += 1
-                    parent[lo] = hi
-    seen = np.zeros(n, dtype=np.bool_)
-    for i in range(n):
-        if parent[i] >= 0:
-            rt = _find(parent, i)
-            if not seen[rt]:
-                seen[rt] = True
-                out_i[m] = peak[rt]
-                out_v[m] = flat[peak[rt]] - lowest
-                m += 1
-    return out_i[:m], out_v[:m]
+    over 8-neighbours (NaN nodes are left out); see `fieldscout.fields.grid_persistence`."""
+    peak, pers, _ = grid_persistence(Z, kind)
+    return {int(i): float(v) for i, v in zip(peak, pers, strict=True)}
 
 
 def critical_points(field: Field, box=None, *, n: int = 41, grid: int = 401, tol: float = 1e-9,
                     min_persistence: float = 0.0) -> list[tuple[float, float, str, float, float]]:
     """``[(x, y, kind, value, persistence)]`` of the critical points of ``field`` in ``box``.
 
-    Newton (scipy ``root``, Jacobian = Hessian) from every node of an ``n x n`` grid and from
-    every local minimum of ``|grad f|`` on the ``grid x grid`` grid. Saddles get NaN
-    persistence; ``min_persistence`` drops extrema below it (and keeps saddles).
+    The points where the gradient vanishes, from `fieldscout.fields.truth` on a ``grid x grid``
+    grid (Newton from every cell where both gradient components change sign, from every grid
+    extremum and from an extra ``n x n`` seed grid; persistence from the grid's merge tree).
+    Extrema on the box's edge where the gradient does not vanish are left out (``truth`` has
+    them). Saddles get NaN persistence; ``min_persistence`` drops extrema below it (and keeps
+    saddles). ``tol`` is kept for callers; the roots are converged to machine precision.
     """
-    from scipy.ndimage import minimum_filter
-    from scipy.optimize import root
-
     box = Box.of(box) or field.bounds
     sx = np.linspace(box.xmin, box.xmax, n)
     sy = np.linspace(box.ymin, box.ymax, n)
     seeds = np.stack(np.meshgrid(sx, sy), -1).reshape(-1, 2)
-    xs, ys, X, Y, Z = _grid(field, box, grid)
-    with np.errstate(invalid="ignore"):
-        G = np.linalg.norm(field.gradient(np.stack([X, Y], -1)), axis=-1)
-    G = np.where(np.isfinite(G), G, np.inf)
-    low = (G == minimum_filter(G, size=3, mode="nearest")) & np.isfinite(G)
-    seeds = np.vstack([np.column_stack([X[low], Y[low]]), seeds])
-    found: list[np.ndarray] = []
-    scale = box.diagonal
-    with np.errstate(invalid="ignore", divide="ignore"):
-        for s in seeds:
-            r = root(lambda p: field.gradient(p), s, jac=lambda p: field.hessian(p), method="hybr")
-            p = r.x
-            if not (np.all(np.isfinite(p)) and box.contains(p)):
-                continue
-            g = field.gradient(p)
-            gs = np.linalg.norm(field.gradient(s)) + 1e-300
-            if not (np.linalg.norm(g) <= max(tol, 1e-10 * gs)):
-                continue
-            if any(np.hypot(*(p - q)) < 1e-6 * scale for q in found):
-                continue
-            found.append(p)
-    xs, ys, X, Y, Z = _grid(field, box, grid)
-    pmax, pmin = persistence(Z, "max"), persistence(Z, "min")
+    t = truth(field, box, grid=grid, seeds=seeds)
     out = []
-    for p in found:
-        H = field.hessian(p)
-        ev = np.linalg.eigvalsh(H)
-        if ev[0] < 0 and ev[1] < 0:
-            kind, table = "max", pmax
-        elif ev[0] > 0 and ev[1] > 0:
-            kind, table = "min", pmin
-        else:
-            kind, table = "saddle", None
-        pers = math.nan
-        if table:
-            i = int(np.argmin(np.abs(xs - p[0])))
-            j = int(np.argmin(np.abs(ys - p[1])))
-            # the grid extremum nearest the root (within a few cells)
-            cand = [(abs(k // len(xs) - j) + abs(k % len(xs) - i), v) for k, v in table.items()
-                    if abs(k // len(xs) - j) <= 3 and abs(k % len(xs) - i) <= 3]  # fmt: skip
-            pers = min(cand)[1] if cand else 0.0
-        if kind != "saddle" and pers < min_persistence:
-            continue
-        out.append((float(p[0]), float(p[1]), kind, float(field.value(p)), pers))
+    for s in (t.maxima, t.minima):
+        keep = s.refined & ~s.on_edge & (s.persistence >= min_persistence)
+        out += [(float(x), float(y), s.kind, float(v), float(p))
+                for (x, y), v, p in zip(s.xy[keep], s.value[keep], s.persistence[keep], strict=True)]
+    out += [(float(x), float(y), "saddle", float(v), math.nan)
+            for (x, y), v in zip(t.saddles.xy, t.saddles.value, strict=True)]
     out.sort(key=lambda c: (c[2], -c[3]))
     return out
 

@@ -30,8 +30,11 @@ _KINDS = ("max", "min", "saddle")
 class CriticalSet:
     """Critical points of one kind: positions, values, persistence, whether on the box's edge.
 
-    ``xy`` has shape ``(m, 2)``; ``value``, ``persistence`` (NaN for saddles) and ``on_edge``
-    shape ``(m,)``. Extrema are sorted by persistence (largest first), saddles by value.
+    ``xy`` has shape ``(m, 2)``; ``value``, ``persistence`` (NaN for saddles), ``on_edge`` and
+    ``refined`` shape ``(m,)``. ``refined`` is true where the position is converged (a root of
+    the gradient, or the maximum along the edge) and false where it is a grid node with no
+    critical point beside it (next to a NaN hole, say). Extrema are sorted by persistence
+    (largest first), saddles by value.
     """
 
     kind: str
@@ -39,6 +42,7 @@ class CriticalSet:
     value: np.ndarray
     persistence: np.ndarray
     on_edge: np.ndarray
+    refined: np.ndarray
 
     def __len__(self) -> int:
         return len(self.value)
@@ -46,7 +50,7 @@ class CriticalSet:
     def select(self, mask) -> CriticalSet:
         """The points where ``mask`` (boolean or index array) holds, in the same order."""
         return CriticalSet(self.kind, self.xy[mask], self.value[mask], self.persistence[mask],
-                           self.on_edge[mask])
+                           self.on_edge[mask], self.refined[mask])
 
 
 @dataclass(frozen=True)
@@ -97,7 +101,8 @@ class FieldTruth:
 
 
 def _empty(kind: str) -> CriticalSet:
-    return CriticalSet(kind, np.empty((0, 2)), np.empty(0), np.empty(0), np.empty(0, dtype=bool))
+    no = np.empty(0, dtype=bool)
+    return CriticalSet(kind, np.empty((0, 2)), np.empty(0), np.empty(0), no, no)
 
 
 def _newton(field: Field, seeds: np.ndarray, box: Box, h: float, gscale: float) -> np.ndarray:
@@ -126,9 +131,12 @@ def _newton(field: Field, seeds: np.ndarray, box: Box, h: float, gscale: float) 
         size = np.hypot(step[:, 0], step[:, 1])
         step *= np.minimum(1.0, 2.0 * h / np.maximum(size, 1e-300))[:, None]
         p[idx] = q + step
-        done[idx[size <= 1e-12 * h]] = True
-        gone = ~box.expanded(2.0 * h).contains(p[idx])
-        alive[idx[gone]] = False
+        gnorm = np.hypot(g[:, 0], g[:, 1])
+        done[idx[(size <= 1e-12 * h) | (ok & (gnorm <= 1e-12 * gscale))]] = True
+        # a seed lies within a cell of its critical point: one that strays three cells away
+        # (cycling on a piecewise polynomial, say) is after a point some other seed finds
+        strayed = np.hypot(*(p[idx] - seeds[idx]).T) > 3.0 * h
+        alive[idx[strayed | ~box.expanded(2.0 * h).contains(p[idx])]] = False
     p = p[alive]
     if len(p) == 0:
         return p.reshape(0, 2)
@@ -139,19 +147,18 @@ def _newton(field: Field, seeds: np.ndarray, box: Box, h: float, gscale: float) 
 
 
 def _unique(p: np.ndarray, r: float) -> np.ndarray:
+    """One point of each cluster of points closer than ``r`` (Newton's repeated roots)."""
+    from scipy.sparse import coo_matrix
+    from scipy.sparse.csgraph import connected_components
     from scipy.spatial import cKDTree
 
     if len(p) < 2:
         return p
-    tree = cKDTree(p)
-    taken = np.zeros(len(p), dtype=bool)
-    keep = []
-    for i in range(len(p)):
-        if taken[i]:
-            continue
-        taken[tree.query_ball_point(p[i], r)] = True
-        keep.append(i)
-    return p[keep]
+    pairs = cKDTree(p).query_pairs(r, output_type="ndarray")
+    graph = coo_matrix((np.ones(len(pairs)), (pairs[:, 0], pairs[:, 1])), shape=(len(p),) * 2)
+    _, label = connected_components(graph, directed=False)
+    _, first = np.unique(label, return_index=True)
+    return p[np.sort(first)]
 
 
 def _classify(field: Field, p: np.ndarray) -> np.ndarray:
@@ -163,36 +170,41 @@ def _classify(field: Field, p: np.ndarray) -> np.ndarray:
                     np.where((ev[:, 0] > 0) & (ev[:, 1] > 0), "min", "saddle"))
 
 
-def _refine_on_edge(field: Field, box: Box, node: np.ndarray, sgn: float, h: float):
-    """Best ``sgn * f`` along the box edges through ``node``, within two cells of it."""
-    best = None
-    x, y = node
-    edges = []
-    if np.isclose(x, box.xmin) or np.isclose(x, box.xmax):
-        edges.append((1, box.ymin, box.ymax))  # vertical edge: y varies
-    if np.isclose(y, box.ymin) or np.isclose(y, box.ymax):
-        edges.append((0, box.xmin, box.xmax))  # horizontal edge: x varies
-    for axis, lo, hi in edges:
-        t = np.linspace(max(lo, node[axis] - 2 * h), min(hi, node[axis] + 2 * h), 129)
-        pts = np.repeat(node[None, :], t.size, axis=0)
-        pts[:, axis] = t
+def _refine_on_edges(field: Field, box: Box, nodes: np.ndarray, sgn: float, h: float):
+    """Best ``sgn * f`` along the box edges through each node, within two cells of it.
+
+    Returns ``(xy, value)`` of shapes ``(m, 2)`` and ``(m,)``: per node, the best of its edges
+    (a corner has two), sampled finely and polished by Newton on the tangential derivative.
+    """
+    owner, axis, lo, hi = [], [], [], []
+    for n, (x, y) in enumerate(nodes):
+        if np.isclose(x, box.xmin) or np.isclose(x, box.xmax):  # vertical edge: y varies
+            owner.append(n), axis.append(1), lo.append(box.ymin), hi.append(box.ymax)
+        if np.isclose(y, box.ymin) or np.isclose(y, box.ymax):  # horizontal edge: x varies
+            owner.append(n), axis.append(0), lo.append(box.xmin), hi.append(box.xmax)
+    owner, axis, lo, hi = (np.asarray(v) for v in (owner, axis, lo, hi))
+    e = np.arange(owner.size)
+    start = nodes[owner, axis]
+    t = np.linspace(np.maximum(lo, start - 2 * h), np.minimum(hi, start + 2 * h), 129, axis=1)
+    pts = np.repeat(nodes[owner][:, None, :], t.shape[1], axis=1)  # (E, 129, 2)
+    pts[e, :, axis] = t
+    with np.errstate(invalid="ignore"):
         v = sgn * field.value(pts)
-        k = int(np.nanargmax(v))
-        q = pts[k].copy()
-        for _ in range(8):  # Newton along the edge on the tangential derivative
-            d1 = sgn * field.gradient(q)[axis]
-            d2 = sgn * field.hessian(q)[axis, axis]
-            if not (np.isfinite(d1) and np.isfinite(d2)) or d2 >= 0:
-                break
+    q = pts[e, np.argmax(np.where(np.isfinite(v), v, -np.inf), axis=1)]
+    with np.errstate(invalid="ignore", divide="ignore"):
+        fq = sgn * field.value(q)
+        for _ in range(8):  # Newton along the edge, a step kept only where it climbs
+            d1 = sgn * field.gradient(q)[e, axis]
+            d2 = sgn * field.hessian(q)[e, axis, axis]
             q2 = q.copy()
-            q2[axis] = np.clip(q[axis] - d1 / d2, lo, hi)
-            if not sgn * field.value(q2) >= sgn * field.value(q):
-                break
-            q = q2
-        val = float(field.value(q))
-        if best is None or sgn * val > sgn * best[1]:
-            best = (q, val)
-    return best
+            q2[e, axis] = np.clip(q[e, axis] - d1 / d2, lo, hi)
+            f2 = sgn * field.value(q2)
+            better = (d2 < 0) & np.isfinite(f2) & (f2 >= fq)
+            q[better], fq[better] = q2[better], f2[better]
+    best = np.full(len(nodes), -1)
+    for k in np.argsort(-fq, kind="stable")[::-1]:  # the highest of a node's edges is written last
+        best[owner[k]] = k
+    return q[best], sgn * fq[best]
 
 
 def _extrema(kind, tree, field, box, xs, ys, Z, found, kinds, saddles, sval, h):
@@ -201,49 +213,62 @@ def _extrema(kind, tree, field, box, xs, ys, Z, found, kinds, saddles, sval, h):
 
     sgn = 1.0 if kind == "max" else -1.0
     nx = len(xs)
-    peak, pers, merge = tree
+    peak = tree[0]
     refined = found[kinds == kind]
     rvals = field.value(refined) if len(refined) else np.empty(0)
-    stree = cKDTree(saddles) if len(saddles) else None
-    rtree = cKDTree(refined) if len(refined) else None
-    node_xy = lambda k: np.array([xs[k % nx], ys[k // nx]])  # noqa: E731
     lim = 2.0 * h
-
-    def death(m):
-        if merge[m] < 0:  # the component that never dies: the whole range, set by the caller
-            return -sgn * np.inf
-        s = merge[m]
-        if stree is not None:
-            d, i = stree.query(node_xy(s))
-            if d <= lim:
-                return sval[i]
-        return Z.flat[s]
-
-    rows = {}  # refined index (or -1 - grid index) -> (xy, value, persistence, on_edge)
+    node_xy = lambda k: np.column_stack([xs[k % nx], ys[k // nx]])  # noqa: E731
+    P = node_xy(peak)
+    match = np.full(len(peak), -1)
+    if len(refined):
+        d, i = cKDTree(refined).query(P)
+        match = np.where(d <= lim, i, -1)
+    on_box = (np.isclose(P[:, 0], box.xmin) | np.isclose(P[:, 0], box.xmax)
+              | np.isclose(P[:, 1], box.ymin) | np.isclose(P[:, 1], box.ymax))
+    edge = (match < 0) & on_box
+    xy, val = P.copy(), Z.flat[peak].astype(float)
+    if edge.any():
+        xy[edge], val[edge] = _refine_on_edges(field, box, P[edge], sgn, h)
+    xy[match >= 0], val[match >= 0] = refined[match[match >= 0]], rvals[match[match >= 0]]
+    exact = (match >= 0) | edge  # else no critical point beside it (a NaN hole's edge): the node
+    # The elder rule on the grid compares sampled peaks, which sit below the true ones by
+    # different amounts: raise each peak node to its refined value and merge again, so that of
+    # two nearly equal peaks the truly higher one survives.
+    Zr = Z.copy()
+    Zr.flat[peak] = np.where(sgn * val > sgn * Z.flat[peak], val, Z.flat[peak])
+    peak2, pers, merge = grid_persistence(Zr, kind)
+    row = np.full(Z.size, -1)
+    row[peak] = np.arange(len(peak))
+    r = row[peak2]  # raising peaks makes no new ones: every peak of Zr is one of Z's
+    xy, val, edge, exact, match, peak = xy[r], val[r], edge[r], exact[r], match[r], peak2
+    # the death level: the refined saddle beside the merging node, else the node's own value
+    death = np.where(merge < 0, -sgn * np.inf, Z.flat[np.maximum(merge, 0)])
+    if len(saddles):
+        stree = cKDTree(saddles)
+        d, i = stree.query(node_xy(np.maximum(merge, 0)))
+        death = np.where((merge >= 0) & (d <= lim), sval[i], death)
+    per = sgn * (val - death)
+    rows = {}  # refined index (or -1 - grid index) -> row; a flat top's second node is dropped
     for m in np.argsort(-pers, kind="stable"):
-        xy = node_xy(peak[m])
-        edge = False
-        if rtree is not None and rtree.query(xy)[0] <= lim:
-            key = int(rtree.query(xy)[1])
-            xy, val = refined[key], float(rvals[key])
-        elif (np.isclose(xy[0], [box.xmin, box.xmax]).any()
-              or np.isclose(xy[1], [box.ymin, box.ymax]).any()):
-            xy, val = _refine_on_edge(field, box, xy, sgn, h)
-            key, edge = -1 - int(peak[m]), True
-        else:  # no critical point next to it (a NaN hole's edge, a failed Newton): the node
-            key, val = -1 - int(peak[m]), float(Z.flat[peak[m]])
-        if key in rows:  # a second grid node of one extremum (a flat top): keep the first
-            continue
-        rows[key] = (xy, val, sgn * (val - death(m)), edge)
-    for key in range(len(refined)):  # below the grid's resolution: paired with its nearest saddle
-        if key not in rows:
-            p = (sgn * (rvals[key] - sval[stree.query(refined[key])[1]])) if stree else 0.0
-            rows[key] = (refined[key], float(rvals[key]), max(float(p), 0.0), False)
-    if not rows:
+        rows.setdefault(int(match[m]) if match[m] >= 0 else -1 - int(peak[m]), m)
+    ms = np.fromiter(rows.values(), dtype=int, count=len(rows))
+    out = (xy[ms], val[ms], per[ms], edge[ms], exact[ms])
+    # Refined extrema the grid did not resolve (a bump narrower than a cell on a slope): their
+    # pair is the saddle within two cells, if there is one; else their height is below what
+    # the grid can tell, and counted as 0.
+    lone = np.setdiff1d(np.arange(len(refined)), [k for k in rows if k >= 0])
+    if lone.size:
+        p = np.zeros(lone.size)
+        if len(saddles):
+            d, i = stree.query(refined[lone])
+            p = np.where(d <= lim, np.maximum(sgn * (rvals[lone] - sval[i]), 0.0), 0.0)
+        no = np.zeros(lone.size, dtype=bool)
+        out = tuple(np.concatenate([a, b]) for a, b in
+                    zip(out, (refined[lone], rvals[lone], p, no, ~no), strict=True))
+    if len(out[0]) == 0:
         return _empty(kind)
-    xy, val, per, edge = (np.array(c) for c in zip(*rows.values(), strict=True))
-    order = np.argsort(-per, kind="stable")
-    return CriticalSet(kind, xy.reshape(-1, 2)[order], val[order], per[order], edge[order])
+    o = np.argsort(-out[2], kind="stable")
+    return CriticalSet(kind, out[0].reshape(-1, 2)[o], *(a[o] for a in out[1:]))
 
 
 def truth(field: Field, box=None, *, grid: int = 512, seeds=None) -> FieldTruth:
@@ -265,8 +290,8 @@ def truth(field: Field, box=None, *, grid: int = 512, seeds=None) -> FieldTruth:
     -------
     FieldTruth
         ``maxima``, ``minima``, ``saddles`` (`CriticalSet`), ``low``, ``high``, ``range`` and
-        ``significant(kind, min_fraction=0.05)``. Results without extra seeds are cached on the
-        field (fields are immutable).
+        ``significant(kind, min_fraction=0.05)``. Results are cached on the field (fields are
+        immutable).
 
     Examples
     --------
@@ -278,8 +303,9 @@ def truth(field: Field, box=None, *, grid: int = 512, seeds=None) -> FieldTruth:
     box = Box.of(box) or field.bounds
     if isinstance(grid, bool) or not isinstance(grid, (int, np.integer)) or not 16 <= grid <= 8192:
         raise ConfigurationError(f"truth grid must be a whole number in [16, 8192], got {grid!r}")
-    key = (box.as_tuple(), int(grid))
-    cache = field.__dict__.setdefault("_truth_cache", {}) if seeds is None else {}
+    extra = None if seeds is None else np.ascontiguousarray(as_points(seeds).reshape(-1, 2))
+    key = (box.as_tuple(), int(grid), None if extra is None else hash(extra.tobytes()))
+    cache = field.__dict__.setdefault("_truth_cache", {})
     if key in cache:
         return cache[key]
     xs = np.linspace(box.xmin, box.xmax, grid)
@@ -307,8 +333,8 @@ def truth(field: Field, box=None, *, grid: int = 512, seeds=None) -> FieldTruth:
     trees = {kind: grid_persistence(Z, kind) for kind in ("max", "min")}
     for k, _, _ in trees.values():
         cand.append(np.column_stack([xs[k % grid], ys[k // grid]]))
-    if seeds is not None:
-        cand.append(as_points(seeds).reshape(-1, 2))
+    if extra is not None:
+        cand.append(extra)
     found = _newton(field, np.vstack(cand), box, h, gscale)
     kinds = _classify(field, found)
     saddles = found[kinds == "saddle"]
@@ -326,7 +352,7 @@ def truth(field: Field, box=None, *, grid: int = 512, seeds=None) -> FieldTruth:
         s.persistence[np.isinf(s.persistence)] = high - low
     order = np.argsort(sval)
     sad = CriticalSet("saddle", saddles[order], sval[order], np.full(len(sval), np.nan),
-                      np.zeros(len(sval), dtype=bool))
+                      np.zeros(len(sval), dtype=bool), np.ones(len(sval), dtype=bool))
     out = FieldTruth(field.name, box, low, high, maxima, minima, sad, int(grid))
     cache[key] = out
     return out
