@@ -3,6 +3,7 @@
 
 import json
 import math
+import re
 
 import numpy as np
 import pytest
@@ -104,8 +105,9 @@ def test_html_world_map_is_at_the_right_place(contour_run, tmp_path):
     _, m = contour_run
     html = m.write_html(tmp_path / "map.html").read_text()
     assert "leaflet" in html.lower()
-    # the page is centred on the raster: its centre's latitude and longitude appear in it
-    assert f"{LAT0 - N * D / 2:.2f}" in html and f"{LON0 + N * D / 2:.2f}" in html
+    # the page is centred on the raster
+    lat_c, lon_c = (float(v) for v in re.search(r"center: \[([-\d.]+), ([-\d.]+)\]", html).groups())
+    assert lat_c == pytest.approx(LAT0 - N * D / 2, abs=0.01) and lon_c == pytest.approx(LON0 + N * D / 2, abs=0.01)
 
 
 def test_trajectory_to_xarray_round_trips_with_units_and_crs(dem, contour_run, tmp_path):

@@ -11,6 +11,7 @@
 
 from __future__ import annotations
 
+import importlib.util
 import json
 from pathlib import Path
 
@@ -122,6 +123,8 @@ def write_run(result, folder, *, field, header: dict, out, pictures: bool = True
         the_map, map_summary = build_run_map(result, field)
     if the_map is not None:
         files.append(the_map.write_geojson(folder / "map.geojson"))
+        if the_map.crs is not None and importlib.util.find_spec("folium") is not None:
+            files.append(the_map.write_html(folder / "map.html"))  # the map on the world, in a browser
     if pictures:
         with out.status("Drawing the run" + (" and animating it" if animate else "")):
             files += draw(result, field, folder, level=level, highlight=highlight, animate=animate, the_map=the_map)

@@ -147,15 +147,16 @@ def write_gpkg(m, path, *, simplify: float = 0.0) -> Path:
     return path
 
 
-def write_html(m, path, *, field=None, zoom_start: int | None = None) -> Path:
+def write_html(m, path, *, zoom_start: int | None = None, simplify: float | None = None) -> Path:
     """A web page (folium/Leaflet over OpenStreetMap) with the map's isolines, extrema and
-    paths at their place on the world; the map needs a CRS. Returns the path."""
+    paths at their place on the world; the map needs a CRS. Lines are thinned to ``simplify``
+    (default 1/5000 of the domain's diagonal, below a screen pixel). Returns the path."""
     from ..fields._optional import require
 
     folium = require("folium", "writing an HTML world map")
     if m.crs is None:
         raise ConfigurationError("an HTML world map needs the map's CRS: the field has none (open it with source_crs=)")
-    gj = to_geojson(m)
+    gj = to_geojson(m, simplify=m.domain.diagonal / 5000 if simplify is None else simplify)
     w, s, e, n = gj["properties"]["domain_lonlat"]
     fmap = folium.Map(location=[(s + n) / 2, (w + e) / 2], zoom_start=zoom_start or 12, tiles="OpenStreetMap")
     colours = {"isoline": "#d62728", "path": "#1f77b4", "max": "#2ca02c", "min": "#9467bd", "saddle": "#ff7f0e"}
