@@ -153,3 +153,17 @@ def test_catalogue_knows_the_random_names():
     assert len(meta.critical_points) == inside and meta.bounds == DEFAULT_DOMAIN
     with pytest.raises(fs.errors.FieldNotFoundError, match="random-gp-<seed>"):
         load("random-gp-x")
+
+
+def test_truth_on_a_raster_with_a_hole():
+    f = GaussianMixture([(-1.0, 0.0), (1.2, 0.0)], widths=[0.5, 0.5], amplitudes=[1.0, 0.6],
+                        bounds=(-3.0, 3.0, -3.0, 3.0))
+    x = np.linspace(-3.0, 3.0, 61)
+    Z = f.value(np.stack(np.meshgrid(x, x), -1))
+    Z[40:50, 5:20] = np.nan  # no data over x in [-2.5, -1.1], y in [1, 1.9]
+    t = truth(fs.fields.GridField(Z, x=x, y=x), grid=200)
+    top = t.significant("max")
+    np.testing.assert_allclose(top.xy, truth(f).maxima.xy, atol=2e-3)  # the spline's peaks
+    assert top.refined.all() and math.isfinite(t.range)
+    # a grid extremum at the hole's edge has no critical point beside it: kept, marked unrefined
+    assert not t.maxima.refined.all()
