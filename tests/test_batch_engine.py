@@ -134,11 +134,6 @@ def test_an_interrupted_run_keeps_every_finished_block(tmp_path):
     assert json.loads((tmp_path / "run" / "run.json").read_text())["complete"] is False
 
 
-def test_memory_guard_suggests_streaming():
-    with pytest.raises(ConfigurationError, match="out=FOLDER"):
-        fs.simulate_batch(HILLS, FOLLOW, starts=np.zeros((200_000, 3)), duration=1000, record="all")
-
-
 def test_same_seed_same_result_and_threads_do_not_change_it():
     sensor = fs.PointSensor(noise_std=0.02, seed=7)
     a = fs.simulate_batch(HILLS, FOLLOW, starts=np.tile(STARTS, (5, 1)), sensor=sensor, duration=3, threads=1,

@@ -37,7 +37,7 @@ __all__ = ["Executive", "Event", "END_REASONS", "STOP_REASONS", "describe_error"
 EVENT_KINDS = ("start", "end", "mark", "done", "error", "stop")
 END_REASONS = ("", "until", "within", "complete", "cut", "stopped")
 #: how a run ended (codes of ``robot_halt``'s reason)
-STOP_REASONS = ("duration", "left_domain", "no_data", "error", "done")
+STOP_REASONS = ("duration", "left_domain", "no_data", "error", "done", "interrupted")
 _ERRORS = {
     st.ERR_LEVEL: "its level evaluated to {value!r} when it started",
     st.ERR_K1: "its gain K1 evaluated to {value!r} (gains must be positive)",

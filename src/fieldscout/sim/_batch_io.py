@@ -153,3 +153,12 @@ def prepare_out(folder: Path) -> None:
         folder.mkdir(parents=True, exist_ok=True)
     except OSError as exc:
         raise ConfigurationError(f"cannot create the folder out={str(folder)!r}: {exc.strerror or exc}") from None
+
+
+def interrupted_message(res) -> str:
+    """What an interrupted batch kept, in one sentence."""
+    c = res.counts()
+    stopped, not_run = c.get("interrupted", 0), c.get("not_run", 0)
+    ended = res.n - stopped - not_run
+    return (f"interrupted: {ended} robots had ended, {stopped} were stopped where they were (reason 'interrupted'), "
+            f"{not_run} were not run")  # fmt: skip

@@ -22,7 +22,7 @@ from ..sensor import apply_sensor_model
 from ..vehicle import STRAIGHT_EPS, arc_step_cached, clip_turn_rate
 
 # stop codes (index into ``mdl.executive.STOP_REASONS``); RUNNING while the robot goes on
-S_RUNNING, S_DURATION, S_LEFT, S_NODATA, S_ERROR, S_DONE = -1, 0, 1, 2, 3, 4
+S_RUNNING, S_DURATION, S_LEFT, S_NODATA, S_ERROR, S_DONE, S_INTERRUPTED = -1, 0, 1, 2, 3, 4, 5
 
 # columns of the per-robot "last sample" table (its final recorded state)
 (
@@ -68,16 +68,18 @@ def control_period(
     m, k, n_steps, dt, fvals, x, y, th, sin_th, cos_th, wv,
     noise, drop, col, sensor_p,
     P, R, speed, wmax, box, stop_rules,
-    every, rec_f, rec_i, last_f, last_i, robot0,
+    every, row0, rec_f, rec_i, last_f, last_i, robot0,
 ):  # fmt: skip
     """Advance robots ``0..m-1`` of a block by one period (sample ``k``) given the field values
     ``fvals``; returns how many are still running.
 
     ``noise``/``drop`` hold this chunk's standard-normal and uniform draws (column ``col``);
     ``sensor_p = (bias, noise_std, quantum, dropout)``; ``box = (xmin, xmax, ymin, ymax)``;
-    ``stop_rules = (stop on exit, stop on no data)``; ``every`` > 0 records samples
-    ``0, every, 2 every, ...`` into ``rec_f[:, row, j]`` (x y theta Y f ydot omega) and
-    ``rec_i[:, row, j]`` (atom, received).
+    ``stop_rules = (stop on exit, stop on no data, stop code at sample n_steps)`` (the code is
+    `S_DURATION`, or `S_INTERRUPTED` when the caller stops a run early); ``every`` > 0 records
+    samples ``0, every, 2 every, ...`` into ``rec_f[:, row, j]`` (x y theta Y f ydot omega) and
+    ``rec_i[:, row, j]`` (atom, received), ``row = sample // every - row0`` (the buffer holds
+    the rows from ``row0`` on).
     Arc steps with ``|omega dt| > STRAIGHT_EPS`` and ``|theta + omega dt| <= SINCOS_LIMIT``
     (all of them, in practice) are deferred to `arc_moves` (``wv[j] = omega``); the others
     run here with the scalar `arc_step_cached` (same arithmetic, same bits).
@@ -88,7 +90,7 @@ def control_period(
     running = 0
     rec_row = -1
     if every > 0 and k % every == 0:
-        rec_row = k // every
+        rec_row = k // every - row0
     for j in range(m):
         if last_i[j, LI_STOP] != S_RUNNING:
             continue
@@ -109,7 +111,7 @@ def control_period(
         elif stop_rules[1] and valid and math.isnan(reading):
             stop = S_NODATA
         elif k == n_steps:
-            stop = S_DURATION
+            stop = stop_rules[2]
         w = np.nan
         if stop == S_RUNNING:
             if kind == st.CMD_OMEGA:
@@ -160,7 +162,7 @@ def run_periods(
     k0, k1, chunk, keep_events, per_step, m, n_steps, dt, fvals, x, y, th, sin_th, cos_th, wv,
     noise, drop, sensor_p,
     P, R, speed, wmax, box, stop_rules,
-    every, rec_f, rec_i, last_f, last_i, robot0, G,
+    every, row0, rec_f, rec_i, last_f, last_i, robot0, G,
 ):  # fmt: skip
     """Periods ``k0 .. k1 - 1`` of a block in one call (no GIL, no Python between periods).
 
@@ -183,7 +185,7 @@ def run_periods(
             gauss_values(G, x, y, m, fvals)
         running = control_period(
             m, k, n_steps, dt, fvals, x, y, th, sin_th, cos_th, wv, noise, drop, k % chunk, sensor_p,
-            P, R, speed, wmax, box, stop_rules, every, rec_f, rec_i, last_f, last_i, robot0,
+            P, R, speed, wmax, box, stop_rules, every, row0, rec_f, rec_i, last_f, last_i, robot0,
         )  # fmt: skip
         if running == 0:
             return k + 1, 0

@@ -19,7 +19,7 @@ from pathlib import Path
 
 import numpy as np
 
-from ..errors import ConfigurationError
+from ..errors import ConfigurationError, RunInterrupted
 from ..estimators import BackwardDifference, Estimator
 from ..fields import Box, Field
 from ..fields._kernels import numpy_kernel
@@ -34,65 +34,34 @@ from ..trajectory.batch import (
     _MemorySamples,
     _ParquetSamples,
     final_table,
-    samples_table,
 )
 from ..vehicle import Unicycle, sin_cos
 from . import _batch_kernel as bk
+from ._batch_args import RECORD_MODES, _as_array, _record_every, _robot_ids, _seed_sequences, _threads
 from ._batch_io import (
     Progress,
     draw_noise,
     events_frame,
+    interrupted_message,
     prepare_out,
     read_events,
     write_json_atomic,
     write_table_atomic,
 )
+from ._batch_record import MemoryBudget, SampleBuffer
 from .single import _check_common, resolve_steps
 
 __all__ = ["simulate_batch", "RECORD_MODES"]
 
-RECORD_MODES = ("final", "events", "all")
 #: steps of noise drawn at a time per robot (bounds memory for long noisy runs)
 NOISE_CHUNK = 512
 #: periods per compiled call when the field is evaluated in the kernel (Gaussian fields): the
 #: call returns to Python (and takes the GIL) only this often
 PERIODS_PER_CALL = 128
-#: refuse to keep more than this many bytes of samples in memory (stream with ``out=`` instead)
-MAX_MEMORY_SAMPLES = 8 * 2**30
 
 
-def _as_array(name, value, n, *, dtype=float, positive=False):
-    a = np.asarray(value, dtype=dtype)
-    if a.ndim == 0:
-        a = np.full(n, a, dtype=dtype)
-    if a.shape != (n,):
-        raise ConfigurationError(
-            f"{name} must be a number or an array of {n} values (one per robot), got shape {a.shape}"
-        )
-    if dtype is float and not np.all(np.isfinite(a)):
-        i = int(np.argmin(np.isfinite(a)))
-        raise ConfigurationError(f"{name} must be finite; robot {i} has {a[i]}")
-    if positive and np.any(a <= 0):
-        raise ConfigurationError(f"{name} must be positive; robot {int(np.argmax(a <= 0))} has {a[a <= 0][0]}")
-    return a
 
 
-def _record_every(record, n_steps) -> tuple[int, bool]:
-    """``(every, events)``: sample stride (0: none) and whether events are kept."""
-    if isinstance(record, bool):
-        raise ConfigurationError("record must be 'final', 'events', 'all' or a positive integer k (every k-th sample)")
-    if isinstance(record, int | np.integer):
-        if record < 1:
-            raise ConfigurationError(f"record=k needs a positive integer k, got {record}")
-        return int(record), True
-    if record not in RECORD_MODES:
-        from ..errors import did_you_mean
-
-        raise ConfigurationError(
-            f"unknown record mode {record!r}{did_you_mean(str(record), RECORD_MODES)}: use 'final', 'events', "
-            "'all' or a positive integer k (every k-th sample)"
-        )
-    return {"final": (0, False), "events": (0, True), "all": (1, True)}[record]
 
 
 def simulate_batch(
@@ -169,56 +138,20 @@ def simulate_batch(
     program = compile_plan(as_plan(mission))
     param_matrix = program.resolve_params(params, n)
     layout = st.Layout(program, estimator.window)
-    n_rec = n_steps // every + 1 if every else 0
-    if every and out is None:
-        need = n * n_rec * (7 * 8 + 2 * 8)
-        if need > MAX_MEMORY_SAMPLES:
-            raise ConfigurationError(
-                f"recording {n} robots x {n_rec} samples needs about {need / 2**30:.1f} GiB in memory; "
-                "pass out=FOLDER to stream them to disk, or record every k-th sample (record=k)"
-            )
     job = _Job(
         field=field, program=program, layout=layout, params=param_matrix, starts=starts, speeds=speeds,
         seqs=seqs, sensor=sensor, dt=sensor.dt, n_steps=n_steps, every=every, keep_events=keep_events,
-        box=np.array(box.as_tuple()), stop_rules=np.array([on_exit == "stop", on_no_data == "stop"]),
+        box=np.array(box.as_tuple()), stop_rules=np.array([on_exit == "stop", on_no_data == "stop", bk.S_DURATION]),
         wmax=vehicle.turn_limit, block_size=int(block_size), out=Path(out) if out is not None else None,
         seed_list=seed_list, ids=ids,
     )  # fmt: skip
     return job.run(threads, progress)
 
 
-def _threads(threads) -> int:
-    import os
-
-    if threads is None:
-        return max(1, len(os.sched_getaffinity(0)) if hasattr(os, "sched_getaffinity") else os.cpu_count() or 1)
-    if not (isinstance(threads, int | np.integer) and threads >= 1):
-        raise ConfigurationError(f"threads must be a positive integer, got {threads!r}")
-    return int(threads)
 
 
-def _robot_ids(ids, n) -> np.ndarray:
-    if ids is None:
-        return np.arange(n, dtype=np.int64)
-    a = np.asarray(ids)
-    if a.shape != (n,) or not np.issubdtype(a.dtype, np.integer) or np.any(a < 0):
-        raise ConfigurationError(f"ids must be an array of {n} non-negative integers (one per robot)")
-    if len(np.unique(a)) != n:
-        raise ConfigurationError("ids must be distinct: two robots with one id would read the same noise")
-    return a.astype(np.int64)
 
 
-def _seed_sequences(sensor: PointSensor, seeds, ids):
-    if not sensor.is_random:
-        return None
-    n = len(ids)
-    if seeds is None:
-        base = sensor.seed_sequence
-        return [np.random.SeedSequence(base.entropy, spawn_key=(*base.spawn_key, int(i))) for i in ids]
-    seeds = np.asarray(seeds)
-    if seeds.shape != (n,) or not np.issubdtype(seeds.dtype, np.integer) or np.any(seeds < 0):
-        raise ConfigurationError(f"seeds must be an array of {n} non-negative integers (one per robot)")
-    return [np.random.SeedSequence(int(s)) for s in seeds]
 
 
 class _Job:
@@ -229,7 +162,8 @@ class _Job:
         p = self.program
         self.P = (p.nodes, p.code, p.exprs, p.consts, p.preds)
         self.sensor_p = np.array([self.sensor.bias, self.sensor.noise_std, self.sensor.quantum, self.sensor.dropout])
-        self._lock = threading.Lock()
+        self.stop = threading.Event()  # set on Ctrl-C (or a failed block): blocks halt between kernel calls
+        self.memory = MemoryBudget()
 
     def blocks(self):
         n = len(self.starts)
@@ -244,13 +178,29 @@ class _Job:
         t0 = time.perf_counter()
         events = []
         bar = Progress(len(self.starts), progress)
+        interrupted = False
         try:
             with bar, ThreadPoolExecutor(max_workers=threads) as pool:
-                for out in pool.map(lambda b: self._run_block(*b, bar), blocks):
-                    self._store(res, out, events)
+                futures = [pool.submit(self._run_block, a, b, bar) for a, b in blocks]
+                stored = 0
+                try:
+                    for f in futures:
+                        self._store(res, f.result(), events)
+                        stored += 1
+                except BaseException as exc:
+                    # halt the running blocks at their next kernel call; keep what they measured
+                    self.stop.set()
+                    for f in futures[stored:]:
+                        f.cancel()
+                    if not isinstance(exc, KeyboardInterrupt):
+                        raise
+                    interrupted = True
+                    for f in futures[stored:]:
+                        if not f.cancelled():
+                            self._store(res, f.result(), events)
         finally:
             if self.out is not None:
-                self._write_info(complete=bool((res.reason_code != NOT_RUN).all()))
+                self._write_info(complete=bool((res.reason_code != NOT_RUN).all()), interrupted=interrupted)
         seconds = time.perf_counter() - t0
         if self.keep_events and self.out is None:
             res.events = events_frame(np.concatenate(events) if events else np.zeros((0, st.EV_COLS)), self.program)
@@ -262,10 +212,15 @@ class _Job:
             "threads": threads, "block_size": self.block_size, "kernel": type(self.kernel).__name__,
             "compiled_field": bool(self.kernel.compiled),
         }  # fmt: skip
+        if interrupted:
+            res.meta["interrupted"] = True
+            raise RunInterrupted(res, interrupted_message(res))
         return res
 
     # --- one block ------------------------------------------------------------------------
     def _run_block(self, a: int, b: int, bar):
+        if self.stop.is_set():  # stopped before this block began: its robots are not run
+            return None
         m = b - a
         x, y, th = (np.ascontiguousarray(self.starts[a:b, c]) for c in range(3))
         sin_th, cos_th = sin_cos(th)
@@ -275,9 +230,14 @@ class _Job:
         last_f = np.full((m, bk.LS_COLS), np.nan)
         last_i = np.zeros((m, bk.LI_COLS), dtype=np.int64)
         last_i[:, bk.LI_STOP] = bk.S_RUNNING
-        n_rec = self.n_steps // self.every + 1 if self.every else 0
-        rec_f = np.full((7, max(n_rec, 1), m if self.every else 1), np.nan)
-        rec_i = np.zeros((2, max(n_rec, 1), m if self.every else 1), dtype=np.int64)
+        if self.every:
+            buf = SampleBuffer(m=m, n_rec=self.n_steps // self.every + 1, every=self.every, first=a, dt=self.dt,
+                               memory=self.memory if self.out is None else None,
+                               stream=self.out / f"samples-{self._tag(a)}.parquet" if self.out is not None else None)
+        else:
+            buf = None
+            rec_f, rec_i = np.zeros((7, 1, 1)), np.zeros((2, 1, 1), dtype=np.int64)
+        rules, end = self.stop_rules, self.n_steps
         per_step = m * (4 * len(self.program.nodes) + 8)
         ev = np.zeros((per_step * 4 if self.keep_events else 0, st.EV_COLS))
         ev_n = np.zeros(1, dtype=np.int64)
@@ -302,6 +262,11 @@ class _Job:
         k = 0
         last = self.n_steps + 1
         while k < last:
+            if self.stop.is_set() and end == self.n_steps:  # one last period: every robot stops there
+                rules, end, last = np.array([*self.stop_rules[:2], bk.S_INTERRUPTED]), k, k + 1
+            if buf is not None:
+                buf.make_room(k, last_i)
+                rec_f, rec_i = buf.rec_f, buf.rec_i
             if streams is not None and k // NOISE_CHUNK != drawn:
                 drawn = k // NOISE_CHUNK
                 noise, drop = draw_noise(streams, min(NOISE_CHUNK, last - k), m)
@@ -315,10 +280,12 @@ class _Job:
                 k1 = min(last, k + PERIODS_PER_CALL)
                 if streams is not None:
                     k1 = min(k1, (drawn + 1) * NOISE_CHUNK)
+            if buf is not None:
+                k1 = buf.end(k1)
             k, running = bk.run_periods(
-                k, k1, chunk, self.keep_events, per_step, m, self.n_steps, self.dt, fvals, x, y, th, sin_th,
-                cos_th, wv, noise, drop, self.sensor_p, self.P, R, speed, self.wmax, self.box, self.stop_rules,
-                self.every, rec_f, rec_i, last_f, last_i, a, G,
+                k, k1, chunk, self.keep_events, per_step, m, end, self.dt, fvals, x, y, th, sin_th,
+                cos_th, wv, noise, drop, self.sensor_p, self.P, R, speed, self.wmax, self.box, rules,
+                self.every, buf.row0 if buf is not None else 0, rec_f, rec_i, last_f, last_i, a, G,
             )  # fmt: skip
             if k - done_steps >= 64 or running == 0:
                 bar.advance(m * (k - done_steps) / last)
@@ -329,8 +296,8 @@ class _Job:
         if self.keep_events:
             chunks.append(ev[: ev_n[0]].copy())
         events = np.concatenate(chunks) if chunks else np.zeros((0, st.EV_COLS))
-        out = {"a": a, "b": b, "last_f": last_f, "last_i": last_i, "events": events,
-               "rec": (rec_f, rec_i) if self.every else None}  # fmt: skip
+        rec = buf.finish(k, last_i) if buf is not None else None
+        out = {"a": a, "b": b, "last_f": last_f, "last_i": last_i, "events": events, "rec": rec}
         if self.out is not None:
             self._write_block(out)
         return out
@@ -347,6 +314,8 @@ class _Job:
         }  # fmt: skip
 
     def _store(self, res: BatchResult, out, events: list):
+        if out is None:
+            return
         a, b = out["a"], out["b"]
         o = self._outcome(out)
         res.final[a:b] = np.column_stack([o["x"], o["y"], o["theta"]])
@@ -383,23 +352,21 @@ class _Job:
                 "n_steps": self.n_steps, "dt": self.dt, "record_every": self.every}  # fmt: skip
 
     # --- streaming ------------------------------------------------------------------------------
-    def _write_info(self, complete: bool):
+    def _tag(self, a: int) -> str:
+        return f"{a // self.block_size:05d}"
+
+    def _write_info(self, complete: bool, interrupted: bool = False):
         info = {
             "n": len(self.starts), "dt": self.dt, "every": self.every, "labels": list(self.program.labels),
             "param_names": list(self.program.param_names), "error_text": {str(k): v for k, v in _ERRORS.items()},
-            "block_size": self.block_size, "complete": complete, "meta": self._meta(),
+            "block_size": self.block_size, "complete": complete, "interrupted": interrupted, "meta": self._meta(),
         }  # fmt: skip
         write_json_atomic(info, self.out / "run.json")
 
     def _write_block(self, out):
         # each file under a temporary name, renamed when whole; the final table last: its
         # presence marks the block as complete (`load_batch` reads only complete blocks)
-        tag = f"{out['a'] // self.block_size:05d}"
-        if out["rec"] is not None:
-            last = out["last_i"][:, bk.LI_SAMPLE]
-            table = samples_table(out["a"], *out["rec"], last, self.every)
-            write_table_atomic(table, self.out / f"samples-{tag}.parquet")
-            out["rec"] = None  # written: free the memory
+        tag = self._tag(out["a"])  # the samples file was written (and renamed) as the block ran
         if self.keep_events:
             table = events_frame(out["events"], self.program, arrow=True)
             write_table_atomic(table, self.out / f"events-{tag}.parquet")

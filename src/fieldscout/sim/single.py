@@ -11,7 +11,7 @@ import math
 
 import numpy as np
 
-from ..errors import ConfigurationError
+from ..errors import ConfigurationError, RunInterrupted
 from ..estimators import BackwardDifference, Estimator
 from ..fields import Box, Field
 from ..fields.geometry import heading_angle
@@ -23,6 +23,28 @@ from ..vehicle import Unicycle, arc_step
 __all__ = ["simulate", "check_start", "resolve_steps"]
 
 _POLICIES = ("stop", "continue")
+#: samples recorded before the buffers first grow (they double as the run goes on)
+FIRST_ROWS = 1024
+#: most samples one robot keeps in memory (about 1 GiB)
+MAX_ROWS = 2**30 // 80
+
+
+def _grow(arrays, need: int, rate: float):
+    """The record buffers with room for about twice as many rows (at most ``need``)."""
+    rows = len(arrays[0])
+    new = min(need, 2 * rows)
+    if new > MAX_ROWS:
+        raise ConfigurationError(
+            f"the run passed {MAX_ROWS:,} samples ({MAX_ROWS / rate:.4g} s at {rate:g} Hz), more than one robot's "
+            "record may hold in memory; give a shorter duration"
+        )
+    out = []
+    for a in arrays:
+        b = np.empty((new, *a.shape[1:]), dtype=a.dtype)
+        b[:rows] = a
+        b[rows:] = np.nan if a.dtype.kind == "f" else (-1 if a.dtype.kind == "i" else False)
+        out.append(b)
+    return out
 
 
 def check_start(start) -> tuple[float, float, float]:
@@ -112,12 +134,42 @@ def simulate(
     stream = sensor.stream()
     v, wmax = vehicle.speed, vehicle.turn_limit
 
-    rec = np.full((n + 1, 8), np.nan)  # t x y theta Y f ydot omega
-    atom = np.full(n + 1, -1, dtype=np.int64)
-    received = np.zeros(n + 1, dtype=bool)
+    # buffers grow as the run goes: a mission that ends early allocates only what it recorded
+    first = min(n + 1, FIRST_ROWS)
+    rec = np.full((first, 8), np.nan)  # t x y theta Y f ydot omega
+    atom = np.full(first, -1, dtype=np.int64)
+    received = np.zeros(first, dtype=bool)
+    bufs = [rec, atom, received]
+    try:
+        last, reason, message = _run(field, exe, stream, box, on_exit, on_no_data, n, dt, v, wmax, x, y, th, bufs,
+                                     sensor.rate)  # fmt: skip
+    except KeyboardInterrupt:
+        # keep every sample recorded before the signal (a row is written in one step)
+        k = int(np.count_nonzero(np.isfinite(bufs[0][:, 0])))
+        if k < 1:
+            raise
+        last, reason = k - 1, "interrupted"
+        bufs[0][last, 7] = np.nan
+        message = f"interrupted (Ctrl-C) at t = {last * dt:.6g} s"
+        exe.stop(last * dt, reason)
+        interrupted = True
+    else:
+        interrupted = False
+    rec, atom, received = bufs
+    traj = _trajectory(field, exe, vehicle, sensor, box, rec, atom, received, last, reason, message)
+    if interrupted:
+        raise RunInterrupted(traj, message)
+    return traj
+
+
+def _run(field, exe, stream, box, on_exit, on_no_data, n, dt, v, wmax, x, y, th, bufs, rate):
+    """The periods of `simulate`; fills ``bufs`` (grown in place) and returns ``(last, reason, message)``."""
     reason, message = "duration", ""
     last = n
     for k in range(n + 1):
+        if k == len(bufs[0]):
+            bufs[:] = _grow(bufs, n + 1, rate)
+        rec, atom, received = bufs
         t = k * dt
         f = field.value_at(x, y)
         reading = stream.read(f)
@@ -143,6 +195,11 @@ def simulate(
             exe.stop(t, reason)
         last = k
         break
+    return last, reason, message
+
+
+def _trajectory(field, exe, vehicle, sensor, box, rec, atom, received, last, reason, message) -> Trajectory:
+    v = vehicle.speed
     rec = rec[: last + 1]
     pts = rec[:, 1:3]
     with np.errstate(invalid="ignore", divide="ignore"):

@@ -23,7 +23,7 @@ from .single import Trajectory
 __all__ = ["BatchResult", "load_batch", "STOP_REASONS", "SAMPLE_COLUMNS"]
 
 #: reason codes (index), as the runtime and the batch kernel write them; -2: not run
-STOP_REASONS = ("duration", "left_domain", "no_data", "error", "done")
+STOP_REASONS = ("duration", "left_domain", "no_data", "error", "done", "interrupted")
 NOT_RUN = -2
 SAMPLE_COLUMNS = ("x", "y", "theta", "Y", "f", "ydot", "omega")
 
@@ -251,12 +251,14 @@ class _ParquetSamples:
         return cols
 
 
-def samples_table(first: int, rec_f: np.ndarray, rec_i: np.ndarray, last_sample: np.ndarray, every: int):
-    """Long-format Arrow table of a block's recorded samples (only samples each robot reached)."""
+def samples_table(first: int, rec_f: np.ndarray, rec_i: np.ndarray, last_sample: np.ndarray, every: int,
+                  row0: int = 0):  # fmt: skip
+    """Long-format Arrow table of a block's recorded samples (only samples each robot reached);
+    ``rec_f``/``rec_i`` hold the rows from ``row0`` on (sample ``row * every``)."""
     import pyarrow as pa
 
     rows, m = rec_f.shape[1], rec_f.shape[2]
-    sample = np.arange(rows, dtype=np.int64)[:, None] * every
+    sample = (row0 + np.arange(rows, dtype=np.int64))[:, None] * every
     mask = sample <= last_sample[None, :m]
     robot = np.broadcast_to(np.arange(first, first + m, dtype=np.int64)[None, :], (rows, m))
     cols = {"robot": robot[mask], "sample": np.broadcast_to(sample, (rows, m))[mask]}
