@@ -74,7 +74,7 @@ def test_scenarios_doc_lists_every_key():
             assert f"`{key}`" in text or f"{key} =" in text or f"`[{key}]`" in text, (model.__name__, key)
 
 
-@pytest.mark.parametrize("command", ["demo", "run", "fields", "gains", "check", "figures", "bench"])
+@pytest.mark.parametrize("command", ["demo", "run", "sweep", "fields", "gains", "check", "figures", "bench"])
 def test_cli_doc_covers_every_command_and_help_has_examples(command):
     text = (DOCS / "cli.md").read_text(encoding="utf-8")
     assert f"`fieldscout {command}" in text

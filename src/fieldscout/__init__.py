@@ -7,6 +7,7 @@ from .mdl import Executive, parse
 from .primitives import Ascend, Command, Descend, FollowIsoline
 from .sensor import PointSensor
 from .sim import simulate, simulate_batch
+from .sweeps import load_sweep, sweep
 from .trajectory import BatchResult, Trajectory, load_batch
 from .vehicle import Unicycle
 
@@ -35,4 +36,6 @@ __all__ = [
     "Trajectory",
     "BatchResult",
     "load_batch",
+    "sweep",
+    "load_sweep",
 ]

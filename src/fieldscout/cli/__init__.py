@@ -1,5 +1,5 @@
 """The ``fieldscout`` command (typer). Subcommands live in their own modules; this one only
-assembles them: ``demo``, ``run``, ``fields``, ``gains``, ``check``, ``figures``, ``bench``."""
+assembles them: ``demo``, ``run``, ``sweep``, ``fields``, ``gains``, ``check``, ``figures``, ``bench``."""
 
 from __future__ import annotations
 
@@ -11,6 +11,7 @@ from . import fields as _fields
 from . import figures as _figures
 from . import gains as _gains
 from . import run as _run
+from . import sweep as _sweep
 from .bench import bench_app
 
 __all__ = ["app", "main"]
@@ -39,6 +40,7 @@ def _root() -> None:
 
 app.command("demo", epilog=_demo.EPILOG)(_demo.demo)
 app.command("run", epilog=_run.EPILOG)(_run.run)
+app.command("sweep", epilog=_sweep.EPILOG)(_sweep.sweep)
 app.command("gains", epilog=_gains.EPILOG)(_gains.gains)
 app.command("check", epilog=CHECK_EXAMPLES)(_check.check)
 app.add_typer(_fields.app, name="fields")

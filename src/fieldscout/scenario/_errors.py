@@ -36,15 +36,16 @@ def _get(data, path):
     return data
 
 
-def _allowed(table: tuple, data) -> list[str] | None:
-    """The keys the table at ``table`` accepts (None if unknown)."""
+def _allowed(table: tuple, data, tables=None) -> list[str] | None:
+    """The keys the table at ``table`` accepts (None if unknown); ``tables`` adds models of
+    tables that other file formats (a sweep's ``[sweep]``) have."""
     if table[-2:] == ("run", "starts") or table == ("run", "starts"):
         kind = _get(data, (*table, "kind"))
         model = STARTS_KINDS.get(kind)
         if model is None:
             return sorted({k for m in STARTS_KINDS.values() for k in m.model_fields})
         return list(model.model_fields)
-    model = TABLES.get(tuple(table))
+    model = {**TABLES, **(tables or {})}.get(tuple(table))
     return list(model.model_fields) if model is not None else None
 
 
@@ -55,7 +56,7 @@ def scenario_error(message: str, *, file, text: str | None, key_path=()) -> Scen
     return ScenarioError(message, file=file, line=line, key=dotted)
 
 
-def _describe(err: dict, data) -> tuple[tuple, str]:
+def _describe(err: dict, data, tables=None) -> tuple[tuple, str]:
     loc = _clean(err["loc"])
     kind = err["type"]
     keys = tuple(p for p in loc if isinstance(p, str))
@@ -63,7 +64,7 @@ def _describe(err: dict, data) -> tuple[tuple, str]:
     key = keys[-1] if keys else ""
     where = ".".join(str(p) for p in loc)
     if kind == "extra_forbidden":
-        allowed = _allowed(table, data) or []
+        allowed = _allowed(table, data, tables) or []
         msg = f"unknown key {key!r} in {table_name(table)}{did_you_mean(key, allowed)}"
         if allowed:
             msg += f"; it takes: {', '.join(allowed)}"
@@ -89,7 +90,7 @@ def _describe(err: dict, data) -> tuple[tuple, str]:
     return loc, f"{where}: {text[0].lower()}{text[1:]}{shown}"
 
 
-def from_validation(exc: ValidationError, *, file, text: str | None, data) -> ScenarioError:
+def from_validation(exc: ValidationError, *, file, text: str | None, data, tables=None) -> ScenarioError:
     """The first problem as a `ScenarioError` (all of them in ``.errors``)."""
     problems = []
     seen = set()
@@ -103,7 +104,7 @@ def from_validation(exc: ValidationError, *, file, text: str | None, data) -> Sc
         loc = _clean(err["loc"])
         if err["type"] == "missing" and any(suggest(k, [str(loc[-1])]) for k in unknown.get(loc[:-1], [])):
             continue  # a misspelling of it is reported
-        loc, msg = _describe(err, data)
+        loc, msg = _describe(err, data, tables)
         if (loc, msg) in seen:
             continue
         seen.add((loc, msg))

@@ -1,0 +1,219 @@
+"""`sweep`: run every task of a sweep on Dask, write each partition as its task completes.
+
+The client (this process) submits tasks, receives each task's tables and writes them; workers
+only compute, so a remote cluster needs no shared disk. A rerun into the same folder skips the
+tasks whose partition is on disk. A task that raises is recorded (``failed/``) and the sweep goes
+on; a worker that dies mid-task is replaced and its task run again by Dask (the partition's
+name is fixed, so a task that runs twice still writes one partition).
+"""
+
+from __future__ import annotations
+
+import contextlib
+import os
+import platform
+import time
+import traceback
+from dataclasses import dataclass, field
+from pathlib import Path
+
+from ..errors import ConfigurationError
+from . import dataset as dsio
+from ._task import run_task
+from .spec import Sweep
+from .spec import load as load_spec
+
+__all__ = ["sweep", "SweepReport"]
+
+
+@dataclass
+class SweepReport:
+    """What one call of `sweep` did: tasks ``ran``, ``skipped`` (already on disk), ``failed``."""
+
+    out: Path
+    total: int
+    ran: int = 0
+    skipped: int = 0
+    failed: dict = field(default_factory=dict)  # task name -> error text
+    seconds: float = 0.0
+    robots: int = 0
+    dashboard: str | None = None
+    interrupted: bool = False
+
+    @property
+    def complete(self) -> bool:
+        return not self.failed and not self.interrupted and self.ran + self.skipped == self.total
+
+
+def _versions() -> dict:
+    import importlib.metadata as md
+
+    out = {"python": platform.python_version()}
+    for name in ("fieldscout", "numpy", "numba", "pyarrow", "pandas", "dask", "distributed"):
+        with contextlib.suppress(md.PackageNotFoundError):
+            out[name] = md.version(name)
+    return out
+
+
+def _cores() -> int:
+    return len(os.sched_getaffinity(0)) if hasattr(os, "sched_getaffinity") else os.cpu_count() or 1
+
+
+@contextlib.contextmanager
+def _client(client, scheduler, workers):
+    """The given client, a client of ``scheduler``, or a new LocalCluster of worker processes."""
+    from distributed import Client, LocalCluster
+
+    if client is not None:
+        yield client
+        return
+    if scheduler is not None:
+        try:
+            c = Client(scheduler, timeout="20s")
+        except OSError as exc:
+            raise ConfigurationError(f"cannot reach the Dask scheduler at {scheduler!r}: {exc}") from None
+        with c:
+            yield c
+        return
+    n = workers or _cores()
+    import importlib.util
+
+    dash = ":0" if importlib.util.find_spec("bokeh") is not None else None
+    with LocalCluster(n_workers=n, threads_per_worker=1, processes=True, dashboard_address=dash) as cluster, \
+            Client(cluster) as c:  # fmt: skip
+        yield c
+
+
+def sweep(spec, *, out, client=None, scheduler: str | None = None, workers: int | None = None,
+          progress: bool = False, on_task=None) -> SweepReport:  # fmt: skip
+    """Run a parameter sweep on Dask and write it to ``out`` as one Parquet dataset.
+
+    Parameters
+    ----------
+    spec
+        A sweep file's path or a `Sweep` (``fieldscout.sweep.load``).
+    out
+        The folder to write (see `load_sweep`); a rerun into it skips what is done.
+    client
+        A ``distributed.Client`` to run on; else ``scheduler`` (an address such as
+        ``tcp://host:8786``); else a LocalCluster of ``workers`` processes (default: the
+        machine's cores), one thread each, closed at the end.
+    progress
+        Show a progress bar (tasks, robots, rate) on stderr.
+    on_task
+        Called with each finished task's name after its partition is written.
+
+    Returns
+    -------
+    SweepReport
+        Counts of tasks run, skipped and failed, the time taken and the dashboard address.
+
+    Examples
+    --------
+    >>> report = fieldscout.sweep("study.toml", out="study/")          # doctest: +SKIP
+    >>> data = fieldscout.load_sweep("study/")                         # doctest: +SKIP
+    """
+    sw = spec if isinstance(spec, Sweep) else load_spec(spec)
+    out = Path(out)
+    info_path = out / dsio.INFO
+    old = dsio.load_sweep(out).info if info_path.is_file() else None
+    if old is not None and old.get("spec_hash") != sw.spec_hash:
+        raise ConfigurationError(f"{out} holds another sweep ({old.get('title')!r}, other points or tables): "
+                                 "write this one to a new folder")  # fmt: skip
+    tasks = sw.tasks()
+    done = dsio.done_tasks(out)
+    todo = [t for t in tasks if t.name not in done]
+    report = SweepReport(out=out, total=len(tasks), skipped=len(tasks) - len(todo))
+    info = old or {"title": sw.title, "spec_hash": sw.spec_hash, "tasks": {}, "runs": []}
+    info.update(spec=_spec_json(sw), versions=_versions(), n_tasks=len(tasks))
+    run = {"started": time.strftime("%Y-%m-%dT%H:%M:%S%z"), "to_run": len(todo), "skipped": report.skipped}
+    info["runs"].append(run)
+    out.mkdir(parents=True, exist_ok=True)
+    dsio.write_json(info_path, info)
+    t0 = time.perf_counter()
+    try:
+        if todo:
+            with _client(client, scheduler, workers) as c:
+                report.dashboard = _dashboard(c)
+                run.update(scheduler=c.scheduler.address, dashboard=report.dashboard,
+                           workers=len(c.scheduler_info()["workers"]))  # fmt: skip
+                _run(c, sw, todo, out, info, report, progress, on_task)
+    except KeyboardInterrupt:
+        report.interrupted = True
+        raise
+    finally:
+        report.seconds = time.perf_counter() - t0
+        run.update(seconds=report.seconds, ran=report.ran, failed=sorted(report.failed),
+                   interrupted=report.interrupted)  # fmt: skip
+        info["complete"] = len(dsio.done_tasks(out)) == len(tasks)
+        dsio.write_json(info_path, info)
+    return report
+
+
+def _dashboard(c) -> str | None:
+    try:
+        return c.dashboard_link if c.cluster is None or c.cluster.dashboard_link else None
+    except (AttributeError, KeyError):
+        return None
+
+
+def _run(c, sw: Sweep, todo, out: Path, info: dict, report: SweepReport, progress: bool, on_task):
+    from distributed import as_completed
+
+    from ._progress import SweepProgress
+    from ._warm import WarmUp
+
+    t_warm = time.perf_counter()
+    c.register_plugin(WarmUp(_warm_tasks(sw, todo)), name=WarmUp.name)
+    info["runs"][-1]["warm_up_seconds"] = time.perf_counter() - t_warm
+    keys = [f"fieldscout-sweep-{sw.spec_hash}-{t.name}" for t in todo]
+    futures = c.map(run_task, todo, key=keys, retries=0)
+    by_key = {f.key: t for f, t in zip(futures, todo, strict=True)}
+    robots = sum(t.hi - t.lo for t in todo)
+    last_write = time.perf_counter()
+    with SweepProgress(len(todo), robots, report.dashboard, enabled=progress) as bar:
+        try:
+            for fut in as_completed(futures):
+                task = by_key[fut.key]
+                if fut.status == "error":
+                    exc = fut.exception()
+                    why = {"error": f"{type(exc).__name__}: {exc}",
+                           "traceback": "".join(traceback.format_exception(exc))[-4000:]}  # fmt: skip
+                    dsio.write_failure(out, task.name, why)
+                    report.failed[task.name] = why["error"]
+                    info["tasks"][task.name] = {"status": "failed", **why}
+                    bar.advance(task.hi - task.lo, failed=True)
+                    continue
+                result = fut.result()
+                dsio.write_task(out, result)
+                fut.release()
+                report.ran += 1
+                report.robots += task.hi - task.lo
+                info["tasks"][task.name] = {k: result[k] for k in ("host", "pid", "worker", "seconds",
+                                                                   "agent_steps")} | {"status": "done"}  # fmt: skip
+                bar.advance(task.hi - task.lo)
+                if on_task is not None:
+                    on_task(task.name)
+                if time.perf_counter() - last_write > 2.0:  # what ran where, kept current for a kill
+                    dsio.write_json(out / dsio.INFO, info)
+                    last_write = time.perf_counter()
+        finally:
+            c.cancel([f for f in futures if not f.done()])
+
+
+def _warm_tasks(sw: Sweep, todo) -> list:
+    """One task per distinct field and kind of sensor (noiseless or random): the compiled code
+    each of them needs."""
+    seen, out = set(), []
+    for t in todo:
+        s = t.data.get("sensor", {})
+        key = (repr(t.data["field"]), bool(s.get("noise_std") or s.get("dropout")), bool(t.samples))
+        if key not in seen:
+            seen.add(key)
+            out.append(t)
+    return out
+
+
+def _spec_json(sw: Sweep) -> dict:
+    return {"file": sw.file, "tables": sw.data, "sweep": sw.table.model_dump(), "axes": sw.axes,
+            "points": [sw.columns(i) | {"values": p} for i, p in enumerate(sw.points)]}  # fmt: skip

@@ -1,0 +1,197 @@
+"""Sweeps on a LocalCluster of 2 worker processes: the same bits as one `simulate_batch`, resumed
+sweeps compute only what is missing, a killed worker costs nothing but time."""
+
+from __future__ import annotations
+
+import json
+import os
+import signal
+import threading
+import time
+
+import numpy as np
+import pandas as pd
+import pytest
+
+import fieldscout as fs
+from fieldscout.errors import ScenarioError
+
+distributed = pytest.importorskip("distributed")
+
+MISSION = """
+let K1 = 2
+follow(level=0.5, K1=K1, K2=2) until left_domain within 20
+"""
+
+
+def sweep_text(*, n=20, per_task=7, duration=8.0, k1=(1.0, 3.0), noise=(0.0, 0.02), seeds=(0,)):
+    return f'''
+title = "test sweep"
+[field]
+name = "hills"
+[sensor]
+rate = 20
+dropout = 0.05
+[mission]
+text = """{MISSION}"""
+[run]
+duration = {duration}
+starts = {{ kind = "ring", n = {n}, radius = 0.8, center = [0, 0] }}
+[sweep]
+seed = 5
+robots_per_task = {per_task}
+[sweep.grid]
+K1 = {list(k1)}
+sensor.noise_std = {list(noise)}
+seed = {list(seeds)}
+'''
+
+
+def load_text(text, tmp_path):
+    path = tmp_path / "s.toml"
+    path.write_text(text)
+    return fs.sweeps.load(path)
+
+
+@pytest.fixture(scope="module")
+def client():
+    # compile here first: the workers then load the engine from the numba cache instead of each
+    # compiling it at once
+    reference({"seed": 0, "K1": 2.0, "sensor.noise_std": 0.01}, n=2, duration=0.5)
+    with distributed.LocalCluster(n_workers=2, threads_per_worker=1, processes=True, dashboard_address=None) as c, \
+            distributed.Client(c) as cl:  # fmt: skip
+        yield cl
+
+
+def reference(point: dict, *, n, duration, sweep_seed=5):
+    """The point's robots in one `simulate_batch` call, built here from the documented rule:
+    robot k reads child k of SeedSequence(sweep seed, spawn_key=(point's seed,))."""
+    a = 2 * np.pi * np.arange(n) / n
+    starts = np.column_stack([0.8 * np.cos(a), 0.8 * np.sin(a), a + np.pi / 2])
+    seq = np.random.SeedSequence(sweep_seed, spawn_key=(point["seed"],))
+    sensor = fs.PointSensor(rate=20, dropout=0.05, noise_std=point["sensor.noise_std"], seed=seq)
+    return fs.simulate_batch(fs.fields.load("hills"), MISSION, starts=starts, sensor=sensor, duration=duration,
+                             params={"K1": point["K1"]}, threads=1)  # fmt: skip
+
+
+def assert_point_equals(robots: pd.DataFrame, ref):
+    assert list(robots["robot"]) == list(range(ref.n))
+    for col, want in (("x", ref.final[:, 0]), ("y", ref.final[:, 1]), ("theta", ref.final[:, 2]),
+                      ("Y_end", ref.last_reading), ("f_end", ref.last_f)):  # fmt: skip
+        assert np.array_equal(robots[col].to_numpy(), want, equal_nan=True), col
+    assert list(robots["reason"]) == list(ref.reason)
+
+
+def test_sweep_equals_one_batch_bit_for_bit(client, tmp_path):
+    sw = load_text(sweep_text(), tmp_path)
+    assert len(sw.points) == 4 and len(sw.tasks()) == 12  # 20 robots in tasks of 7: 3 a point
+    report = fs.sweep(sw, out=tmp_path / "out", client=client)
+    assert report.complete and report.ran == 12
+    data = fs.load_sweep(tmp_path / "out")
+    assert len(data.robots) == 80
+    for i, point in enumerate(sw.points):
+        rows = data.robots[data.robots["point"] == i]
+        assert_point_equals(rows, reference({"seed": 0, **point}, n=20, duration=8.0))
+    # noise mattered (else the bits would match trivially across noise levels)
+    a, b = (data.robots[data.robots["sensor.noise_std"] == v] for v in (0.0, 0.02))
+    assert not np.array_equal(a["x"].to_numpy(), b["x"].to_numpy())
+    # readable without fieldscout: a hive-partitioned Parquet dataset, and sweep.json says where things ran
+    plain = pd.read_parquet(tmp_path / "out" / "robots")
+    assert len(plain) == 80 and {"point", "K1", "sensor.noise_std", "robot", "path_length"} <= set(plain.columns)
+    info = json.loads((tmp_path / "out" / "sweep.json").read_text())
+    pids = {t["pid"] for t in info["tasks"].values()}
+    assert len(info["tasks"]) == 12 and info["complete"] and os.getpid() not in pids
+
+
+def test_interrupted_sweep_reruns_only_missing_partitions(client, tmp_path):
+    sw = load_text(sweep_text(n=12, per_task=6, duration=4.0), tmp_path)
+    total = len(sw.tasks())
+    seen = []
+
+    def stop_after_three(name):
+        seen.append(name)
+        if len(seen) == 3:
+            raise KeyboardInterrupt
+
+    with pytest.raises(KeyboardInterrupt):
+        fs.sweep(sw, out=tmp_path / "out", client=client, on_task=stop_after_three)
+    on_disk = sorted(
+        p.relative_to(tmp_path / "out" / "robots") for p in (tmp_path / "out" / "robots").rglob("*.parquet")
+    )
+    assert len(on_disk) == 3
+    info = json.loads((tmp_path / "out" / "sweep.json").read_text())
+    assert info["runs"][-1]["interrupted"] and not info["complete"]
+    again = fs.sweep(sw, out=tmp_path / "out", client=client)
+    assert (again.skipped, again.ran, again.complete) == (3, total - 3, True)
+    robots = fs.load_sweep(tmp_path / "out").robots
+    assert len(robots) == 4 * 12 and not robots.duplicated(["point", "robot"]).any()
+    third = fs.sweep(sw, out=tmp_path / "out", client=client)
+    assert (third.ran, third.skipped) == (0, total)
+
+
+def test_killed_worker_still_gives_complete_duplicate_free_dataset(client, tmp_path):
+    # tasks long enough (~1 s and more) that the kill lands inside one
+    sw = load_text(sweep_text(n=1500, per_task=750, duration=40.0, k1=(2.0,), noise=(0.02,), seeds=(0, 1)), tmp_path)
+    pids = client.run(os.getpid)
+    box = {}
+
+    def run():
+        box["report"] = fs.sweep(sw, out=tmp_path / "out", client=client)
+
+    t = threading.Thread(target=run)
+    t.start()
+    deadline = time.monotonic() + 120
+    while time.monotonic() < deadline and "killed" not in box:
+        busy = {w: keys for w, keys in client.processing().items() if keys}
+        if busy:
+            worker, keys = next(iter(busy.items()))
+            os.kill(pids[worker], signal.SIGKILL)
+            box["killed"], box["keys"] = pids[worker], keys
+        time.sleep(0.05)
+    t.join(timeout=300)
+    assert "killed" in box and not t.is_alive()
+    report = box["report"]
+    assert report.complete and report.ran == 4
+    robots = fs.load_sweep(tmp_path / "out").robots
+    assert len(robots) == 2 * 1500 and not robots.duplicated(["point", "robot"]).any()
+    info = json.loads((tmp_path / "out" / "sweep.json").read_text())
+    # a task that was on the killed worker ran to the end elsewhere
+    names = {k.split(f"{sw.spec_hash}-", 1)[1] for k in box["keys"]}
+    assert any(info["tasks"][n]["pid"] != box["killed"] for n in names)
+    rows = robots[robots["point"] == 1]
+    assert_point_equals(rows, reference({"seed": 1, "K1": 2.0, "sensor.noise_std": 0.02}, n=1500, duration=40.0))
+
+
+def test_sweep_file_errors_name_the_axis_and_its_line(tmp_path):
+    text = sweep_text().replace("sensor.noise_std =", "sensor.noise =")
+    with pytest.raises(ScenarioError, match=r"unknown axis 'sensor.noise'.*did you mean 'sensor.noise_std'") as err:
+        load_text(text, tmp_path)
+    assert err.value.line == text.splitlines().index("sensor.noise = [0.0, 0.02]") + 1
+    with pytest.raises(ScenarioError, match=r"unknown axis 'K3'.*let constant of the mission \(K1\)"):
+        load_text(sweep_text().replace("K1 = [1.0", "K3 = [1.0"), tmp_path)
+    bad = sweep_text(noise=(0.0, -1.0))
+    with pytest.raises(ScenarioError, match=r"sweep point 1 .*noise_std") as err:
+        load_text(bad, tmp_path)
+    assert err.value.line == bad.splitlines().index("sensor.noise_std = [0.0, -1.0]") + 1
+    typo = sweep_text().replace("robots_per_task", "robots_per_tsk")
+    with pytest.raises(ScenarioError, match=r"unknown key 'robots_per_tsk'.*did you mean 'robots_per_task'"):
+        load_text(typo, tmp_path)
+
+
+def test_failed_task_is_recorded_and_the_sweep_goes_on(client, tmp_path):
+    x = np.linspace(-2, 2, 41)
+    np.save(tmp_path / "bump.npy", np.exp(-(x[None, :] ** 2 + x[:, None] ** 2) / 2))
+    text = sweep_text(n=6, per_task=6, duration=2.0, k1=(2.0,), noise=(0.0,)).replace(
+        "seed = [0]", 'field = ["hills", { file = "bump.npy", extent = [-2, 2, -2, 2] }]'
+    )
+    sw = load_text(text, tmp_path)
+    (tmp_path / "bump.npy").rename(tmp_path / "gone.npy")  # as if a worker could not read it
+    report = fs.sweep(sw, out=tmp_path / "out", client=client)
+    assert report.ran == 1 and list(report.failed) == ["point=00001/part-00000"]
+    assert "bump.npy" in report.failed["point=00001/part-00000"] and not report.complete
+    data = fs.load_sweep(tmp_path / "out")
+    assert set(data.robots["field"]) == {"hills"} and "point=00001-part-00000" in data.failed
+    (tmp_path / "gone.npy").rename(tmp_path / "bump.npy")
+    again = fs.sweep(sw, out=tmp_path / "out", client=client)
+    assert (again.ran, again.skipped, again.complete) == (1, 1, True)
+    assert not fs.load_sweep(tmp_path / "out").failed
