@@ -69,12 +69,14 @@ def sweep(
     summary = axis_summary(data, metric)
     picture = plot_sweep(data, metric, out_dir / "sweep.png") if len(data.robots) else None
     out.json({"out": str(out_dir), "tasks": report.total, "ran": report.ran, "skipped": report.skipped,
-              "failed": report.failed, "seconds": report.seconds, "robots": int(len(data.robots)),
+              "failed": report.failed, "seconds": report.seconds,
+              "compute_seconds": report.compute_seconds, "robots": int(len(data.robots)),
               "metric": metric, "summary": _summary_json(summary), "picture": picture is not None})  # fmt: skip
     if out.talks:
-        rate = f", {report.robots / report.seconds:,.0f} robots/s" if report.ran and report.seconds else ""
+        rate = (f"; {report.robots / report.compute_seconds:,.0f} robots/s once the workers were warm"
+                if report.ran and report.compute_seconds else "")  # fmt: skip
         out.print(f"tasks: {report.ran} ran, {report.skipped} already done, {len(report.failed)} failed "
-                  f"({report.seconds:.1f} s{rate})")  # fmt: skip
+                  f"({report.seconds:.1f} s in all{rate})")  # fmt: skip
         if report.dashboard:
             out.print(f"dashboard was at {report.dashboard}")
         _print_summary(out, summary, metric)

@@ -35,7 +35,8 @@ class SweepReport:
     ran: int = 0
     skipped: int = 0
     failed: dict = field(default_factory=dict)  # task name -> error text
-    seconds: float = 0.0
+    seconds: float = 0.0  # the whole call, cluster start-up and warm-up included
+    compute_seconds: float = 0.0  # from the first task submitted to the last one received
     robots: int = 0
     dashboard: str | None = None
     interrupted: bool = False
@@ -151,8 +152,9 @@ def sweep(spec, *, out, client=None, scheduler: str | None = None, workers: int 
 
 
 def _dashboard(c) -> str | None:
+    """The dashboard's address, if the scheduler serves one (it needs bokeh)."""
     try:
-        return c.dashboard_link if c.cluster is None or c.cluster.dashboard_link else None
+        return c.dashboard_link if c.scheduler_info().get("services", {}).get("dashboard") else None
     except (AttributeError, KeyError):
         return None
 
@@ -170,7 +172,7 @@ def _run(c, sw: Sweep, todo, out: Path, info: dict, report: SweepReport, progres
     futures = c.map(run_task, todo, key=keys, retries=0)
     by_key = {f.key: t for f, t in zip(futures, todo, strict=True)}
     robots = sum(t.hi - t.lo for t in todo)
-    last_write = time.perf_counter()
+    t_submit = last_write = time.perf_counter()
     with SweepProgress(len(todo), robots, report.dashboard, enabled=progress) as bar:
         try:
             for fut in as_completed(futures):
@@ -192,6 +194,7 @@ def _run(c, sw: Sweep, todo, out: Path, info: dict, report: SweepReport, progres
                 info["tasks"][task.name] = {k: result[k] for k in ("host", "pid", "worker", "seconds",
                                                                    "agent_steps")} | {"status": "done"}  # fmt: skip
                 bar.advance(task.hi - task.lo)
+                report.compute_seconds = time.perf_counter() - t_submit
                 if on_task is not None:
                     on_task(task.name)
                 if time.perf_counter() - last_write > 2.0:  # what ran where, kept current for a kill
