@@ -17,8 +17,10 @@ Uncertainty of the centre (``sigma``) combines
   so this errs on the safe side).
 
 ``radius_bound = rho + 2 rms`` is a hard bound: a ring along which the reading is (nearly)
-constant encloses the extremum. An activation that never turned a full lap, or whose last lap does not look like a limit
-cycle (see `extremum_from_activation`), gives no extremum. (``converged=False`` marks inferred
+constant encloses the extremum. An activation whose last lap does not look like a limit cycle
+(see `extremum_from_activation`) gives no extremum; one that stopped on its ring before a full lap
+gives one from the arc it ran, ``converged=False``, its bound widened by the part of the ring not
+seen (`extremum_from_arc`); under half a ring, none. (``converged=False`` marks inferred
 points, such as the saddles of `fieldscout.mapping.topology`.)
 """
 
