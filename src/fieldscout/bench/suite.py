@@ -213,7 +213,8 @@ def _pick(names: list[str], fields, limit: int | None) -> list[str]:
 
 
 def recon_suite(suite: str = "catalogue", *, fields=None, limit: int | None = None, methods=METHODS,
-                start_seed: int = 0, seed: int = 0, workers: int = 2, progress=None, gp_params=None):
+                start_seed: int = 0, seed: int = 0, workers: int = 2, progress=None, gp_params=None,
+                keep: bool = False):
     """Run ``methods`` on the fields of ``suite`` in a pool of ``workers`` processes.
 
     Parameters
@@ -230,7 +231,8 @@ def recon_suite(suite: str = "catalogue", *, fields=None, limit: int | None = No
     workers : int
         Processes (1: in this process).
     progress : callable, optional
-        Called with ``(done, total, last_row)`` as each row arrives.
+        Called with ``(done, total, last_row)`` as each row arrives (with ``keep``, also with
+        ``partial=`` the table of the rows so far, to be saved by a run that may be killed).
     gp_params : GPSamplerParams, optional
         Settings of the GP sampler (its tuned defaults otherwise).
 
@@ -254,27 +256,36 @@ def recon_suite(suite: str = "catalogue", *, fields=None, limit: int | None = No
 
         raise ConfigurationError(f"unknown method {bad[0]!r}; the methods are {', '.join(METHODS)}")
     names = _pick(suite_fields(suite), fields, limit)
-    jobs = [(n, m) for n in names for m in methods]
+    # the quick rows first (the bars), so a run cut short still has them
+    jobs = [(n, m) for m in sorted(methods, key=QUICK_FIRST.index) for n in names]
+    order = {(n, m): i for i, (n, m) in enumerate((n, m) for n in names for m in methods)}
     rows = []
+
+    def table():
+        df = _ratios(pd.DataFrame(sorted(rows, key=lambda r: order[(r["field"], r["method"])])))
+        df.attrs.update(suite=suite, fields=names, start_seed=start_seed, seed=seed)
+        return df
+
+    def arrived(row):
+        rows.append(row)
+        if progress:
+            progress(len(rows), len(jobs), row, **({"partial": table()} if keep else {}))
+
     if workers <= 1:
         for n, m in jobs:
-            rows.append(run_one(n, m, start_seed, seed, gp_params))
-            if progress:
-                progress(len(rows), len(jobs), rows[-1])
+            arrived(run_one(n, m, start_seed, seed, gp_params))
     else:
         from concurrent.futures import ProcessPoolExecutor, as_completed
 
         with ProcessPoolExecutor(max_workers=workers) as pool:
             futs = [pool.submit(run_one, n, m, start_seed, seed, gp_params) for n, m in jobs]
             for f in as_completed(futs):
-                rows.append(f.result())
-                if progress:
-                    progress(len(rows), len(jobs), rows[-1])
-    order = {(n, m): i for i, (n, m) in enumerate(jobs)}
-    df = pd.DataFrame(sorted(rows, key=lambda r: order[(r["field"], r["method"])]))
-    df = _ratios(df)
-    df.attrs.update(suite=suite, fields=names, start_seed=start_seed, seed=seed)
-    return df
+                arrived(f.result())
+    return table()
+
+
+QUICK_FIRST = ("oracle", "lawnmower-rbf", "gp-adaptive", "lawnmower-samples", "reconnoitre-aggressive",
+               "reconnoitre-conservative")
 
 
 def _ratios(df):

@@ -164,22 +164,27 @@ def _suite(suite, fields, limit, methods, start_seed, seed, workers, out, quiet,
     if out is not None and not out.parent.exists():
         fail(f"the folder of --out ({out.parent}) does not exist.", 2)
     kw = dict(fields=fields, limit=limit, methods=tuple(methods or METHODS), start_seed=start_seed, seed=seed,
-              workers=workers)  # fmt: skip
+              workers=workers, keep=out is not None)  # fmt: skip
+    bar = None
+    if not (quiet or as_json):
+        bar = Progress(TextColumn("{task.description:<40}"), BarColumn(), MofNCompleteColumn(),
+                       TimeElapsedColumn(), console=Console(file=sys.stderr), transient=True)  # fmt: skip
+        task = bar.add_task(f"suite {suite}", total=None)
+
+    def progress(done, total, row, partial=None):
+        if bar is not None:
+            bar.update(task, total=total, completed=done, description=f"{row['field']}: {row['method']}")
+        if out is not None and partial is not None:  # a run killed later keeps the rows it measured
+            write_suite(partial, out)
+
     try:
-        if quiet or as_json:
-            df = recon_suite(suite, **kw)
-        else:
-            bar = Progress(TextColumn("{task.description:<40}"), BarColumn(), MofNCompleteColumn(),
-                           TimeElapsedColumn(), console=Console(file=sys.stderr), transient=True)  # fmt: skip
+        if bar is not None:
             with bar:
-                task = bar.add_task(f"suite {suite}", total=None)
-
-                def progress(done, total, row):
-                    bar.update(task, total=total, completed=done, description=f"{row['field']}: {row['method']}")
-
                 df = recon_suite(suite, progress=progress, **kw)
+        else:
+            df = recon_suite(suite, progress=progress, **kw)
     except KeyboardInterrupt:
-        fail("interrupted; nothing was written.", 130)
+        fail("interrupted; the rows measured so far are in --out (if given).", 130)
     if out is not None:
         write_suite(df, out)
     if as_json:
