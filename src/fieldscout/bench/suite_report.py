@@ -58,10 +58,13 @@ def suite_markdown(df) -> str:
     for _, r in df.iterrows():
         lines.append("| " + " | ".join(_fmt(r[c], 3 if c.startswith("ratio") else 4) for c in cols) + " |")
     lines += ["", "Summary over the fields run (ratios: median; inf = not every significant maximum found):", ""]
+    def na(v):
+        return _fmt(v, 3) or "n/a"
+
     for s in suite_summary(df):
-        lines.append(f"- {s['method']}: median path / lawnmower {_fmt(s['median_ratio_lawnmower'], 3)}, "
-                     f"/ gp {_fmt(s['median_ratio_gp'], 3)}; worst field {s['worst_field']} "
-                     f"({_fmt(s['worst_ratio_lawnmower'], 3)}); all maxima on {s['all_found_fields']}/{s['fields']} "
+        lines.append(f"- {s['method']}: median path / lawnmower {na(s['median_ratio_lawnmower'])}, "
+                     f"/ gp {na(s['median_ratio_gp'])}; worst field {s['worst_field'] or 'n/a'} "
+                     f"({na(s['worst_ratio_lawnmower'])}); all maxima on {s['all_found_fields']}/{s['fields']} "
                      f"fields; recall {s['recall']:.1%}; false claims {s['false_claim_rate']:.1%}"
                      + (f"; stopped by itself on {100 * s['self_stop_rate']:.0f}% "
                         f"({100 * s['self_stop_within_rate']:.0f}% before {STOP_WITHIN:g}x its last true maximum)"
