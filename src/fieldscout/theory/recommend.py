@@ -42,6 +42,7 @@ class IsolineRecommendation(Result):
     tube: IsolineTube
     rigorous_tube: IsolineTube
     bias: IsolineBias | None = None
+    max_turn_rate: float | None = None
 
     title = "isoline gains (follow)"
 
@@ -66,18 +67,44 @@ class IsolineRecommendation(Result):
         if not self.rigorous_tube.valid:
             out.append("the rigorous tube does not hold at this speed: lower it below "
                        f"{self.rigorous_tube.max_speed:.3g}")
+        if self.max_turn_rate is not None and self.speed * self.bounds.kappa_f_bar > self.max_turn_rate:
+            out.append(f"the tightest bend of the contour in the band needs a turn rate v kappa_f = "
+                       f"{self.speed * self.bounds.kappa_f_bar:.3g} rad/s, above the vehicle's {self.max_turn_rate:g}: "
+                       f"slow down below {self.max_turn_rate / self.bounds.kappa_f_bar:.3g}")  # fmt: skip
         return out
 
 
-def _field_range(fld: Field, n: int) -> tuple[float, float]:
-    X, Y = fld.bounds.grid(n)
+def _field_range(fld: Field, n: int, box=None) -> tuple[float, float]:
+    X, Y = (box or fld.bounds).grid(n)
     with np.errstate(invalid="ignore"):
         v = fld.value(np.stack([X, Y], -1))
     return float(np.nanmin(v)), float(np.nanmax(v))
 
 
+def _component_box(field: Field, level: float, start, box, n: int):
+    """The box of the level set's component nearest ``start`` (contourpy on an ``n x n`` grid
+    of ``box``), padded by 5% of its size and kept inside ``box``."""
+    import contourpy
+
+    from ..fields import Box
+
+    b = Box.of(box) or field.bounds
+    X, Y = b.grid(n)
+    with np.errstate(invalid="ignore"):
+        Z = field.value(np.stack([X, Y], -1))
+    lines = [ln for ln in contourpy.contour_generator(X, Y, np.ma.masked_invalid(Z)).lines(level) if len(ln) > 1]
+    if not lines:
+        raise ConfigurationError(f"recommend_isoline_gains: level {level:g} is not attained in the box {b}")
+    p = np.asarray(start, dtype=float)[:2]
+    near = min(lines, key=lambda ln: float(np.min(np.hypot(ln[:, 0] - p[0], ln[:, 1] - p[1]))))
+    lo, hi = near.min(axis=0), near.max(axis=0)
+    pad = 0.05 * float(np.hypot(*(hi - lo))) + 2.0 * max(b.width, b.height) / (n - 1)
+    return Box(max(b.xmin, lo[0] - pad), min(b.xmax, hi[0] + pad), max(b.ymin, lo[1] - pad), min(b.ymax, hi[1] + pad))
+
+
 def recommend_isoline_gains(field: Field, level: float, speed: float, band: float | None = None,
-                            *, K1: float | None = None, n: int = 401) -> IsolineRecommendation:
+                            *, K1: float | None = None, n: int = 401, box=None, start=None,
+                            max_turn_rate: float | None = None) -> IsolineRecommendation:
     """Gains for following ``f = level`` with the law (20), certified by Theorem 2.
 
     ``band`` is the half-width in field value of the band ``|f - level| <= band`` over which
@@ -88,11 +115,21 @@ def recommend_isoline_gains(field: Field, level: float, speed: float, band: floa
     K2 = 2 (the paper's choice); K1 maximises ``lambda_min(P)`` unless given. Both the paper's
     and the rigorous tube are reported. For a `Radial` field Corollary 1's circle ``r*`` and
     bias are included.
+
+    ``box`` restricts the bounds to a box; ``start`` (a point or pose) to the box of the level
+    set's component nearest it (so other contours of the same level elsewhere on a raster do
+    not weaken the bounds). With ``max_turn_rate`` the notes say when following the tightest
+    bend, ``v kappa_f_bar``, needs more than the vehicle can turn.
     """
     owner = "recommend_isoline_gains"
     fd = finite(owner, "level", level)
     v = positive(owner, "speed", speed)
-    lo, hi = _field_range(field, min(n, 201))
+    if start is not None:
+        box = _component_box(field, fd, start, box, min(n, 201))
+    from ..fields import Box
+
+    box = Box.of(box)
+    lo, hi = _field_range(field, min(n, 201), box)
     if not lo <= fd <= hi:
         raise ConfigurationError(
             f"{owner}: level {fd:g} is not attained: the field ranges over [{lo:.6g}, {hi:.6g}] "
@@ -103,14 +140,14 @@ def recommend_isoline_gains(field: Field, level: float, speed: float, band: floa
         # covers the motion (capped at 10% of the field's range, halved off critical points).
         w = min(0.5 * math.pi * v, 0.1 * (hi - lo))
         for _ in range(20):
-            bnd = bounds(field, LevelBand.around(fd, w), n=n)
+            bnd = bounds(field, LevelBand.around(fd, w, box), n=n)
             if bnd.critical_free:
                 break
             w *= 0.5
     else:
         w = positive(owner, "band", band)
-        bnd = bounds(field, LevelBand.around(fd, w), n=n)
-    region = LevelBand.around(fd, w)
+        bnd = bounds(field, LevelBand.around(fd, w, box), n=n)
+    region = LevelBand.around(fd, w, box)
     if not bnd.critical_free:
         raise ConfigurationError(
             f"{owner}: the band |f - {fd:g}| <= {w:g} holds a critical point "
@@ -122,7 +159,9 @@ def recommend_isoline_gains(field: Field, level: float, speed: float, band: floa
     bias = isoline_bias(field, fd, tube.K1, tube.K2, v) if isinstance(field, Radial) else None
     return IsolineRecommendation(level=fd, speed=v, K1=tube.K1, K2=tube.K2,
                                  band_low=region.low, band_high=region.high, bounds=bnd,
-                                 tube=tube, rigorous_tube=rig, bias=bias)
+                                 tube=tube, rigorous_tube=rig, bias=bias,
+                                 max_turn_rate=None if max_turn_rate is None else
+                                 positive(owner, "max_turn_rate", max_turn_rate))  # fmt: skip
 
 
 @dataclass(frozen=True)
