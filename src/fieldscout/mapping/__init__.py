@@ -8,6 +8,7 @@ from .extrema import Extremum, distinct, fit_circle
 from .isolines import MappedIsoline
 from .map import Map, build_map
 from .metrics import critical_points, isoline_hausdorff, match, persistence, swath_coverage, true_contours
+from .posterior import Posterior
 from .reconstruct import GridMap, Samples, reconstruct
 from .topology import Cell, Topology, build_topology
 
@@ -21,6 +22,7 @@ __all__ = [
     "Samples",
     "GridMap",
     "reconstruct",
+    "Posterior",
     "Topology",
     "Cell",
     "build_topology",

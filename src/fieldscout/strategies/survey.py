@@ -1,0 +1,379 @@
+"""`survey`: find the extrema of an unknown field, deciding every move from the map.
+
+The map-driven reconnaissance (issue 14's redesign of `reconnoitre`, which it is meant to
+replace once the benchmark has judged it). The robot knows nothing of the field. What it has
+read so far is its *map*: a Gaussian-process posterior of the readings
+(`fieldscout.mapping.Posterior`: a mean and a standard deviation at every node of a grid over
+the domain). One loop, each turn one move:
+
+1. **Begin.** Find which way is up on a short arc and climb to the first maximum
+   (`Scout.acquire`, `Scout.climb`: the ascent law, its gain retuned from the readings, ringing
+   on the limit cycle of Corollary 3 around the top, whose centre is claimed).
+2. **Read the map.** Fit the posterior to every reading so far.
+3. **Candidates**: extrema the map is sure of that no climb has confirmed. A local maximum of
+   the posterior mean, off the grid's rim (on the rim the domain cuts the field), whose
+   persistence in the mean is at least half the least persistence sought ``delta``
+   (`Settings.min_persistence` of the range read) and at least ``z`` posterior standard
+   deviations there (`Settings.z_miss`), and that no claimed maximum explains (none within
+   `Settings.explained_within` correlation lengths of the map).
+4. **Leads**: where the map still allows an undiscovered maximum. A peak of the upper bound
+   ``mean + z sd`` whose persistence is at least ``delta`` and that no claim explains: an
+   unread region, or a rise the readings only brushed.
+5. **Move** to the candidate or lead with the most persistence per unit of path (the turn to
+   face it on the ascent circle, then the straight run). A lead is run through (half a
+   correlation length past it); a candidate is run at, then climbed to from there.
+6. **Stop** when no candidate and no lead is left: no undiscovered maximum of persistence
+   ``delta`` remains at the risk ``z``. The result says so (``reason="complete"``), or why it
+   stopped before (``"budget"``).
+
+``conservative`` and ``aggressive`` are two settings of this one algorithm (`VARIANTS`): how
+much risk of a miss it accepts for path (``z``). ``find="min"`` looks for minima the same way
+(lower bound ``mean - z sd``, descents). Every move is a mission of the language: a run is an
+ascent with negligible gains (a straight line), a turn an ascent (counter-clockwise) or an
+isoline atom toward a far level (clockwise) at a steady rate, a climb the ascent law.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from ..errors import ConfigurationError, did_you_mean
+from ..fields import Box
+from ..mapping import build_map
+from ..mapping.metrics import persistence
+from ..mapping.posterior import Posterior
+from ..mapping.reconstruct import GridMap, Samples
+from ._mission_text import near_any
+from ._moves import Found, Scout, new_scout
+from .result import StrategyResult
+
+__all__ = ["survey", "Settings", "VARIANTS"]
+
+
+@dataclass(frozen=True)
+class Settings:
+    """How a reconnaissance weighs path against the risk of a miss (every number named, with
+    its unit and why)."""
+
+    z_miss: float
+    """[posterior standard deviations] the run stops when an undiscovered extremum of the least
+    persistence would have to stand this many standard deviations above the map everywhere: the
+    risk of a miss it accepts"""
+    min_persistence: float = 0.05
+    """[fraction of the range read] the least persistence of an extremum sought"""
+    explained_within: float = 0.5
+    """[correlation lengths of the map] a candidate this near a claimed extremum is that
+    extremum: two extrema of a smooth field lie about a correlation length apart or more"""
+    grid: int = 41
+    """[nodes per side] the decision grid of the map: finer than a correlation length"""
+    climb_path: float = 1.0
+    """[domain diagonals] the most path one climb may take"""
+
+
+VARIANTS = {
+    "conservative": Settings(z_miss=3.0),
+    "aggressive": Settings(z_miss=2.0),
+}
+
+
+#: runs through one lead after which it is dropped (a lead the runs do not resolve lies where
+#: the robot cannot read: past the domain's margin, in a no-data hole)
+RUNS_PER_LEAD = 2
+
+FIND = {"max": ("max",), "min": ("min",), "both": ("max", "min")}
+
+
+@dataclass
+class Candidate:
+    """An extremum the map sees and no climb has confirmed."""
+
+    xy: np.ndarray
+    kind: str
+    value: float
+    persistence: float
+
+
+@dataclass
+class ReconState:
+    """What the run knows between moves."""
+
+    scout: Scout
+    settings: Settings
+    box: Box
+    posterior: GridMap | None = None
+    fitted: Posterior | None = None
+    kinds: tuple[str, ...] = ("max",)
+    delta: float = math.inf
+    """the least persistence sought, in the field's units"""
+    tried: list[tuple[np.ndarray, str]] = field(default_factory=list)
+    """points (and kinds) from which a confirmation climb already left (each is not tried again)"""
+    moves: list[dict] = field(default_factory=list)
+    leads_run: list[np.ndarray] = field(default_factory=list)
+    reason: str = "budget"
+    message: str = ""
+
+
+def survey(field, *, start, domain=None, budget: float | None = None, variant: str = "conservative",
+                vehicle=None, sensor=None, seed=None, rho: float | None = None, settings: Settings | None = None,
+                find: str = "max", estimator=None) -> StrategyResult:
+    """Find the extrema of an unknown field in ``domain`` (see the module doc).
+
+    Parameters
+    ----------
+    field : Field
+        The field; the robot only reads it through its sensor.
+    start : (x, y, theta)
+        Where the robot starts.
+    domain : (xmin, xmax, ymin, ymax), optional
+        The region to reconnoitre (default: the field's bounds).
+    budget : float, optional
+        The most path the robot may travel (default 60 domain diagonals).
+    variant : {"conservative", "aggressive"}
+        The risk of a miss accepted for path (`VARIANTS`).
+    vehicle, sensor, seed
+        The `Unicycle`, the `PointSensor` and the seed of the sensor streams.
+    rho : float, optional
+        Ring radius ``v/K1`` of the ascent law (default 1/150 of the domain's diagonal, at least
+        1.25 minimum turn radii).
+    settings : Settings, optional
+        Overrides the variant's settings.
+    find : {"max", "min", "both"}
+        Which extrema to find.
+
+    Returns
+    -------
+    StrategyResult
+        ``maxima``/``minima`` (the ring centres of confirming climbs), ``found_at``, the
+        trajectory and map; ``params["reason"]`` is ``"complete"`` when the stopping rule ended
+        the run, ``"budget"`` otherwise; ``params["message"]`` says it in a sentence;
+        ``params["posterior"]`` is the last map (`GridMap` with ``std``).
+
+    Examples
+    --------
+    >>> import fieldscout as fs
+    >>> from fieldscout.strategies import survey
+    >>> r = survey(fs.fields.load("twin-peaks"), start=(0.3, 1.2, 0.0), budget=60,
+    ...                 vehicle=fs.Unicycle(speed=0.25, max_turn_rate=6.0))
+    >>> len(r.maxima) >= 2
+    True
+    """
+    if variant not in VARIANTS:
+        raise ConfigurationError(f"variant must be 'conservative' or 'aggressive', got {variant!r}"
+                                 f"{did_you_mean(str(variant), VARIANTS)}")
+    cfg = settings if settings is not None else VARIANTS[variant]
+    box, robot, S = new_scout(field, start=start, domain=domain, budget=budget, diagonals=60.0, vehicle=vehicle,
+                              sensor=sensor, seed=seed, rho=rho, estimator=estimator, catch_falls=True)
+    if find not in FIND:
+        raise ConfigurationError(f"find must be one of {', '.join(map(repr, FIND))}, got {find!r}"
+                                 f"{did_you_mean(str(find), FIND)}")
+    st = ReconState(S, cfg, box, kinds=FIND[find])
+    _begin(st)
+    while not S.done:
+        _read_map(st)
+        if st.posterior is None:
+            break
+        cands = _candidates(st)
+        leads = _leads(st)
+        if not cands and not leads:
+            st.reason = "complete"
+            st.message = (f"no undiscovered extremum of persistence {cfg.min_persistence:.0%} of the range read "
+                          f"remains: no peak of the map's {cfg.z_miss:g}-sigma bounds is left unexplained")
+            break
+        target = max(cands + leads, key=lambda c: c.persistence / (_cost(S, c.xy) + S.rho))
+        if any(target is c for c in cands):
+            _confirm(st, target)
+        else:
+            _run_to(st, _through(st, target.xy), note=f"explore {target.kind} lead")
+            st.leads_run.append(target.xy)
+    if st.reason != "complete":
+        st.message = f"the {st.reason} ran out before the map ruled out an undiscovered extremum"
+    traj = robot.trajectory()
+    m = build_map(traj, domain=box)
+    m.meta.update(strategy="survey", variant=variant)
+    return StrategyResult(
+        name=f"survey-{variant}", maxima=_xy(S.maxima), minima=_xy(S.minima), path_length=robot.path_length,
+        duration=robot.t, trajectory=traj, map=m, log=robot.log,
+        found_at={"max": np.array([f.path for f in S.maxima]), "min": np.array([f.path for f in S.minima])},
+        params={"variant": variant, "settings": cfg, "rho": S.rho, "budget": robot.budget, "reason": st.reason,
+                "message": st.message, "posterior": st.posterior, "moves": st.moves},
+    )  # fmt: skip
+
+
+# --- phases -------------------------------------------------------------------------------------
+
+
+def _begin(st: ReconState) -> None:
+    """Which way is up, on a short arc; then the first climb."""
+    S = st.scout
+    up = st.kinds[0] == "max"
+    S.acquire(up)
+    if not S.done:
+        status, _ = S.climb(up, max_path=st.settings.climb_path * st.box.diagonal, note="first climb")
+        st.moves.append({"move": "climb", "status": status, "path": S.path})
+
+
+def _readings(S: Scout) -> Samples:
+    pts = np.vstack([p.points for p in S.r.parts]) if S.r.parts else np.zeros((0, 2))
+    Y = np.concatenate([p.Y for p in S.r.parts]) if S.r.parts else np.zeros(0)
+    t = np.arange(len(Y), dtype=float)
+    ok = np.isfinite(Y)
+    return Samples(pts[ok], Y[ok], t[ok], S.r.sensor.noise_std)
+
+
+def _read_map(st: ReconState) -> None:
+    """The posterior of every reading so far, and the standard deviation that rules out an
+    undiscovered extremum of the least persistence sought."""
+    S = st.scout
+    samples = _readings(S)
+    if len(samples) < 8 or not (S.y_hi > S.y_lo):
+        st.posterior = None
+        return
+    st.fitted = Posterior.fit(samples, st.box, previous=st.fitted)
+    st.posterior = st.fitted.grid(st.settings.grid)
+    st.delta = st.settings.min_persistence * (S.y_hi - S.y_lo)
+
+
+def _length_scale(st: ReconState) -> float:
+    """The map's correlation length (its kernel's)."""
+    return st.fitted.length_scale
+
+
+def _interior(g: GridMap, flat_i: int) -> tuple[int, int] | None:
+    """``(j, i)`` of a grid node off the grid's rim, else None: on the rim the domain cuts the
+    field, and a peak there is the domain's, not the field's."""
+    j, i = divmod(int(flat_i), len(g.x))
+    return (j, i) if 0 < i < len(g.x) - 1 and 0 < j < len(g.y) - 1 else None
+
+
+def _explained(st: ReconState, xy, kind: str) -> bool:
+    """Is ``xy`` within reach of a claimed extremum of its kind, or of a point a confirming climb
+    already left from?"""
+    S, cfg = st.scout, st.settings
+    r = max(cfg.explained_within * _length_scale(st), 4.0 * S.rho)
+    pts = [f.xy for f in S.known(kind)] + [t for t, k in st.tried if k == kind]
+    return any(math.hypot(*(p - xy)) < r for p in pts)
+
+
+def _candidates(st: ReconState) -> list[Candidate]:
+    """Extrema the map is sure of that no claim explains: local extrema of the posterior mean
+    whose persistence is at least half the least persistence sought and ``z_miss`` standard
+    deviations there."""
+    g, cfg = st.posterior, st.settings
+    out = []
+    for kind in st.kinds:
+        for flat_i, p in persistence(g.Z, kind).items():
+            ji = _interior(g, flat_i)
+            if ji is None or not (p >= max(0.5 * st.delta, cfg.z_miss * g.std[ji])):
+                continue
+            xy = np.array([g.x[ji[1]], g.y[ji[0]]])
+            if not _explained(st, xy, kind):
+                out.append(Candidate(xy, kind, float(g.Z[ji]), float(p)))
+    return out
+
+
+def _leads(st: ReconState) -> list[Candidate]:
+    """Where the map still allows an undiscovered extremum: peaks of the upper bound
+    ``mean + z sd`` (pits of the lower bound, for minima) with persistence at least the least
+    persistence sought, that no claim or candidate explains."""
+    g, cfg = st.posterior, st.settings
+    out = []
+    for kind in st.kinds:
+        s = 1.0 if kind == "max" else -1.0
+        bound = g.Z + s * cfg.z_miss * g.std
+        for flat_i, p in persistence(bound, kind).items():
+            j, i = divmod(int(flat_i), len(g.x))
+            if not p >= st.delta:
+                continue
+            xy = np.array([g.x[i], g.y[j]])
+            r = max(cfg.explained_within * _length_scale(st), 4.0 * st.scout.rho)
+            if sum(math.hypot(*(q - xy)) < r for q in st.leads_run) >= RUNS_PER_LEAD:
+                continue  # run through as often as it is worth: what is left there cannot be read better
+            if not _explained(st, xy, kind):
+                out.append(Candidate(xy, kind, float(bound[j, i]), float(p)))
+    return out
+
+
+def _confirm(st: ReconState, c: Candidate) -> None:
+    """Run at a candidate, then climb (descend) from there to the extremum it stands for."""
+    S = st.scout
+    st.tried.append((c.xy, c.kind))
+    up = c.kind == "max"
+    if _distance(S, c.xy) > 2.0 * S.rho:
+        _run_to(st, c.xy, note=f"to {c.kind} candidate", stop_within=2.0 * S.rho)
+    if S.done:
+        return
+    _aim_from_map(st, up)
+    status, f = S.climb(up, max_path=st.settings.climb_path * st.box.diagonal, note=f"confirm {c.kind}")
+    st.moves.append({"move": "climb", "kind": c.kind, "status": status, "path": S.path,
+                     "candidate": c.xy.tolist()})  # fmt: skip
+
+
+def _aim_from_map(st: ReconState, up: bool) -> None:
+    """Seed the climb's first gain with the slope the map gives where the robot stands: the
+    climb then turns the short way up (`Scout.climb` reads the scout's ``_g0`` and ``M``)."""
+    S, g = st.scout, st.posterior
+    if g is None:
+        return
+    x, y, _ = S.r.pose
+    i = int(np.clip(np.searchsorted(g.x, x), 1, len(g.x) - 1))
+    j = int(np.clip(np.searchsorted(g.y, y), 1, len(g.y) - 1))
+    gx = (g.Z[j, i] - g.Z[j, i - 1]) / (g.x[i] - g.x[i - 1])
+    gy = (g.Z[j, i] - g.Z[j - 1, i]) / (g.y[j] - g.y[j - 1])
+    M = math.hypot(gx, gy)
+    if math.isfinite(M) and M > (S.m_floor or 0.0):
+        S._g0 = np.array([gx, gy])
+        S.M = M
+
+
+def _run_to(st: ReconState, point, *, note: str, stop_within: float | None = None) -> None:
+    """Turn the short way to face ``point``, then run straight at it (an ascent with negligible
+    gains) until within ``stop_within`` (default rho) of it, or out of the domain."""
+    S = st.scout
+    x, y, th = S.r.pose
+    px, py = float(point[0]), float(point[1])
+    S.turn((math.atan2(py - y, px - x) - th + math.pi) % (2.0 * math.pi) - math.pi, note="turn")
+    if S.done:
+        return
+    x, y, _ = S.r.pose
+    d = math.hypot(px - x, py - y)
+    T = d / S.v
+    if T > 2 * S.r.dt:
+        inside = S.r.domain.contains_xy(x, y)
+        until = [near_any([(px, py)], stop_within or S.rho)] + (["left_domain"] if inside else [])
+        part = S.r.run(f"ascend(K1=1e-9, K2=1e-9) until {' or '.join(until)}", [{"kind": "transit"}],
+                       within=T + 2 * S.r.dt, note=note)  # fmt: skip
+        if part is not None:
+            S._seen(part)
+    st.moves.append({"move": "run", "to": [px, py], "path": S.path, "note": note})
+
+
+def _cost(S: Scout, xy) -> float:
+    """Path to reach ``xy``: the turn to face it (on the ascent circle) and the straight run."""
+    x, y, th = S.r.pose
+    turn = abs((math.atan2(xy[1] - y, xy[0] - x) - th + math.pi) % (2.0 * math.pi) - math.pi)
+    return _distance(S, xy) + turn * S.rho
+
+
+def _through(st: ReconState, xy):
+    """A point past ``xy`` on the line from the robot, by half a correlation length (the run
+    crosses the lead instead of stopping on it), kept inside the domain."""
+    S, b = st.scout, st.box
+    x, y, _ = S.r.pose
+    d = max(_distance(S, xy), 1e-12)
+    ext = 0.5 * _length_scale(st)
+    px, py = xy[0] + (xy[0] - x) / d * ext, xy[1] + (xy[1] - y) / d * ext
+    m = 2.0 * S.rho
+    return (float(np.clip(px, b.xmin + m, b.xmax - m)), float(np.clip(py, b.ymin + m, b.ymax - m)))
+
+
+def _distance(S: Scout, xy) -> float:
+    x, y, _ = S.r.pose
+    return math.hypot(float(xy[0]) - x, float(xy[1]) - y)
+
+
+def _xy(found: list[Found]) -> np.ndarray:
+    return np.array([f.xy for f in found]).reshape(-1, 2)
+

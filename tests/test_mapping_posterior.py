@@ -1,0 +1,42 @@
+"""The Gaussian-process posterior of readings: a mean that interpolates, a deviation that knows
+where the readings were."""
+
+from __future__ import annotations
+
+import numpy as np
+
+from fieldscout.mapping import Samples
+from fieldscout.mapping.posterior import Posterior
+
+
+def _samples(P, f):
+    return Samples(P, f(P), np.arange(len(P), dtype=float))
+
+
+def f(P):
+    return np.sin(2.0 * P[:, 0]) * np.cos(1.5 * P[:, 1])
+
+
+def test_mean_interpolates_and_deviation_is_small_where_read():
+    P = np.random.default_rng(1).uniform(-1, 1, (400, 2))
+    g = Posterior.fit(_samples(P, f), (-1, 1, -1, 1)).grid(31)
+    truth = f(g.points.reshape(-1, 2)).reshape(g.Z.shape)
+    assert np.max(np.abs(g.Z - truth)) < 0.02
+    assert np.max(g.std) < 0.02
+
+
+def test_deviation_grows_away_from_the_readings():
+    P = np.random.default_rng(2).uniform(-1, 0, (300, 2)) * [1, 2] + [0, 1]  # the left half only
+    post = Posterior.fit(_samples(P, f), (-1, 1, -1, 1))
+    mean, sd = post.predict([[-0.5, 0.0], [0.5, 0.0], [0.95, 0.0]])
+    assert sd[0] < sd[1] < sd[2] and sd[2] > 10.0 * sd[0]
+
+
+def test_refits_only_once_the_readings_have_grown():
+    rng = np.random.default_rng(3)
+    P = rng.uniform(-1, 1, (200, 2))
+    first = Posterior.fit(_samples(P, f), (-1, 1, -1, 1))
+    more = Posterior.fit(_samples(np.vstack([P, rng.uniform(-1, 1, (20, 2))]), f), (-1, 1, -1, 1), previous=first)
+    assert more.n_fit == first.n_fit and more.length_scale == first.length_scale
+    grown = Posterior.fit(_samples(np.vstack([P, rng.uniform(-1, 1, (200, 2))]), f), (-1, 1, -1, 1), previous=first)
+    assert grown.n_fit > first.n_fit
