@@ -93,5 +93,5 @@ def test_survey_finds_both_tops_and_says_it_is_done():
     tops = np.array([(-0.8, 0.3), (0.9, -0.4)])
     d = np.min(np.hypot(*(r.maxima[:, None, :] - tops[None]).transpose(2, 0, 1)), axis=0)
     assert np.all(d < eps), r.maxima
-    assert r.params["reason"] == "complete", r.params["message"]
+    assert r.reason == "complete", r.message
     assert r.path_length < 120.0

@@ -15,7 +15,6 @@ function, without the sensor's noise) on an ``n x n`` grid as a `GridMap`.
 
 from __future__ import annotations
 
-
 import warnings
 from dataclasses import dataclass
 

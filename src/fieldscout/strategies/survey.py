@@ -46,7 +46,6 @@ from ..mapping import build_map
 from ..mapping.metrics import persistence
 from ..mapping.posterior import Posterior
 from ..mapping.reconstruct import GridMap, Samples
-from ._mission_text import near_any
 from ._moves import Found, Scout, new_scout
 from .result import StrategyResult
 
@@ -147,9 +146,9 @@ def survey(field, *, start, domain=None, budget: float | None = None, variant: s
     -------
     StrategyResult
         ``maxima``/``minima`` (the ring centres of confirming climbs), ``found_at``, the
-        trajectory and map; ``params["reason"]`` is ``"complete"`` when the stopping rule ended
-        the run, ``"budget"`` otherwise; ``params["message"]`` says it in a sentence;
-        ``params["posterior"]`` is the last map (`GridMap` with ``std``).
+        trajectory and map; ``reason`` is ``"complete"`` when the stopping rule ended the run,
+        else ``"budget"`` or why the robot stopped (``"no_data"``...); ``message`` says it in a
+        sentence; ``params["posterior"]`` is the last map (`GridMap` with ``std``).
 
     Examples
     --------
@@ -189,7 +188,8 @@ def survey(field, *, start, domain=None, budget: float | None = None, variant: s
             _run_to(st, _through(st, target.xy), note=f"explore {target.kind} lead")
             st.leads_run.append(target.xy)
     if st.reason != "complete":
-        st.message = f"the {st.reason} ran out before the map ruled out an undiscovered extremum"
+        st.message = "the map had not yet ruled out an undiscovered extremum"
+    reason, message = robot.outcome(st.reason, st.message)
     traj = robot.trajectory()
     m = build_map(traj, domain=box)
     m.meta.update(strategy="survey", variant=variant)
@@ -197,8 +197,9 @@ def survey(field, *, start, domain=None, budget: float | None = None, variant: s
         name=f"survey-{variant}", maxima=_xy(S.maxima), minima=_xy(S.minima), path_length=robot.path_length,
         duration=robot.t, trajectory=traj, map=m, log=robot.log,
         found_at={"max": np.array([f.path for f in S.maxima]), "min": np.array([f.path for f in S.minima])},
-        params={"variant": variant, "settings": cfg, "rho": S.rho, "budget": robot.budget, "reason": st.reason,
-                "message": st.message, "posterior": st.posterior, "moves": st.moves},
+        params={"variant": variant, "settings": cfg, "rho": S.rho, "budget": robot.budget,
+                "posterior": st.posterior, "moves": st.moves},
+        reason=reason, message=message,
     )  # fmt: skip
 
 
@@ -302,7 +303,7 @@ def _confirm(st: ReconState, c: Candidate) -> None:
     st.tried.append((c.xy, c.kind))
     up = c.kind == "max"
     if _distance(S, c.xy) > 2.0 * S.rho:
-        _run_to(st, c.xy, note=f"to {c.kind} candidate", stop_within=2.0 * S.rho)
+        _run_to(st, c.xy, note=f"to {c.kind} candidate")
     if S.done:
         return
     _aim_from_map(st, up)
@@ -328,25 +329,15 @@ def _aim_from_map(st: ReconState, up: bool) -> None:
         S.M = M
 
 
-def _run_to(st: ReconState, point, *, note: str, stop_within: float | None = None) -> None:
-    """Turn the short way to face ``point``, then run straight at it (an ascent with negligible
-    gains) until within ``stop_within`` (default rho) of it, or out of the domain."""
+def _run_to(st: ReconState, point, *, note: str) -> None:
+    """Turn the short way to face ``point``, then run straight at it (`Scout.head_to`: an ascent
+    with negligible gains) until within rho of it, or out of the domain."""
     S = st.scout
     x, y, th = S.r.pose
     px, py = float(point[0]), float(point[1])
     S.turn((math.atan2(py - y, px - x) - th + math.pi) % (2.0 * math.pi) - math.pi, note="turn")
-    if S.done:
-        return
-    x, y, _ = S.r.pose
-    d = math.hypot(px - x, py - y)
-    T = d / S.v
-    if T > 2 * S.r.dt:
-        inside = S.r.domain.contains_xy(x, y)
-        until = [near_any([(px, py)], stop_within or S.rho)] + (["left_domain"] if inside else [])
-        part = S.r.run(f"ascend(K1=1e-9, K2=1e-9) until {' or '.join(until)}", [{"kind": "transit"}],
-                       within=T + 2 * S.r.dt, note=note)  # fmt: skip
-        if part is not None:
-            S._seen(part)
+    if not S.done:
+        S.head_to((px, py), max_path=math.hypot(px - x, py - y) + 2.0 * S.rho, note=note)
     st.moves.append({"move": "run", "to": [px, py], "path": S.path, "note": note})
 
 
