@@ -12,8 +12,8 @@ from fieldscout.errors import ConfigurationError
 from fieldscout.fields.mixture import GaussianMixture
 from fieldscout.mapping import Extremum, Samples
 from fieldscout.mapping.posterior import Posterior
-from fieldscout.strategies import survey as survey_mod
 from fieldscout.strategies._moves import Found, new_scout
+from fieldscout.strategies.survey import VARIANTS, ReconState, _candidates, _leads, survey
 
 BOX = (-2.0, 2.0, -2.0, 2.0)
 TWO = GaussianMixture([(-0.8, 0.3), (0.9, -0.4)], [0.35, 0.4], [1.0, 0.8], bounds=BOX)
@@ -23,7 +23,7 @@ def _state(field, points, *, kinds=("max",)):
     """A survey state whose map is the posterior of exact readings at ``points``."""
     box, robot, S = new_scout(field, start=(0.0, 0.0, 0.0), domain=BOX, budget=None, diagonals=10.0, vehicle=None,
                               sensor=None, seed=0, rho=None, estimator=None)  # fmt: skip
-    st = survey_mod.ReconState(S, survey_mod.VARIANTS["conservative"], box, kinds=kinds)
+    st = ReconState(S, VARIANTS["conservative"], box, kinds=kinds)
     vals = field.value(points)
     S.y_lo, S.y_hi = float(vals.min()), float(vals.max())
     st.fitted = Posterior.fit(Samples(points, vals, np.arange(len(vals), dtype=float)), box)
@@ -39,15 +39,15 @@ def _lanes(spacing, xmax=2.0):
 
 
 def _claim(S, xy):
-    S.maxima.append(Found(Extremum(float(xy[0]), float(xy[1]), 1.0, "max"), 0.0))
+    S.maxima.append(Found(Extremum(float(xy[0]), float(xy[1]), "max", 1.0, 0.0, 0.0), 0.0))
 
 
 def test_a_candidate_is_a_peak_the_map_sees_that_no_claim_explains():
     st, S = _state(TWO, _lanes(0.25))
-    cands = survey_mod._candidates(st)
+    cands = _candidates(st)
     assert sorted(np.round([c.xy[0] for c in cands])) == [-1.0, 1.0]  # both bumps, none else
     _claim(S, (-0.8, 0.3))
-    (c,) = survey_mod._candidates(st)
+    (c,) = _candidates(st)
     assert math.hypot(c.xy[0] - 0.9, c.xy[1] + 0.4) < 0.15  # within a grid cell of the other top
 
 
@@ -55,39 +55,39 @@ def test_leads_mark_what_the_readings_have_not_ruled_out():
     # only the left half read: the right half may hold anything, so it holds a lead
     st, S = _state(TWO, _lanes(0.25, xmax=0.0))
     _claim(S, (-0.8, 0.3))
-    leads = survey_mod._leads(st)
+    leads = _leads(st)
     assert leads and all(ld.xy[0] > 0.0 for ld in leads)
     # all of it read and both tops claimed: nothing left to look for
     st, S = _state(TWO, _lanes(0.25))
     _claim(S, (-0.8, 0.3))
     _claim(S, (0.9, -0.4))
-    assert survey_mod._candidates(st) == [] and survey_mod._leads(st) == []
+    assert _candidates(st) == [] and _leads(st) == []
 
 
 def test_the_domain_rim_holds_no_candidate():
     plane = fs.fields.Expression("x + 0.5 * y", bounds=BOX)
     st, _ = _state(plane, _lanes(0.5))
-    assert survey_mod._candidates(st) == []  # the top corner is the domain's, not the field's
+    assert _candidates(st) == []  # the top corner is the domain's, not the field's
 
 
 def test_a_lead_run_through_twice_is_dropped():
     st, S = _state(TWO, _lanes(0.25, xmax=0.0))
     _claim(S, (-0.8, 0.3))
-    lead = max(survey_mod._leads(st), key=lambda c: c.persistence)
+    lead = max(_leads(st), key=lambda c: c.persistence)
     st.leads_run += [lead.xy, lead.xy]
-    assert all(math.hypot(*(c.xy - lead.xy)) > 1e-9 for c in survey_mod._leads(st))
+    assert all(math.hypot(*(c.xy - lead.xy)) > 1e-9 for c in _leads(st))
 
 
 def test_bad_choices_are_named():
     with pytest.raises(ConfigurationError, match="variant"):
-        survey_mod.survey(TWO, start=(0, 0, 0), variant="reckless", budget=1)
+        survey(TWO, start=(0, 0, 0), variant="reckless", budget=1)
     with pytest.raises(ConfigurationError, match="find"):
-        survey_mod.survey(TWO, start=(0, 0, 0), find="maxima", budget=1)
+        survey(TWO, start=(0, 0, 0), find="maxima", budget=1)
 
 
 @pytest.mark.slow
 def test_survey_finds_both_tops_and_says_it_is_done():
-    r = survey_mod.survey(TWO, start=(0.0, -1.5, 0.0), domain=BOX, vehicle=fs.Unicycle(speed=0.25, max_turn_rate=6.0),
+    r = survey(TWO, start=(0.0, -1.5, 0.0), domain=BOX, vehicle=fs.Unicycle(speed=0.25, max_turn_rate=6.0),
                           seed=1, budget=120.0)  # fmt: skip
     eps = math.hypot(4.0, 4.0) / 200.0
     tops = np.array([(-0.8, 0.3), (0.9, -0.4)])
