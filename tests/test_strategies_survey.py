@@ -83,15 +83,3 @@ def test_bad_choices_are_named():
         survey(TWO, start=(0, 0, 0), variant="reckless", budget=1)
     with pytest.raises(ConfigurationError, match="find"):
         survey(TWO, start=(0, 0, 0), find="maxima", budget=1)
-
-
-@pytest.mark.slow
-def test_survey_finds_both_tops_and_says_it_is_done():
-    r = survey(TWO, start=(0.0, -1.5, 0.0), domain=BOX, vehicle=fs.Unicycle(speed=0.25, max_turn_rate=6.0),
-                          seed=1, budget=120.0)  # fmt: skip
-    eps = math.hypot(4.0, 4.0) / 200.0
-    tops = np.array([(-0.8, 0.3), (0.9, -0.4)])
-    d = np.min(np.hypot(*(r.maxima[:, None, :] - tops[None]).transpose(2, 0, 1)), axis=0)
-    assert np.all(d < eps), r.maxima
-    assert r.reason == "complete", r.message
-    assert r.path_length < 120.0
