@@ -7,7 +7,7 @@ import math
 import numpy as np
 
 import fieldscout as fs
-from fieldscout.mdl.executive import Event
+from fieldscout.trajectory import Event
 
 
 def synthetic(points, kind="follow", level=None, dt=0.02, field=None, extra_meta=None):
@@ -22,8 +22,9 @@ def synthetic(points, kind="follow", level=None, dt=0.02, field=None, extra_meta
     f = field.value(p)
     t = np.arange(n) * dt
     meta = {"speed": float(np.mean(np.hypot(*d.T)) / dt), "domain": list(field.bounds.as_tuple()),
-            "atoms": {0: {"kind": kind, "level": level}}, **(extra_meta or {})}  # fmt: skip
-    ev = [Event(0.0, 0, "start", 0, kind), Event(float(t[-1]), n - 1, "end", 0, kind, "until")]
+            **(extra_meta or {})}  # fmt: skip
+    start = Event(0.0, 0, "start", 0, kind, primitive=kind, form="rate", level=level if kind == "follow" else None)
+    ev = [start, Event(float(t[-1]), n - 1, "end", 0, kind, "until")]
     return fs.Trajectory(t=t, x=p[:, 0], y=p[:, 1], theta=th, Y=f, received=np.ones(n, bool), f=f,
                          phi=np.zeros(n), ydot=np.zeros(n), omega=np.zeros(n), atom=np.zeros(n, dtype=np.int64),
                          reason="done", events=ev, labels=[kind], meta=meta)  # fmt: skip

@@ -34,9 +34,15 @@ def assert_same(field, mission, starts, *, sensor=None, seeds=None, params=None,
             np.testing.assert_allclose(got, want, atol=TOL, rtol=0, equal_nan=True, err_msg=f"robot {i} {name}")
         assert np.array_equal(b.atom, single.atom), i
         assert np.array_equal(b.received, single.received), i
-        assert [(e.sample, e.kind, e.node, e.reason) for e in b.events] == [
-            (e.sample, e.kind, e.node, e.reason) for e in single.events
+        assert [(e.sample, e.kind, e.node, e.reason, e.primitive, e.form) for e in b.events] == [
+            (e.sample, e.kind, e.node, e.reason, e.primitive, e.form) for e in single.events
         ], i
+        for eb, es in zip(b.events, single.events, strict=True):  # what each atom evaluated to
+            for name in ("level", "K1", "K2"):
+                got, want = getattr(eb, name), getattr(es, name)
+                assert (got is None) == (want is None), (i, name)
+                if want is not None:
+                    np.testing.assert_allclose(got, want, atol=TOL, rtol=0, equal_nan=True, err_msg=f"robot {i} {name}")
         np.testing.assert_allclose(batch.final[i], single.final, atol=TOL, rtol=0)
     return batch
 

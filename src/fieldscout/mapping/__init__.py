@@ -4,6 +4,7 @@ field, the topology of what has been discovered and how much is still unknown.
 ``build_map(traj_or_batch)`` is the entry point; see ``docs/mapping.md``.
 """
 
+from .atom_runs import Activation, activations
 from .extrema import Extremum, distinct, fit_circle
 from .isolines import MappedIsoline
 from .map import Map, build_map
@@ -14,6 +15,8 @@ from .topology import Cell, Topology, build_topology
 
 __all__ = [
     "build_map",
+    "activations",
+    "Activation",
     "Map",
     "MappedIsoline",
     "Extremum",

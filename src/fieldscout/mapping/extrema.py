@@ -31,7 +31,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ._source import Activation
+from .atom_runs import Activation
 
 __all__ = ["Extremum", "fit_circle", "extremum_from_activation", "extremum_from_arc", "distinct"]
 

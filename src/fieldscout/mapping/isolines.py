@@ -25,7 +25,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from ._source import Activation
+from .atom_runs import Activation
 
 __all__ = ["MappedIsoline", "isoline_from_activation"]
 

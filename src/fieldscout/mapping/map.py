@@ -3,7 +3,8 @@
 ``build_map(traj_or_batch)`` returns a `Map` with
 
 - ``isolines``: the mapped isolines (`MappedIsoline`), one per ``follow`` activation that lasted
-  long enough (see `fieldscout.mapping.isolines`);
+  long enough (see `fieldscout.mapping.isolines`), except an open piece that the next follow
+  atom continues along the same isoline (settling onto it before tracing it);
 - ``extrema``: maxima (ascents) and minima (descents) from their limit cycles
   (`fieldscout.mapping.extrema`); consecutive ascents (descents) count as one climb;
 - ``samples``: every valid reading with its position and time, for `Map.reconstruct`;
@@ -22,7 +23,7 @@ from pathlib import Path
 import numpy as np
 
 from ..fields import Box
-from ._source import activations, runs_of, speed_of
+from .atom_runs import activations, runs_of, speed_of
 from .extrema import Extremum, extremum_from_activation
 from .isolines import MappedIsoline, isoline_from_activation
 from .reconstruct import GridMap, Samples, reconstruct
@@ -151,6 +152,21 @@ def _merge_climbs(acts):
     return out
 
 
+def _continued(traj, a, after) -> bool:
+    """Does the next activation follow on from ``a`` along the same isoline? (A strategy may
+    settle onto an isoline in one atom and trace it with a closure test in the next: the open
+    piece of the first is then part of what the second maps.) The same isoline: a follow that
+    starts where ``a`` stopped, its level within the range ``a`` read."""
+    if not after:
+        return False
+    b = after[0]
+    if b.kind != "follow" or b.run != a.run or b.start > a.stop or a.level is None or b.level is None:
+        return False
+    Y = np.asarray(traj.Y[a.slice], dtype=float)
+    Y = Y[np.isfinite(Y)]
+    return bool(len(Y)) and abs(b.level - a.level) <= float(Y.max() - Y.min())
+
+
 def build_map(source, *, speed: float | None = None, domain=None, acquire_tol: float | None = None,
               close_tol: float | None = None, noise_std: float | None = None, crs=None) -> Map:
     """The map of a `Trajectory`, a `BatchResult` (with recorded samples) or a list of them.
@@ -167,16 +183,14 @@ def build_map(source, *, speed: float | None = None, domain=None, acquire_tol: f
     isolines: list[MappedIsoline] = []
     extrema: list[Extremum] = []
     pts, vals, ts = [], [], []
-    for r, (traj, params) in enumerate(runs):
+    for r, traj in enumerate(runs):
         meta = traj.meta if isinstance(traj.meta, dict) else {}
         v = speed if speed is not None else speed_of(traj)
-        for act in _merge_climbs(activations(traj, params, run=r)):
+        acts = _merge_climbs(activations(traj, run=r))
+        for j, act in enumerate(acts):
             if act.kind == "follow":
-                ctol = close_tol
-                if ctol is None:  # a driver may say how close its closure test was (meta["atoms"])
-                    ctol = (meta.get("atoms") or {}).get(act.node, {}).get("close_tol")
-                iso = isoline_from_activation(traj, act, acquire_tol=acquire_tol, close_tol=ctol)
-                if iso is not None:
+                iso = isoline_from_activation(traj, act, acquire_tol=acquire_tol, close_tol=close_tol)
+                if iso is not None and not (not iso.closed and _continued(traj, act, acts[j + 1 : j + 2])):
                     isolines.append(iso)
             elif act.kind in ("ascend", "descend"):
                 e = extremum_from_activation(traj, act, speed=v, noise=float(meta.get("noise_std", 0.0) or 0.0))
@@ -190,7 +204,7 @@ def build_map(source, *, speed: float | None = None, domain=None, acquire_tol: f
     P = np.vstack(pts) if pts else np.zeros((0, 2))
     V = np.concatenate(vals) if vals else np.zeros(0)
     T = np.concatenate(ts) if ts else np.zeros(0)
-    first = runs[0][0].meta if runs and isinstance(runs[0][0].meta, dict) else {}
+    first = runs[0].meta if runs and isinstance(runs[0].meta, dict) else {}
     if noise_std is None:
         noise_std = float(first.get("noise_std", 0.0) or 0.0)
     box = Box.of(domain) or (Box.of(tuple(first["domain"])) if first.get("domain") else None)

@@ -23,6 +23,9 @@ from ._state import (  # fmt: skip
     ERR_WITHIN,
     EV_DONE,
     EV_END,
+    EV_K1,
+    EV_K2,
+    EV_LEVEL,
     EV_MARK,
     EV_START,
     FAILED,
@@ -101,6 +104,9 @@ def _event(ev, ev_n, robot, k, t, node, kind, reason):
         ev[i, 3] = node
         ev[i, 4] = kind
         ev[i, 5] = reason
+        ev[i, EV_LEVEL] = np.nan
+        ev[i, EV_K1] = np.nan
+        ev[i, EV_K2] = np.nan
     ev_n[0] = i + 1  # counts overflow too, so the caller can tell
 
 
@@ -132,6 +138,7 @@ def _start_frame(node, d, P, R, r, t, x, y, th, robot):
     I[r, fi] = node
     I[r, fi + 1] = k
     I[r, I_DEPTH] = d + 1
+    e = ev_n[0]  # this start event's row: an atom's evaluated arguments are added to it below
     _event(ev, ev_n, robot, k, t, node, EV_START, R_NONE)
     w = nodes[node, N_WITHIN]
     F[r, fb + FR_WITHIN] = np.inf
@@ -170,6 +177,10 @@ def _start_frame(node, d, P, R, r, t, x, y, th, robot):
         level = _eval_cold(lv, d, P, R, r, t, x, y, th) if lv >= 0 else F[r, G_Y]
         K1 = _eval_cold(nodes[node, N_K1], d, P, R, r, t, x, y, th)
         K2 = _eval_cold(nodes[node, N_K2], d, P, R, r, t, x, y, th)
+        if e < ev.shape[0]:  # what the atom is, as evaluated now (also when it is invalid)
+            ev[e, EV_LEVEL] = level
+            ev[e, EV_K1] = K1
+            ev[e, EV_K2] = K2
         if not math.isfinite(level):
             _fail(R, r, ERR_LEVEL, node, level)
             return False

@@ -34,7 +34,10 @@ ERR_NONE, ERR_LEVEL, ERR_K1, ERR_K2, ERR_WITHIN, ERR_COUNT, ERR_COMMAND, ERR_LOO
 CMD_OMEGA, CMD_HEADING, CMD_NONE = 0, 1, 2
 EV_START, EV_END, EV_MARK, EV_DONE, EV_ERROR, EV_STOP = range(6)
 R_NONE, R_UNTIL, R_WITHIN, R_COMPLETE, R_CUT, R_STOPPED = range(6)
-EV_COLS = 6  # robot, sample, t, node, kind, reason
+#: event rows: robot, sample, t, node, kind, reason, then (an atom's start; NaN otherwise) the
+#: values its level, K1 and K2 evaluated to
+EV_ROBOT, EV_SAMPLE, EV_T, EV_NODE, EV_KIND, EV_REASON, EV_LEVEL, EV_K1, EV_K2 = range(9)
+EV_COLS = 9
 
 #: Compile options of the runtime. ``_nrt=False`` turns off numba's reference counting here:
 #: these functions never allocate or return arrays, and with it on, every call increfs and

@@ -19,22 +19,22 @@ runtime (``runtime.robot_step``) for many robots at once.
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
 
 import numpy as np
 
 from ..errors import ConfigurationError
 from ..estimators import BackwardDifference, Estimator
 from ..fields import Box
-from ..primitives import Command
+from ..primitives import FOLLOW, PRIMITIVE_NAMES, Command
+from ..trajectory.events import EVENT_KINDS, LAW_FORMS, Event
 from . import _state as st
 from . import runtime as rt
+from ._tables import K_ATOM, N_FORM, N_KIND, N_PRIM
 from .mission import as_plan
 from .program import Program, compile_plan
 
 __all__ = ["Executive", "Event", "END_REASONS", "STOP_REASONS", "describe_error"]
 
-EVENT_KINDS = ("start", "end", "mark", "done", "error", "stop")
 END_REASONS = ("", "until", "within", "complete", "cut", "stopped")
 #: how a run ended (codes of ``robot_halt``'s reason)
 STOP_REASONS = ("duration", "left_domain", "no_data", "error", "done", "interrupted")
@@ -61,25 +61,18 @@ def describe_error(program: Program, code: int, node: int, value: float) -> str:
     return f"{label}: {what}"
 
 
-@dataclass(frozen=True)
-class Event:
-    """Something that happened in a mission: an atom/block started or ended (and why), a mark."""
-
-    t: float
-    sample: int
-    kind: str  # start | end | mark | done | error | stop
-    node: int
-    label: str
-    reason: str = ""  # for end: until | within | complete | cut | stopped; for stop: STOP_REASONS
+_PRIMITIVE = {code: name for name, code in PRIMITIVE_NAMES.items()}
 
 
 def events_from_array(program: Program, ev: np.ndarray) -> list[Event]:
-    """Decode runtime event rows ``(robot, sample, t, node, kind, reason)``."""
+    """Decode runtime event rows (columns ``_state.EV_*``: robot, sample, t, node, kind, reason,
+    and for an atom's start the values its level, K1 and K2 evaluated to)."""
     out = []
+    nodes = program.nodes
     for row in ev:
-        kind = EVENT_KINDS[int(row[4])]
-        node = int(row[3])
-        code = int(row[5])
+        kind = EVENT_KINDS[int(row[st.EV_KIND])]
+        node = int(row[st.EV_NODE])
+        code = int(row[st.EV_REASON])
         if kind == "end":
             reason = END_REASONS[code]
         elif kind == "stop":
@@ -89,7 +82,15 @@ def events_from_array(program: Program, ev: np.ndarray) -> list[Event]:
         else:
             reason = ""
         label = program.labels[node] if 0 <= node < len(program.labels) else ""
-        out.append(Event(float(row[2]), int(row[1]), kind, node, label, reason))
+        e = Event(float(row[st.EV_T]), int(row[st.EV_SAMPLE]), kind, node, label, reason)
+        if kind == "start" and 0 <= node < len(nodes) and nodes[node, N_KIND] == K_ATOM:
+            prim = int(nodes[node, N_PRIM])
+            # a value that did not evaluate to a number stays NaN (the error event says why)
+            level = float(row[st.EV_LEVEL]) if prim == FOLLOW else None
+            e = Event(e.t, e.sample, kind, node, label, reason, primitive=_PRIMITIVE[prim],
+                      form=LAW_FORMS[int(nodes[node, N_FORM])], level=level,
+                      K1=float(row[st.EV_K1]), K2=float(row[st.EV_K2]))  # fmt: skip
+        out.append(e)
     return out
 
 

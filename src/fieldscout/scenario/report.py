@@ -87,7 +87,8 @@ def samples_frame(result):
 
 def mission_log(events, lookup=None) -> list[dict]:
     """Atoms, blocks and marks in the order they ran: ``{label, t_start, t_end, end}`` (and
-    ``Y_start``/``Y_end``, or ``Y, x, y`` for a mark, when ``lookup(sample, name)`` gives them).
+    ``Y_start``/``Y_end``, or ``Y, x, y`` for a mark, when ``lookup(sample, name)`` gives them);
+    an atom also has ``primitive, form, level, K1, K2`` as its start event recorded them.
 
     ``events`` are `Event`s or rows with ``t, sample, kind, node, label, reason``.
     """
@@ -99,6 +100,8 @@ def mission_log(events, lookup=None) -> list[dict]:
             continue
         if e.kind == "start":
             row = {"label": e.label, "t_start": e.t, "t_end": None, "end": None}
+            if getattr(e, "primitive", ""):  # what the atom was when it started
+                row.update(primitive=e.primitive, form=e.form, level=e.level, K1=e.K1, K2=e.K2)
             if lookup:
                 row["Y_start"] = at(e.sample, "Y")
             open_[e.node] = row
@@ -176,15 +179,14 @@ def robot_summaries(result, frame=None) -> list[dict]:
 
 
 def _events_by_robot(result) -> dict[int, list]:
-    from ..mdl.executive import Event
+    from ..trajectory.events import event_from_record
 
     df = result.events_frame()
     if df is None or not len(df):
         return {}
-    cols = [df[c].to_numpy() for c in ("robot", "t", "sample", "kind", "node", "label", "reason")]
     out: dict[int, list] = {}
-    for r, t, k, kind, node, label, reason in zip(*cols, strict=True):
-        out.setdefault(int(r), []).append(Event(float(t), int(k), kind, int(node), label, reason))
+    for row in df.itertuples():
+        out.setdefault(int(row.robot), []).append(event_from_record(row))
     return out
 
 

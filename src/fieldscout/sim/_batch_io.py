@@ -13,6 +13,8 @@ from pathlib import Path
 
 import numpy as np
 
+from ..trajectory.events import ATOM_COLUMNS
+
 #: suffix of a file being written (never read: a run killed while writing leaves it behind)
 PARTIAL = ".partial"
 
@@ -82,6 +84,7 @@ def events_frame(ev: np.ndarray, program, arrow: bool = False):
             "robot": ev[:, 0].astype(np.int64), "sample": [e.sample for e in decoded], "t": [e.t for e in decoded],
             "kind": [e.kind for e in decoded], "node": [e.node for e in decoded],
             "label": [e.label for e in decoded], "reason": [e.reason for e in decoded],
+            **{c: [getattr(e, c) for e in decoded] for c in ATOM_COLUMNS},
         }
     )  # fmt: skip
     df = df.sort_values(["robot", "sample"], kind="stable").reset_index(drop=True)

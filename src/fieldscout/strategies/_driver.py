@@ -26,13 +26,15 @@ spin on moves that return at once:
 ``drive_open_loop`` (a precomputed schedule, the raster's) steers by no reading and runs over
 no data (its readings there are NaN).
 `Robot.trajectory()` joins the parts into one `Trajectory`: times and sample numbers continue,
-atom indices are renumbered (labels ``"#k <label>"``, k = the decision) and
-``meta["atoms"]`` records each atom's primitive and parameters for `fieldscout.mapping`.
+atom indices are renumbered (labels ``"#k <label>"``, k = the decision); each atom's start event
+says what it was (`fieldscout.trajectory.Event`), which is what `fieldscout.mapping` reads.
 """
 
 from __future__ import annotations
 
 import math
+import re
+from dataclasses import replace
 
 import numba as nb
 import numpy as np
@@ -40,10 +42,10 @@ import numpy as np
 from ..errors import ConfigurationError
 from ..fields import Box, Field
 from ..fields.geometry import heading_angle
-from ..mdl.executive import Event
 from ..sensor import PointSensor
 from ..sim import simulate
-from ..trajectory import Trajectory
+from ..trajectory import Event, Trajectory
+from ..trajectory.events import ATOM_PRIMITIVES
 from ..vehicle import Unicycle, arc_step
 
 __all__ = ["Robot", "Controller"]
@@ -167,23 +169,23 @@ class Robot:
         return d if d >= 2.0 * self.dt else None
 
     # --- running --------------------------------------------------------------------------
-    def run(self, mission: str, atoms: list[dict], *, within: float | None = None, note: str = "") -> Trajectory | None:
-        """Run ``mission`` (text) from the current pose; ``atoms`` gives, per atom in text order,
-        ``{"kind", "level", "K1", "K2"}``. Returns the part (None when the budget is spent)."""
+    def run(self, mission: str, *, within: float | None = None, note: str = "") -> Trajectory | None:
+        """Run ``mission`` (text) from the current pose. Returns the part (None when the budget
+        is spent)."""
         d = self._duration(within)
-        if d is None or self.stopped is not None or not self._in_data() or not self._gains_ok(atoms, note):
+        if d is None or self.stopped is not None or not self._in_data() or not self._gains_ok(mission, note):
             return None
         kw = {} if self.estimator is None else {"estimator": self.estimator}
         part = simulate(self.field, mission, start=self.pose, vehicle=self.vehicle, sensor=self._sensor(),
                         duration=d, domain=self.domain, on_exit="continue", **kw)  # fmt: skip
-        atom_nodes = [i for i, lab in enumerate(part.labels) if lab.split(" ", 1)[0] in ("follow", "ascend", "descend")]
-        part.meta["atoms"] = {n: a for n, a in zip(atom_nodes, atoms, strict=False)}
         return self._add(part, note, steered=True)
 
     def drive(self, controller: Controller, *, within: float, info: dict | None = None, note: str = "",
               stop=None) -> Trajectory | None:
         """Run ``controller`` for ``within`` seconds (or until ``controller.done()`` or
-        ``stop(t, reading, pose)``) in the discrete time of `simulate`; ``t`` is the run's time."""
+        ``stop(t, reading, pose)``) in the discrete time of `simulate`; ``t`` is the run's time.
+        The part's start event names ``controller.kind`` as its primitive when it is one (a
+        controller that follows an isoline: ``"follow"``, with ``info["level"]``)."""
         d = self._duration(within)
         if d is None or self.stopped is not None or not self._in_data():
             return None
@@ -212,11 +214,14 @@ class Robot:
         with np.errstate(invalid="ignore", divide="ignore"):
             phi = heading_angle(self.field, rec[:, 1:3], rec[:, 3])
         label = controller.label
-        ev = [Event(0.0, 0, "start", 0, label), Event(float(rec[-1, 0]), last, "end", 0, label, "complete")]
+        prim = controller.kind if controller.kind in ATOM_PRIMITIVES else ""
+        level = (info or {}).get("level") if prim == "follow" else None
+        ev = [Event(0.0, 0, "start", 0, label, primitive=prim, level=level),
+              Event(float(rec[-1, 0]), last, "end", 0, label, "complete")]
         part = Trajectory(t=rec[:, 0], x=rec[:, 1], y=rec[:, 2], theta=rec[:, 3], Y=rec[:, 4], received=got,
                           f=rec[:, 5], phi=phi, ydot=np.full(last + 1, np.nan), omega=om,
-                          atom=np.zeros(last + 1, dtype=np.int64), reason="done", events=ev, labels=[label],
-                          meta={"atoms": {0: {"kind": controller.kind, **(info or {})}}})  # fmt: skip
+                          atom=np.zeros(last + 1, dtype=np.int64), reason="done", events=ev,
+                          labels=[label])  # fmt: skip
         return self._add(part, note, steered=True)
 
     def drive_open_loop(self, omegas, *, label: str, info: dict | None = None, note: str = "") -> Trajectory | None:
@@ -250,20 +255,22 @@ class Robot:
         ev = [Event(0.0, 0, "start", 0, label), Event(float(t[-1]), n, "end", 0, label, "complete")]
         part = Trajectory(t=t, x=pose[:, 0], y=pose[:, 1], theta=pose[:, 2], Y=Y, received=got, f=f, phi=phi,
                           ydot=np.full(n + 1, np.nan), omega=np.r_[w, np.nan], atom=np.zeros(n + 1, dtype=np.int64),
-                          reason="done", events=ev, labels=[label],
-                          meta={"atoms": {0: {"kind": "other", **(info or {})}}})  # fmt: skip
+                          reason="done", events=ev, labels=[label], meta=dict(info or {}))  # fmt: skip
         return self._add(part, note)
 
-    def _gains_ok(self, atoms: list[dict], note: str) -> bool:
-        """Whether every gain of ``atoms`` is a positive finite number; if not, stop (the move is
-        not run: a gain of 0, NaN or inf comes from readings that could not give a slope)."""
-        for a in atoms:
-            for k in ("K1", "K2"):
-                g = a.get(k)
-                if g is not None and not (math.isfinite(g) and g > 0):
-                    self.stop("gain", f"the move {note or a.get('kind', '')!r} at {self._where()} got the gain "
-                                      f"{k} = {g!r} from readings that could not give a slope, so it was not run")
-                    return False
+    def _gains_ok(self, mission: str, note: str) -> bool:
+        """Whether every gain written as a number in ``mission`` is positive and finite; if not,
+        stop (the move is not run: a gain of 0, NaN or inf comes from readings that could not give
+        a slope). Gains written as expressions are the runtime's to check."""
+        for k, text in re.findall(r"\b(K[12])\s*=\s*([^,)\s]+)", mission):
+            try:
+                g = float(text)
+            except ValueError:
+                continue
+            if not (math.isfinite(g) and g > 0):
+                self.stop("gain", f"the move {note!r} at {self._where()} got the gain {k} = {g!r} from readings "
+                                  f"that could not give a slope, so it was not run")
+                return False
         return True
 
     def _add(self, part: Trajectory, note: str, steered: bool = False) -> Trajectory:
@@ -291,7 +298,7 @@ class Robot:
                               phi=np.array([np.nan]), ydot=np.array([np.nan]), omega=np.array([np.nan]),
                               atom=np.array([-1]), reason="done", meta=self._meta())  # fmt: skip
         cols = {k: [] for k in ("t", "x", "y", "theta", "Y", "received", "f", "phi", "ydot", "omega", "atom")}
-        events, labels, atoms = [], [], {}
+        events, labels = [], []
         t0, s0, n0 = 0.0, 0, 0
         for j, p in enumerate(self.parts):
             keep = len(p) if j == len(self.parts) - 1 else len(p) - 1  # the next part starts at this pose
@@ -304,19 +311,15 @@ class Robot:
                 cols[k].append(a)
             for e in p.events:
                 s = min(e.sample, keep) + s0
-                events.append(Event(e.t + t0, s, e.kind, e.node + n0, f"#{j} {e.label}", e.reason))
+                events.append(replace(e, t=e.t + t0, sample=s, node=e.node + n0, label=f"#{j} {e.label}"))
             labels += [f"#{j} {lab}" for lab in p.labels]
-            for node, a in (p.meta.get("atoms") or {}).items():
-                atoms[int(node) + n0] = a
             t0 += p.duration
             s0 += keep
             n0 += len(p.labels)
         out = {k: np.concatenate(v) for k, v in cols.items()}
         out["received"] = out["received"].astype(bool)
         out["atom"] = out["atom"].astype(np.int64)
-        meta = self._meta()
-        meta["atoms"] = atoms
-        return Trajectory(**out, reason=self.parts[-1].reason, events=events, labels=labels, meta=meta)
+        return Trajectory(**out, reason=self.parts[-1].reason, events=events, labels=labels, meta=self._meta())
 
     def _meta(self) -> dict:
         return {"field": getattr(self.field, "name", type(self.field).__name__), "speed": self.speed,

@@ -11,7 +11,7 @@ import math
 
 import numpy as np
 
-from ..mapping._source import activations
+from ..mapping import activations
 from ..mapping.isolines import MappedIsoline, isoline_from_activation
 from ._fits import gradient_fit, recent
 from ._mission_text import _g
@@ -47,7 +47,7 @@ class LevelMoves:
                 return "budget"
             inside = self.r.domain.contains_xy(*self.r.pose[:2])
             until = [f"Y {cmp_} {_g(level)}"] + (["left_domain"] if inside else [])
-            part = self._segment(prim, M_bar, until, min(0.5 * lap, left / self.v), "transit",
+            part = self._segment(prim, M_bar, until, min(0.5 * lap, left / self.v),
                                  note or f"cross {level:.4g}")  # fmt: skip
             if part is None:
                 return "budget"
@@ -78,7 +78,7 @@ class LevelMoves:
         if settle:  # the `closed` of the mapping atom measures from its start: start on the isoline
             T = 8.0 / (self.zeta * self.wn)
             acq = self.r.run(f"follow(level={_g(level)}, K1={_g(K1)}, K2={_g(K2)}) until left_domain within {_g(T)}",
-                             [{"kind": "acquire", "level": level, "K1": K1, "K2": K2}], within=T + 2 * self.r.dt,
+                             within=T + 2 * self.r.dt,
                              note=f"acquire {level:.4g}")  # fmt: skip
             if acq is None:
                 return "budget", None
@@ -97,8 +97,7 @@ class LevelMoves:
             if len(ya):
                 cmd = level - (float(np.mean(ya)) - level)
         text = f"follow(level={_g(cmd)}, K1={_g(K1)}, K2={_g(K2)}) until {' or '.join(stop)}"
-        part = self.r.run(text, [{"kind": "follow", "level": cmd, "K1": K1, "K2": K2, "target": level}],
-                          within=max_path / self.v, note=note or f"trace {level:.4g}")  # fmt: skip
+        part = self.r.run(text, within=max_path / self.v, note=note or f"trace {level:.4g}")
         if part is None:
             return "budget", None
         self._seen(part)
@@ -130,7 +129,7 @@ class LevelMoves:
         x0, y0, _ = self.r.pose
         if math.hypot(x0 - px, y0 - py) < tol:
             return "ok"
-        part = self.r.run(text, [{"kind": "follow", "level": level, "K1": K1, "K2": K2}], within=max_path / self.v,
+        part = self.r.run(text, within=max_path / self.v,
                           note=note or "follow to lead")  # fmt: skip
         if part is None:
             return "budget"

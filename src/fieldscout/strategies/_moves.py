@@ -145,8 +145,8 @@ class Scout(ClimbGains, LevelMoves):
         around the circle of radius rho gives the gradient (scale ``M`` and direction); with
         ``align`` the robot goes on turning until it heads up the gradient."""
         lap = 2.0 * math.pi / self.K1a
-        part = self.r.run(f"ascend(K1={_g(self.K1a)}, K2=1e-9) within {_g(lap)}",
-                          [{"kind": "other"}], within=lap + 2 * self.r.dt, note="calibrate")  # fmt: skip
+        part = self.r.run(f"ascend(K1={_g(self.K1a)}, K2=1e-9) within {_g(lap)}", within=lap + 2 * self.r.dt,
+                          note="calibrate")  # fmt: skip
         if part is None or (self.done and np.isfinite(part.Y).sum() < 4):
             return  # (a lap cut short where the field has no data: no slope to fit)
         self._seen(part)
@@ -183,7 +183,7 @@ class Scout(ClimbGains, LevelMoves):
         seg = SEGMENT * 2.0 * math.pi / rate
         parts, g = [], None
         while len(parts) * SEGMENT < max_laps and not self.done:
-            part = self.r.run(f"ascend(K1={_g(rate)}, K2=1e-9) within {_g(seg)}", [{"kind": "other"}],
+            part = self.r.run(f"ascend(K1={_g(rate)}, K2=1e-9) within {_g(seg)}",
                               within=seg + 2 * self.r.dt, note="acquire")  # fmt: skip
             if part is None:
                 break
@@ -221,12 +221,12 @@ class Scout(ClimbGains, LevelMoves):
         if T <= 2 * self.r.dt:
             return
         if angle > 0:
-            self.r.run(f"ascend(K1={_g(rate)}, K2=1e-9) within {_g(T)}", [{"kind": "other"}],
+            self.r.run(f"ascend(K1={_g(rate)}, K2=1e-9) within {_g(T)}",
                        within=T + 2 * self.r.dt, note=note)  # fmt: skip
         else:
             D = TURN_LEVEL * (1.0 + abs(self.y_hi - self.y_lo if self.y_hi > self.y_lo else 0.0))
             self.r.run(f"follow(level=Y + {_g(D)}, K1={_g(rate * self.v / D)}, K2=1e-9) within {_g(T)}",
-                       [{"kind": "other"}], within=T + 2 * self.r.dt, note=note)  # fmt: skip
+                       within=T + 2 * self.r.dt, note=note)  # fmt: skip
 
     def head_to(self, point, *, max_path: float, note: str = "head to") -> str:
         """Turn (on the ascent circle) to face ``point``, then run straight at it: an ascent with
@@ -244,7 +244,7 @@ class Scout(ClimbGains, LevelMoves):
             return "ok"
         inside = self.r.domain.contains_xy(x, y)
         until = [near_any([point], self.rho)] + (["left_domain"] if inside else [])
-        part = self.r.run(f"ascend(K1=1e-9, K2=1e-9) until {' or '.join(until)}", [{"kind": "transit"}],
+        part = self.r.run(f"ascend(K1=1e-9, K2=1e-9) until {' or '.join(until)}",
                           within=T + 2 * self.r.dt, note=note)  # fmt: skip
         if part is None:
             return "budget"
@@ -262,11 +262,11 @@ class Scout(ClimbGains, LevelMoves):
         return 1.0 / (self.v * M_bar)
 
     # --- moves ----------------------------------------------------------------------------------
-    def _segment(self, prim: str, M_bar: float, until: list[str], seconds: float, kind: str, note: str):
+    def _segment(self, prim: str, M_bar: float, until: list[str], seconds: float, note: str):
         K2 = self._K2a(M_bar)
         cond = f" until {' or '.join(until)}" if until else ""
         text = f"{prim}(K1={_g(self.K1a)}, K2={_g(K2)}){cond}"
-        part = self.r.run(text, [{"kind": kind, "K1": self.K1a, "K2": K2}], within=seconds, note=note)
+        part = self.r.run(text, within=seconds, note=note)
         if part is not None:
             self._seen(part)
         return part
@@ -306,7 +306,7 @@ class Scout(ClimbGains, LevelMoves):
             known = self.known_xy(kind)
             if known:
                 until.append(near_any(known, 2.5 * self.rho))
-            part = self._segment(prim, M_bar, until, min(seg * lap, left / self.v), prim, note or f"climb {kind}")
+            part = self._segment(prim, M_bar, until, min(seg * lap, left / self.v), note or f"climb {kind}")
             if part is None:
                 return "budget", None
             buf.append(part)

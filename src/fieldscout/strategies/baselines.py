@@ -34,7 +34,7 @@ from .result import StrategyResult
 __all__ = ["chemotaxis", "extremum_seeking", "sliding_mode_isoline"]
 
 
-def _finish(name, robot: Robot, box, maxima, params, minima=None, *, reason: str = "budget",
+def _finish(name, robot: Robot, box, maxima, params, minima=None, *, close_tol=None, reason: str = "budget",
             message: str = "") -> StrategyResult:
     """The result; a run the robot stopped (no data under it) claims nothing: its claim is where
     the whole budget's run ends up."""
@@ -43,7 +43,7 @@ def _finish(name, robot: Robot, box, maxima, params, minima=None, *, reason: str
         maxima = minima = None
         message += "; it claims nothing"
     traj = robot.trajectory()
-    m = build_map(traj, domain=box)
+    m = build_map(traj, domain=box, close_tol=close_tol)
     m.meta.update(strategy=name)
     maxima = np.zeros((0, 2)) if maxima is None else np.asarray(maxima, dtype=float).reshape(-1, 2)
     minima = np.zeros((0, 2)) if minima is None else np.asarray(minima, dtype=float).reshape(-1, 2)
@@ -235,8 +235,7 @@ def sliding_mode_isoline(field, *, start, level: float, domain=None, budget: flo
     robot.drive(ctl, within=budget / robot.speed, stop=acquired, note="sliding mode: approach")
     acquired_path = robot.path_length
     ctl.kind, ctl.label = "follow", "sliding-mode (follow)"
-    robot.drive(ctl, within=budget / robot.speed, info={"level": level, "close_tol": ctol}, stop=closed,
-                note="sliding mode")  # fmt: skip
+    robot.drive(ctl, within=budget / robot.speed, info={"level": level}, stop=closed, note="sliding mode")
     what = f"the isoline f = {level:.6g}"
     if state["closed"]:
         reason, message = "complete", f"followed {what} back to where it was acquired"
@@ -245,4 +244,4 @@ def sliding_mode_isoline(field, *, start, level: float, domain=None, budget: flo
         message = f"{what} was not closed" if state["anchor"] is not None else f"{what} was never reached"
     return _finish("sliding_mode_isoline", robot, box, [], {"level": level, "turn_rate": W, "chi": chi,
                                                             "acquired_path": acquired_path},
-                   reason=reason, message=message)  # fmt: skip
+                   close_tol=ctol, reason=reason, message=message)  # fmt: skip

@@ -190,10 +190,10 @@ class BatchResult:
         )
         events = []
         if self.events is not None and len(self.events):
-            from ..mdl.executive import Event
+            from .events import event_from_record
 
             ev = self.events[self.events["robot"] == i]
-            events = [Event(float(r.t), int(r.sample), r.kind, int(r.node), r.label, r.reason) for r in ev.itertuples()]
+            events = [event_from_record(r) for r in ev.itertuples()]
         return Trajectory(
             t=t, x=keep["x"], y=keep["y"], theta=keep["theta"], Y=keep["Y"], received=keep["received"].astype(bool),
             f=keep["f"], phi=phi, ydot=keep["ydot"], omega=keep["omega"], atom=keep["atom"].astype(np.int64),

@@ -25,6 +25,8 @@ from pathlib import Path
 
 import numpy as np
 
+from .events import EVENT_COLUMNS, event_from_record
+
 __all__ = ["Trajectory", "SIGNALS"]
 
 SIGNALS = ("t", "x", "y", "theta", "Y", "received", "f", "phi", "ydot", "omega", "atom")
@@ -123,8 +125,7 @@ class Trajectory:
     def events_frame(self):
         import pandas as pd
 
-        columns = ["t", "sample", "kind", "node", "label", "reason"]
-        return pd.DataFrame([asdict(e) for e in self.events], columns=columns)
+        return pd.DataFrame([asdict(e) for e in self.events], columns=list(EVENT_COLUMNS))
 
     def to_parquet(self, path) -> Path:
         """Write the signals as Parquet, with reason, events and labels in the file metadata."""
@@ -152,12 +153,10 @@ class Trajectory:
     def from_parquet(cls, path) -> Trajectory:
         import pyarrow.parquet as pq
 
-        from ..mdl.executive import Event
-
         table = pq.read_table(path)
         md = {k.decode(): v.decode() for k, v in (table.schema.metadata or {}).items()}
         cols = {name: table.column(name).to_numpy() for name in SIGNALS}
-        events = [Event(**e) for e in json.loads(md.get("fieldscout.events", "[]"))]
+        events = [event_from_record(e) for e in json.loads(md.get("fieldscout.events", "[]"))]
         return cls(
             **cols,
             reason=md.get("fieldscout.reason", "duration"),
