@@ -96,7 +96,9 @@ def main() -> int:
             return 1
         res2, t_b2 = batch(sw, a.workers)
         res1, t_b1 = batch(sw, 1)
-        robots = fs.load_sweep(tmp / "out").robots
+        data = fs.load_sweep(tmp / "out")
+        robots = data.robots
+        in_tasks = sum(t["seconds"] for t in data.info["tasks"].values())
         same = np.array_equal(robots[["x", "y", "theta"]].to_numpy(), res1.final) and np.array_equal(
             res1.final, res2.final
         )
@@ -105,6 +107,8 @@ def main() -> int:
     print(f"sweep on {a.workers} worker processes: {t_sweep:7.2f} s  {rate['sweep']:12,.0f} agent-steps/s")
     print(f"simulate_batch, {a.workers} threads:      {t_b2:7.2f} s  {rate['batch2']:12,.0f} agent-steps/s")
     print(f"simulate_batch, 1 thread:         {t_b1:7.2f} s  {rate['batch1']:12,.0f} agent-steps/s")
+    print(f"  of which inside tasks (summed over workers): {in_tasks:.2f} s; first result after "
+          f"{t_sweep - report.compute_seconds:.2f} s (loading, warm-up, submission)")
     print(f"sweep / threaded batch: {rate['sweep'] / rate['batch2']:.2f}x (target >= 0.9)")
     print(f"sweep / one process:    {rate['sweep'] / rate['batch1']:.2f}x (target >= 1.7)")
     for w, mib in sorted(rss.items()):
