@@ -3,6 +3,8 @@
 ``trajectory.parquet``  every recorded sample (long format with a ``robot`` column for a batch)
 ``events.json``         what the mission did and when (with ``robot`` for a batch)
 ``summary.json``        the run and, per robot, how it ended, time, path, readings, mission log
+``robots.parquet``      those per-robot rows, for a batch of more than `SUMMARY_ROBOTS` robots
+                        (``summary.json`` then lists the first `LISTED_ROBOTS` and the failures)
 ``map.geojson``         the map the readings give: mapped isolines, extrema, inferred saddles
 ``map.png``             that map over the true contours
 ``run.png``             the paths over the field (``signals.png`` too for one robot)
@@ -19,15 +21,23 @@ from .._jsonable import jsonable
 from ..scenario import report
 from ..trajectory import Trajectory
 
-__all__ = ["write_run", "draw", "check_folder", "build_run_map"]
+__all__ = ["write_run", "draw", "build_run_map", "SUMMARY_ROBOTS"]
+
+#: above this many robots the per-robot rows go to robots.parquet, not summary.json
+SUMMARY_ROBOTS = 100
+#: robots (and failures) still listed in summary.json then
+LISTED_ROBOTS = 20
 
 
-def check_folder(folder: Path) -> None:
-    """Refuse an output folder that is a file (before anything runs)."""
-    from ._common import fail
+def _write_robots(robots: list[dict], path: Path) -> None:
+    """Per-robot rows as Parquet (nested values, such as the mission log, as JSON text)."""
+    import pandas as pd
 
-    if folder.exists() and not folder.is_dir():
-        fail(f"the output folder {str(folder)!r} is a file; give --out a folder (it is created if need be).", 2)
+    df = pd.DataFrame(robots)
+    for c in df.columns:
+        if df[c].map(lambda v: isinstance(v, list | dict)).any():
+            df[c] = df[c].map(json.dumps)
+    df.to_parquet(path, index=False)
 
 
 def _write_parquet(result, frame, path: Path) -> None:
@@ -110,8 +120,10 @@ def draw(result, field, folder: Path, *, level=None, highlight=(), animate: str 
 
 
 def write_run(result, folder, *, field, header: dict, out, pictures: bool = True, animate: str | None = None,
-              level=None, highlight=(), extra_files=()) -> dict:
-    """Write the folder; returns the summary (also written as ``summary.json``)."""
+              level=None, highlight=(), extra_files=(), shown_as=None, interrupted: str | None = None) -> dict:
+    """Write the folder; returns the summary (also written as ``summary.json``). Files are
+    listed under ``shown_as`` (the folder the output is moved to). An ``interrupted`` run
+    (its message) gets its data and summary, not its map and pictures."""
     folder = Path(folder)
     folder.mkdir(parents=True, exist_ok=True)
     with out.status("Writing the data"):
@@ -119,8 +131,12 @@ def write_run(result, folder, *, field, header: dict, out, pictures: bool = True
         _write_parquet(result, frame, folder / "trajectory.parquet")
         (folder / "events.json").write_text(json.dumps(report.event_records(result), indent=1) + "\n")
     files = [folder / "trajectory.parquet", folder / "events.json"]
-    with out.status("Mapping what the robots read"):
-        the_map, map_summary = build_run_map(result, field)
+    if interrupted:
+        the_map, map_summary = None, {"made": False, "why": "the run was interrupted"}
+        pictures = False
+    else:
+        with out.status("Mapping what the robots read"):
+            the_map, map_summary = build_run_map(result, field)
     if the_map is not None:
         files.append(the_map.write_geojson(folder / "map.geojson"))
         if the_map.crs is not None and importlib.util.find_spec("folium") is not None:
@@ -129,14 +145,24 @@ def write_run(result, folder, *, field, header: dict, out, pictures: bool = True
         with out.status("Drawing the run" + (" and animating it" if animate else "")):
             files += draw(result, field, folder, level=level, highlight=highlight, animate=animate, the_map=the_map)
     robots = report.robot_summaries(result, frame)
+    shown = Path(shown_as) if shown_as is not None else folder
+    listed: dict = {"per_robot": robots}
+    if len(robots) > SUMMARY_ROBOTS:  # thousands of robots: a table, not a JSON file of megabytes
+        robots = jsonable(robots)
+        _write_robots(robots, folder / "robots.parquet")
+        files.append(folder / "robots.parquet")
+        failed = [{"robot": r["robot"], "message": r["message"]} for r in robots if r.get("message")]
+        listed = {"per_robot_file": "robots.parquet", "failures": failed[:LISTED_ROBOTS],
+                  "failed": len(failed), "per_robot": robots[:LISTED_ROBOTS]}  # fmt: skip
     summary = {
         **header,
+        **({"interrupted": interrupted} if interrupted else {}),
         "robots": len(robots),
         "outcomes": report.counts(result),
         "record_every": 1 if isinstance(result, Trajectory) else int(result.every),
         "map": map_summary,
-        "files": [str(p) for p in [*files, folder / "summary.json", *extra_files]],
-        "per_robot": robots,
+        "files": [str(shown / Path(p).name) for p in [*files, folder / "summary.json", *extra_files]],
+        **listed,
     }
     summary = jsonable(summary)
     (folder / "summary.json").write_text(json.dumps(summary, indent=1) + "\n")

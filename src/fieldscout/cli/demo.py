@@ -18,7 +18,8 @@ import typer
 from .. import fields as F
 from ..scenario import loads
 from ._common import JSON, QUIET, Out, friendly
-from ._output import check_folder, write_run
+from ._folder import check_output_folder, staged_output
+from ._output import write_run
 from .run import header
 
 __all__ = ["demo", "analyse", "demo_scenario_text", "EPILOG"]
@@ -105,26 +106,27 @@ def _print(out: Out, sc, traj, found: dict, summary: dict, folder: Path) -> None
 @friendly("demo")
 def demo(
     out_dir: Annotated[Path, typer.Option("--out", "-o", help="output folder")] = Path("fieldscout-demo"),
+    force: bool = typer.Option(False, "--force", help="replace an --out folder that is not an earlier demo's output"),
     quiet: bool = QUIET,
     as_json: bool = JSON,
 ) -> None:
     """Run the demo mission and write pictures, data and a summary to a folder (no configuration)."""
     out = Out(quiet, as_json)
     folder = Path(out_dir)
-    check_folder(folder)
+    check_output_folder(folder, "demo", force)
     text = demo_scenario_text()
-    folder.mkdir(parents=True, exist_ok=True)
     scenario_path = folder / "scenario.toml"
-    scenario_path.write_text(text, encoding="utf-8")
     sc = loads(text, file=str(scenario_path), base=folder)
     t0 = time.perf_counter()
     with out.status("Running the demo mission (the first run compiles the numerical kernels)"):
         traj = sc.run()
     seconds = time.perf_counter() - t0
     found = analyse(traj, sc)
-    summary = write_run(traj, folder, field=sc.field, header={**header(sc, seconds), "demo": found}, out=out,
-                        highlight=[c["level"] for c in found["contours"] if c["level"] is not None],
-                        extra_files=[scenario_path])  # fmt: skip
+    with staged_output(folder, "demo") as stage:  # written whole, then moved into place
+        (stage / "scenario.toml").write_text(text, encoding="utf-8")
+        summary = write_run(traj, stage, field=sc.field, header={**header(sc, seconds), "demo": found}, out=out,
+                            highlight=[c["level"] for c in found["contours"] if c["level"] is not None],
+                            extra_files=[scenario_path], shown_as=folder)  # fmt: skip
     out.json(summary)
     if out.talks:
         _print(out, sc, traj, found, summary, folder)

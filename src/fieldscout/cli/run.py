@@ -10,10 +10,12 @@ from typing import Annotated
 import typer
 from rich.table import Table
 
+from ..errors import RunInterrupted
 from ..scenario import load as load_scenario
 from ..trajectory import Trajectory
 from ._common import JSON, QUIET, Out, fail, friendly
-from ._output import check_folder, write_run
+from ._folder import check_output_folder, staged_output
+from ._output import write_run
 
 __all__ = ["run", "header", "print_result"]
 
@@ -84,13 +86,15 @@ def print_result(out: Out, summary: dict, folder: Path) -> None:
             table.add_row(str(r["robot"]), r["reason"], _num(r["duration"], ".1f"), _num(r["path_length"], ".3g"),
                           _num(r["final"][0], ".3f"), _num(r["final"][1], ".3f"), _num(r["reading_end"]))  # fmt: skip
         out.print(table)
+        where = summary.get("per_robot_file", "summary.json")
         if n > MAX_ROWS:
-            out.print(f"... and {n - MAX_ROWS} more robots in summary.json")
-        failed = [r for r in robots if r.get("message")]
+            out.print(f"... and {n - MAX_ROWS} more robots in {where}")
+        failed = summary.get("failures", [r for r in robots if r.get("message")])
+        n_failed = summary.get("failed", len(failed))
         for r in failed[:5]:
             out.print(f"robot {r['robot']} failed: {r['message']}")
-        if len(failed) > 5:
-            out.print(f"... and {len(failed) - 5} more failures in summary.json")
+        if n_failed > 5:
+            out.print(f"... and {n_failed - 5} more failures in {where}")
     if summary["record_every"] == 0:
         out.print("(record = 'final' or 'events' keeps no paths: trajectory.parquet has one row per robot, its "
                   "final state, and run.png the starts and final positions)")  # fmt: skip
@@ -113,6 +117,7 @@ def run(
     duration: float = typer.Option(None, "--duration", help="override the scenario's \\[run] duration (seconds)"),
     pictures: bool = typer.Option(True, "--pictures/--no-pictures", help="draw run.png and signals.png"),
     threads: int = typer.Option(None, "--threads", min=1, help="worker threads for a batch (default: all cores)"),
+    force: bool = typer.Option(False, "--force", help="replace an --out folder that is not an earlier run's output"),
     quiet: bool = QUIET,
     as_json: bool = JSON,
 ) -> None:
@@ -127,19 +132,28 @@ def run(
         if duration is not None:
             sc = sc.with_run(duration=duration)
     folder = Path(out_dir) if out_dir is not None else Path(f"{Path(scenario).stem}-out")
-    check_folder(folder)
+    check_output_folder(folder, "run", force)
     t0 = time.perf_counter()
-    if sc.n_robots > 1:  # the batch engine draws its own progress bar
-        result = sc.run(progress=out.shows_progress, threads=threads)
-    else:
-        with out.status("Simulating"):
-            result = sc.run()
+    interrupted = None
+    try:
+        if sc.n_robots > 1:  # the batch engine draws its own progress bar
+            result = sc.run(progress=out.shows_progress, threads=threads)
+        else:
+            with out.status("Simulating"):
+                result = sc.run()
+    except RunInterrupted as exc:  # Ctrl-C: write what was measured, say so, exit 130
+        result, interrupted = exc.result, str(exc)
     seconds = time.perf_counter() - t0
     if animate and not isinstance(result, Trajectory) and result.samples is None:
         fail("--animate needs recorded samples; this scenario has record = 'final' or 'events'.")
-    summary = write_run(result, folder, field=sc.field, header=header(sc, seconds), out=out, pictures=pictures,
-                        animate=f"run.{video}" if animate else None)  # fmt: skip
+    with staged_output(folder, "run") as stage:
+        summary = write_run(result, stage, field=sc.field, header=header(sc, seconds), out=out, pictures=pictures,
+                            animate=f"run.{video}" if animate else None, shown_as=folder,
+                            interrupted=interrupted)  # fmt: skip
     out.json(summary)
     if out.talks:
         print_result(out, summary, folder)
+    if interrupted:
+        typer.echo(f"fieldscout run: {interrupted}; what was measured is in {folder} (no map or pictures)", err=True)
+        raise typer.Exit(130)
 

@@ -112,6 +112,13 @@ def simulate_batch(
         must be new, empty or a previous batch folder (whose files are replaced); each file is
         written under a temporary name and renamed when whole, so a run killed at any moment
         leaves every completed block readable.
+
+    Returns
+    -------
+    BatchResult
+        One outcome per robot. Ctrl-C raises `fieldscout.errors.RunInterrupted` instead, within
+        about a second, its ``result`` holding what was measured: running robots end with reason
+        ``interrupted`` where they were, robots not started are ``not_run``.
     """
     vehicle = vehicle if vehicle is not None else Unicycle()
     sensor = sensor if sensor is not None else PointSensor()

@@ -1,0 +1,120 @@
+"""Output folders of ``run`` and ``demo``: never mixed, never half-written, never silently replaced."""
+
+from __future__ import annotations
+
+import json
+import os
+import signal
+import subprocess
+import sys
+import time
+
+import pandas as pd
+import pytest
+
+from cli_helpers import assert_clean_failure, run
+
+SCENARIO = """\
+[field]
+name = "hills"
+
+[sensor]
+rate = 20
+
+[mission]
+text = "ascend(K1=2, K2=20) until stalled(window=4) within 300"
+
+[run]
+duration = 4
+start = [1.0, 0.5, 0.0]
+"""
+
+
+@pytest.fixture
+def scenario_file(tmp_path):
+    p = tmp_path / "s.toml"
+    p.write_text(SCENARIO)
+    return p
+
+
+def test_a_folder_of_other_files_is_refused_unless_forced(scenario_file, tmp_path):
+    out = tmp_path / "mine"
+    out.mkdir()
+    (out / "notes.txt").write_text("keep me")
+    assert_clean_failure(run("run", scenario_file, "--out", out), 1, "not empty (notes.txt)", "--force")
+    assert sorted(p.name for p in out.iterdir()) == ["notes.txt"]
+    result = run("run", scenario_file, "--out", out, "--force", "--no-pictures")
+    assert result.exit_code == 0, result.output
+    assert not (out / "notes.txt").exists() and (out / "summary.json").is_file()
+
+
+def test_a_rerun_replaces_the_previous_output_whole(scenario_file, tmp_path):
+    out = tmp_path / "out"
+    assert run("run", scenario_file, "--out", out).exit_code == 0
+    assert (out / "run.png").is_file()
+    (out / "summary.json").chmod(0o444)  # a read-only file of the old output does not block the new one
+    result = run("run", scenario_file, "--out", out, "--no-pictures", "--duration", "2")
+    assert result.exit_code == 0, result.output
+    assert not (out / "run.png").exists() and not (out / "map.png").exists()  # nothing left of the first run
+    summary = json.loads((out / "summary.json").read_text())
+    assert summary["duration"] == 2 and all(os.path.exists(f) for f in summary["files"])
+    assert not [p for p in tmp_path.iterdir() if p.name.startswith(".out.")]  # no staging folder left behind
+
+
+def test_an_edited_output_is_not_overwritten(scenario_file, tmp_path):
+    out = tmp_path / "out"
+    assert run("run", scenario_file, "--out", out, "--no-pictures").exit_code == 0
+    (out / "events.json").write_text("[]\n")  # the user edited it
+    assert_clean_failure(run("run", scenario_file, "--out", out), 1, "events.json changed since")
+    assert (out / "events.json").read_text() == "[]\n"
+
+
+def test_the_output_of_another_command_is_refused(scenario_file, tmp_path):
+    out = tmp_path / "out"
+    assert run("run", scenario_file, "--out", out, "--no-pictures").exit_code == 0
+    assert_clean_failure(run("demo", "--out", out), 1, "not an earlier output of `fieldscout demo`")
+
+
+def test_ctrl_c_writes_what_was_measured_and_exits_130(tmp_path):
+    scenario = tmp_path / "long.toml"
+    scenario.write_text(SCENARIO.replace("duration = 4", "duration = 1e6").replace(
+        'text = "ascend(K1=2, K2=20) until stalled(window=4) within 300"', 'text = "follow(level=0.5, K1=2, K2=2)"'))
+    out = tmp_path / "out"
+    # the child loads the compiled kernels first, says so, then runs the command as `fieldscout run` would
+    script = ("import sys, fieldscout as fs\n"
+              "from fieldscout.cli import main\n"
+              "fs.simulate(fs.fields.load('hills'), 'follow(level=0.5, K1=2, K2=2)', start=(1, 0, 0), duration=0.1)\n"
+              "print('ready', flush=True)\n"
+              "sys.argv = ['fieldscout', 'run', sys.argv[1], '--out', sys.argv[2], '--quiet']\n"
+              "main()\n")  # fmt: skip
+    proc = subprocess.Popen([sys.executable, "-c", script, str(scenario), str(out)], stdout=subprocess.PIPE,
+                            stderr=subprocess.PIPE, text=True)  # fmt: skip
+    try:
+        assert proc.stdout.readline().strip() == "ready", proc.communicate()
+        time.sleep(1.0)
+        proc.send_signal(signal.SIGINT)
+        stdout, stderr = proc.communicate(timeout=60)
+    finally:
+        proc.kill()
+    assert proc.returncode == 130, stderr
+    assert "interrupted" in stderr and str(out) in stderr
+    summary = json.loads((out / "summary.json").read_text())
+    assert summary["per_robot"][0]["reason"] == "interrupted" and summary["map"]["made"] is False
+    df = pd.read_parquet(out / "trajectory.parquet")
+    assert len(df) > 1 and df["t"].iloc[-1] == pytest.approx(summary["per_robot"][0]["duration"])
+
+
+def test_a_large_batch_keeps_its_per_robot_rows_in_parquet(tmp_path):
+    scenario = tmp_path / "many.toml"
+    scenario.write_text(SCENARIO.replace("start = [1.0, 0.5, 0.0]", 'record = "final"\n\n[run.starts]\nkind = "ring"\n'
+                                         "n = 150\nradius = 1.2\n"))  # fmt: skip
+    out = tmp_path / "out"
+    result = run("run", scenario, "--out", out, "--no-pictures")
+    assert result.exit_code == 0, result.output
+    summary = json.loads((out / "summary.json").read_text())
+    rows = pd.read_parquet(out / "robots.parquet")
+    assert summary["robots"] == 150 and summary["per_robot_file"] == "robots.parquet"
+    assert list(rows["robot"]) == list(range(150)) and len(summary["per_robot"]) == 20
+    assert list(rows["reason"][:20]) == [r["reason"] for r in summary["per_robot"]]
+    assert json.loads(rows["log"][3]) == summary["per_robot"][3]["log"]
+    assert "more robots in robots.parquet" in result.stdout
