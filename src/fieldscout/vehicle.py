@@ -85,6 +85,11 @@ def clip_turn_rate(omega, max_turn_rate):
     return omega
 
 
+def _is_real(v) -> bool:
+    """A real number and not a bool (``True`` is an int to Python, never a speed to a user)."""
+    return isinstance(v, int | float | np.floating | np.integer) and not isinstance(v, bool | np.bool_)
+
+
 @dataclass(frozen=True)
 class Unicycle:
     """A unicycle moving at constant ``speed``, turning at most ``max_turn_rate`` (rad/s).
@@ -98,14 +103,14 @@ class Unicycle:
 
     def __post_init__(self):
         v = self.speed
-        if not (isinstance(v, int | float | np.floating | np.integer) and np.isfinite(v) and v > 0):
+        if not (_is_real(v) and np.isfinite(v) and v > 0):
             raise ConfigurationError(f"Unicycle speed must be a positive finite number, got {v!r}")
         object.__setattr__(self, "speed", float(v))
         w = self.max_turn_rate
         if w is not None:
-            if not (np.isfinite(w) and w > 0):
+            if not (_is_real(w) and np.isfinite(w) and w > 0):
                 raise ConfigurationError(
-                    f"Unicycle max_turn_rate must be positive (or None for no limit), got {w!r}"
+                    f"Unicycle max_turn_rate must be a positive number (or None for no limit), got {w!r}"
                 )
             object.__setattr__(self, "max_turn_rate", float(w))
 

@@ -12,11 +12,31 @@ __all__ = ["GridField"]
 _K = 3  # bicubic: C^2, so the curvatures kappa_f, kappa_g are continuous
 
 
+def _real_array(name: str, data) -> np.ndarray:
+    """``data`` as a new float array, or a `FieldError` naming ``name`` (complex and text are
+    refused: a cast would drop the imaginary part, or read digits in text as values)."""
+    try:
+        a = np.asarray(data)
+    except (TypeError, ValueError) as exc:
+        raise FieldError(f"{name} must be an array of numbers: {exc}") from None
+    if a.dtype.kind == "c":
+        raise FieldError(
+            f"{name} must be real numbers, got complex values (a field is real-valued: pass "
+            "the real part, the magnitude or the phase you mean)"
+        )
+    if a.dtype.kind in "USV":
+        raise FieldError(f"{name} must be numbers, got {a.dtype.kind == 'U' and 'text' or a.dtype}")
+    try:
+        return np.array(a, dtype=float)
+    except (TypeError, ValueError) as exc:
+        raise FieldError(f"{name} must be an array of numbers: {exc}") from None
+
+
 def _axis(name: str, axis, n: int, what: str) -> tuple[np.ndarray, bool]:
     """Validate one grid axis; return it increasing, and whether it had to be flipped."""
     if axis is None:
         return np.arange(n, dtype=float), False
-    a = np.asarray(axis, dtype=float)
+    a = _real_array(f"the {name} axis", axis)
     if a.ndim != 1:
         raise FieldError(f"{name} axis must be one-dimensional, got shape {a.shape}")
     if a.size != n:
@@ -91,7 +111,7 @@ class GridField(Field):
         crs=None,
         source: dict | None = None,
     ):
-        v = np.array(values, dtype=float)  # a copy: the field is immutable
+        v = _real_array("values", values)  # a copy: the field is immutable
         if v.ndim != 2:
             raise FieldError(f"values must be a 2-D array (rows are y), got shape {v.shape}")
         ny, nx = v.shape

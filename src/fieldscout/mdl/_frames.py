@@ -60,6 +60,7 @@ from ._state import (  # fmt: skip
     L_M_BASE,
     L_MI,
     L_P_BASE,
+    MAX_REPEAT,
     MK_SIZE,
     PS_A,
     PS_B,
@@ -152,7 +153,7 @@ def _start_frame(node, d, P, R, r, t, x, y, th, robot):
     c = nodes[node, N_COUNT]
     if c >= 0:
         n = _eval_cold(c, d, P, R, r, t, x, y, th)
-        if math.isnan(n) or n < 0.0:
+        if math.isnan(n) or n < 0.0 or n > MAX_REPEAT:
             _fail(R, r, ERR_COUNT, node, n)
             return False
         F[r, fb + FR_LIMIT] = math.floor(n + 0.5)

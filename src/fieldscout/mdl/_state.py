@@ -32,6 +32,8 @@ L_P_BASE, L_M_BASE, L_E_T, L_E_Y, L_WIN, L_FRI, L_MI, L_NF, L_NI = range(9)
 RUNNING, DONE, FAILED = 0, 1, 2
 ERR_NONE, ERR_LEVEL, ERR_K1, ERR_K2, ERR_WITHIN, ERR_COUNT, ERR_COMMAND, ERR_LOOP, ERR_PARAM = range(9)
 CMD_OMEGA, CMD_HEADING, CMD_NONE = 0, 1, 2
+#: the largest repeat count: the count is a float, exact up to 2^53 (and it must fit an int64)
+MAX_REPEAT = 2.0**53
 EV_START, EV_END, EV_MARK, EV_DONE, EV_ERROR, EV_STOP = range(6)
 R_NONE, R_UNTIL, R_WITHIN, R_COMPLETE, R_CUT, R_STOPPED = range(6)
 #: event rows: robot, sample, t, node, kind, reason, then (an atom's start; NaN otherwise) the

@@ -15,6 +15,7 @@ from ..primitives import PRIMITIVE_CLASSES
 from . import ast as A
 from ._exprcheck import BOOL, NUM, PRIMITIVES, Ctx, ExprChecker, _show, hint
 from ._source import keyword_name_before, name_after, source_line
+from ._state import MAX_REPEAT
 
 __all__ = ["check", "validate"]
 
@@ -243,6 +244,9 @@ class _Checker(ExprChecker):
         elif not (math.isfinite(value) and value >= 1 and value == int(value)):
             self.report(f"the repeat count must be a positive whole number, got "
                         f"{_show(value)}", s.count)
+        elif value > MAX_REPEAT:
+            self.report(f"the repeat count must be at most 2^53 = {int(MAX_REPEAT)} (it is counted "
+                        f"exactly only up to there), got {_show(value)}", s.count)
 
 
 def _order(err: MissionError):

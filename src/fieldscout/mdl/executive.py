@@ -43,7 +43,7 @@ _ERRORS = {
     st.ERR_K1: "its gain K1 evaluated to {value!r} (gains must be positive)",
     st.ERR_K2: "its gain K2 evaluated to {value!r} (gains must be positive)",
     st.ERR_WITHIN: "its timer `within` evaluated to {value!r} (must be positive)",
-    st.ERR_COUNT: "its repeat count evaluated to {value!r}",
+    st.ERR_COUNT: "its repeat count evaluated to {value!r} (must be a whole number from 0 to 2^53)",
     st.ERR_COMMAND: "its law gave a non-finite command ({value!r})",
     st.ERR_LOOP: "the mission looped without ever running an atom",
 }

@@ -30,6 +30,13 @@ _CONTINUE_AFTER = CONTINUATION_TOKENS
 #: a line starting with one of these continues the statement before it
 _CONTINUE_BEFORE = frozenset({"UNTIL", "WITHIN", "AND", "OR"})
 
+#: How deeply a mission may nest: every statement, operator, call and parenthesis is one level.
+#: Everything that walks a plan (format, repr, ==, check, JSON, compile) recurses, at up to ~5
+#: Python frames a level; 100 levels keep them all well inside Python's default limit of 1000.
+MAX_NESTING = 100
+#: lark rules that are no level of their own (wrappers of a list or of a clause's expression)
+_NO_LEVEL = frozenset({"start", "expression", "body", "args", "kwarg", "until", "within"})
+
 
 class _Continuations:
     """Post-lexer: drops the newlines that cannot end a statement; folds runs of newlines."""
@@ -257,12 +264,39 @@ def _unquote(token: str) -> str:
     return "".join(out)
 
 
+def _check_nesting(tree: Tree, text: str, file: str | None) -> None:
+    """Raise at the first construct (in text order) nested more than `MAX_NESTING` deep.
+
+    Walks the lark tree without recursion, so any depth is measured; an operator's level is
+    reported at the operator (a chain ``a or b or ...`` nests on its left and starts at ``a``).
+    """
+    stack = [(tree, 0)]
+    while stack:
+        node, depth = stack.pop()
+        if node.data not in _NO_LEVEL:
+            depth += 1
+            if depth > MAX_NESTING:
+                where = node
+                if node.data in ("binary", "boolop", "compare") and len(node.children) > 1:
+                    where = node.children[1]
+                loc = _Converter.loc(where)
+                raise MissionSyntaxError(
+                    f"the mission is nested too deeply here: more than {MAX_NESTING} levels (each "
+                    "block, repeat, operator, call and parenthesis is one); name a part with "
+                    "let, or split the mission",
+                    file=file, line=loc.line, column=loc.column,
+                    source_line=source_line(text, loc.line),
+                )
+        stack.extend((c, depth) for c in reversed(node.children) if isinstance(c, Tree))
+
+
 def _run(text: str, file: str | None, start: str):
     if not isinstance(text, str):
         raise TypeError(f"mission text must be a str, not {type(text).__name__}")
     lark = _lark()
     try:
         tree = lark.parse(text, start=start)
+        _check_nesting(tree, text, file)
         conv = _Converter(text, file)
         if start == "start":
             return conv.body(tree.children[0])

@@ -56,7 +56,14 @@ def scenario_error(message: str, *, file, text: str | None, key_path=()) -> Scen
     return ScenarioError(message, file=file, line=line, key=dotted)
 
 
-def _describe(err: dict, data, tables=None) -> tuple[tuple, str]:
+#: what the fixed-length lists of a scenario hold (for "too few numbers" messages)
+_SHAPES = {
+    "start": "[x, y, theta]", "starts": "[x, y, theta] for each robot", "center": "[x, y]",
+    "box": "[xmin, xmax, ymin, ymax]", "domain": "[xmin, xmax, ymin, ymax]",
+}  # fmt: skip
+
+
+def _describe(err: dict, data, tables=None) -> tuple[tuple, str | None]:
     loc = _clean(err["loc"])
     kind = err["type"]
     keys = tuple(p for p in loc if isinstance(p, str))
@@ -65,10 +72,16 @@ def _describe(err: dict, data, tables=None) -> tuple[tuple, str]:
     where = ".".join(str(p) for p in loc)
     if kind == "extra_forbidden":
         allowed = _allowed(table, data, tables) or []
+        if table[-1:] == ("starts",) and _get(data, (*table, "kind")) not in STARTS_KINDS and key in allowed:
+            return loc, None  # a key of some kind of start set: the missing or bad kind is the error
         msg = f"unknown key {key!r} in {table_name(table)}{did_you_mean(key, allowed)}"
         if allowed:
             msg += f"; it takes: {', '.join(allowed)}"
         return loc, msg
+    if kind == "missing" and loc and isinstance(loc[-1], int):  # a list too short for its tuple
+        got = _get(data, loc[:-1])
+        named = f" {_SHAPES[key]}" if key in _SHAPES else ""
+        return loc[:-1], f"{'.'.join(str(p) for p in loc[:-1])}: too few numbers: needs{named}, got {got!r}"
     if kind == "missing":
         if (key,) in TABLES and table == ():
             return loc, f"the scenario needs a [{key}] table"
@@ -105,7 +118,7 @@ def from_validation(exc: ValidationError, *, file, text: str | None, data, table
         if err["type"] == "missing" and any(suggest(k, [str(loc[-1])]) for k in unknown.get(loc[:-1], [])):
             continue  # a misspelling of it is reported
         loc, msg = _describe(err, data, tables)
-        if (loc, msg) in seen:
+        if msg is None or (loc, msg) in seen:
             continue
         seen.add((loc, msg))
         problems.append(scenario_error(msg, file=file, text=text, key_path=loc))

@@ -7,7 +7,7 @@ from __future__ import annotations
 
 from typing import Annotated, Any, Literal
 
-from pydantic import BaseModel, ConfigDict, Discriminator, Field, Tag, field_validator, model_validator
+from pydantic import AfterValidator, BaseModel, ConfigDict, Discriminator, Field, Tag, field_validator, model_validator
 
 from ..errors import did_you_mean
 
@@ -34,6 +34,18 @@ BoxT = tuple[float, float, float, float]
 Pose = tuple[float, float, float]
 HeadingWord = Literal["tangent", "outward", "inward", "random"]
 RECORD_WORDS = ("final", "events", "all")
+#: The most robots one scenario runs. A batch holds ~200 bytes of results a robot in memory, and
+#: the start set is built before the run: 1e12 robots would ask for terabytes at once.
+MAX_ROBOTS = 10_000_000
+
+
+def _robot_count(n: int) -> int:
+    if n > MAX_ROBOTS:
+        raise ValueError(f"{n} robots is more than the {MAX_ROBOTS} one scenario runs: split it into several runs")
+    return n
+
+
+RobotCount = Annotated[int, Field(ge=1), AfterValidator(_robot_count)]
 
 
 class _Strict(BaseModel):
@@ -139,7 +151,7 @@ class Ring(_Strict):
     """Robots evenly spaced on a circle."""
 
     kind: Literal["ring"]
-    n: PositiveInt
+    n: RobotCount
     radius: Positive
     center: Pair = (0.0, 0.0)
     heading: HeadingWord | float = "tangent"
@@ -160,6 +172,7 @@ class Grid(_Strict):
     @model_validator(mode="after")
     def _box(self):
         _check_box(self.box, "box")
+        _robot_count(self.nx * self.ny)
         return self
 
 
@@ -167,7 +180,7 @@ class RandomStarts(_Strict):
     """Robots at uniformly random positions in a box."""
 
     kind: Literal["random"]
-    n: PositiveInt
+    n: RobotCount
     box: BoxT | None = None
     heading: Literal["random"] | float = "random"
     seed: Annotated[int, Field(ge=0)] = 0

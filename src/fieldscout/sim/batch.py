@@ -37,6 +37,7 @@ from ..trajectory.batch import (
 )
 from ..vehicle import Unicycle, sin_cos
 from . import _batch_kernel as bk
+from ._args import _check_common, check_out, check_starts, resolve_steps
 from ._batch_args import RECORD_MODES, _as_array, _record_every, _robot_ids, _seed_sequences, _threads
 from ._batch_io import (
     Progress,
@@ -49,7 +50,6 @@ from ._batch_io import (
     write_table_atomic,
 )
 from ._batch_record import MemoryBudget, SampleBuffer
-from .single import _check_common, resolve_steps
 
 __all__ = ["simulate_batch", "RECORD_MODES"]
 
@@ -124,12 +124,7 @@ def simulate_batch(
     sensor = sensor if sensor is not None else PointSensor()
     estimator = estimator if estimator is not None else BackwardDifference()
     _check_common(field, vehicle, sensor, estimator, on_exit, on_no_data)
-    starts = np.array(starts, dtype=float)
-    if starts.ndim != 2 or starts.shape[1] != 3 or starts.shape[0] == 0:
-        raise ConfigurationError(f"starts must have shape (N, 3) (x, y, theta per robot), got {starts.shape}")
-    if not np.all(np.isfinite(starts)):
-        i = int(np.argwhere(~np.isfinite(starts))[0, 0])
-        raise ConfigurationError(f"starts must be finite: robot {i} starts at {starts[i].tolist()}")
+    starts = check_starts(starts)
     n = len(starts)
     speeds = _as_array("speeds", vehicle.speed if speeds is None else speeds, n, positive=True)
     n_steps = resolve_steps(duration, sensor.rate)
@@ -145,6 +140,7 @@ def simulate_batch(
     program = compile_plan(as_plan(mission))
     param_matrix = program.resolve_params(params, n)
     layout = st.Layout(program, estimator.window)
+    out = check_out(out)  # a path; the folder itself is made ready by _batch_io.prepare_out
     job = _Job(
         field=field, program=program, layout=layout, params=param_matrix, starts=starts, speeds=speeds,
         seqs=seqs, sensor=sensor, dt=sensor.dt, n_steps=n_steps, every=every, keep_events=keep_events,

@@ -32,7 +32,7 @@ from ..fields import Box, Field
 from ..fields.geometry import heading_angle
 from ..primitives import Ascend, Descend, FollowIsoline, Primitive
 from ..trajectory import Trajectory
-from .single import check_start
+from ._args import check_start
 
 __all__ = ["simulate_continuous"]
 

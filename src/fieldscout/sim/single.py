@@ -19,10 +19,10 @@ from ..mdl.executive import Executive
 from ..sensor import PointSensor
 from ..trajectory import Trajectory
 from ..vehicle import Unicycle, arc_step
+from ._args import _check_common, check_start, resolve_steps
 
 __all__ = ["simulate", "check_start", "resolve_steps"]
 
-_POLICIES = ("stop", "continue")
 #: samples recorded before the buffers first grow (they double as the run goes on)
 FIRST_ROWS = 1024
 #: most samples one robot keeps in memory (about 1 GiB)
@@ -45,42 +45,6 @@ def _grow(arrays, need: int, rate: float):
         b[rows:] = np.nan if a.dtype.kind == "f" else (-1 if a.dtype.kind == "i" else False)
         out.append(b)
     return out
-
-
-def check_start(start) -> tuple[float, float, float]:
-    try:
-        x, y, th = (float(v) for v in start)
-    except (TypeError, ValueError):
-        raise ConfigurationError(f"start must be (x, y, theta), got {start!r}") from None
-    if not all(math.isfinite(v) for v in (x, y, th)):
-        raise ConfigurationError(f"start must be finite (x, y, theta), got {start!r}")
-    return x, y, th
-
-
-def resolve_steps(duration, rate: float) -> int:
-    try:
-        d = float(duration)
-    except (TypeError, ValueError):
-        raise ConfigurationError(f"duration must be a number of seconds, got {duration!r}") from None
-    if not (math.isfinite(d) and d > 0):
-        raise ConfigurationError(f"duration must be positive and finite, got {duration!r}")
-    return max(1, round(d * rate))
-
-
-def _check_common(field, vehicle, sensor, estimator, on_exit, on_no_data):
-    if not isinstance(field, Field):
-        raise ConfigurationError(
-            f"field must be a fieldscout Field (e.g. fieldscout.fields.load('hills')), got {type(field).__name__}"
-        )
-    if not isinstance(vehicle, Unicycle):
-        raise ConfigurationError(f"vehicle must be a Unicycle, got {type(vehicle).__name__}")
-    if not isinstance(sensor, PointSensor):
-        raise ConfigurationError(f"sensor must be a PointSensor, got {type(sensor).__name__}")
-    if not isinstance(estimator, Estimator):
-        raise ConfigurationError(f"estimator must be an Estimator, got {type(estimator).__name__}")
-    for name, v in (("on_exit", on_exit), ("on_no_data", on_no_data)):
-        if v not in _POLICIES:
-            raise ConfigurationError(f"{name} must be 'stop' or 'continue', got {v!r}")
 
 
 def simulate(
