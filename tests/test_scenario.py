@@ -4,6 +4,7 @@ one is close, the spelling meant."""
 from __future__ import annotations
 
 import textwrap
+import tomllib
 from pathlib import Path
 
 import numpy as np
@@ -15,6 +16,11 @@ from fieldscout.scenario._toml import key_lines, locate
 from fieldscout.trajectory import BatchResult, Trajectory
 
 EXAMPLES = Path(__file__).parent.parent / "examples"
+#: the example scenarios: a file with a [sweep] table is a sweep (tests/test_sweep.py), and one that reads a
+#: file an example script writes first (jacksboro_geo.toml: examples/jacksboro_geotiff.py) is run by
+#: tests/test_jacksboro_geotiff.py, which writes that file
+SCENARIOS = sorted(p for p, t in ((p, tomllib.loads(p.read_text())) for p in EXAMPLES.glob("*.toml"))
+                   if "sweep" not in t and "file" not in t.get("field", {}))
 
 BASE = """\
 title = "t"
@@ -60,7 +66,7 @@ def line_of(text: str, needle: str) -> int:
 # --- the examples -----------------------------------------------------------------------------
 
 
-@pytest.mark.parametrize("path", sorted(EXAMPLES.glob("*.toml")), ids=lambda p: p.name)
+@pytest.mark.parametrize("path", SCENARIOS, ids=lambda p: p.name)
 def test_examples_load_and_run(path):
     sc = scenario.load(path).with_run(duration=2.0)
     result = sc.run()
@@ -72,7 +78,7 @@ def test_examples_load_and_run(path):
 
 
 def test_examples_cover_a_noisy_single_robot_on_jacksboro_and_a_batch_on_hills():
-    specs = [scenario.load(p) for p in sorted(EXAMPLES.glob("*.toml"))]
+    specs = [scenario.load(p) for p in SCENARIOS]
     assert any(s.spec.field.name == "jacksboro" and s.n_robots == 1 and s.spec.sensor.noise_std > 0 for s in specs)
     assert any(s.spec.field.name == "hills" and s.n_robots > 1 for s in specs)
 
