@@ -141,3 +141,46 @@ def test_an_unknown_kind_is_the_error_not_the_keys_of_real_kinds(order):
     messages = [str(e) for e in info.value.errors]
     assert len(messages) == 1, messages
     assert "the kind of start set must be 'ring', 'grid' or 'random', got 'spiral'" in messages[0]
+
+
+def test_a_batch_file_is_not_read_as_one_trajectory(tmp_path):
+    import pandas as pd
+
+    one = fs.simulate(HILLS, "ascend within 0.2", start=START, duration=1)
+    frame = one.to_pandas()
+    both = pd.concat([frame.assign(robot=0), frame.assign(robot=1)])[["robot", *frame.columns]]
+    both.to_parquet(tmp_path / "batch.parquet")
+    with pytest.raises(ConfigurationError, match="2 robots"):
+        fs.Trajectory.from_parquet(tmp_path / "batch.parquet")
+    frame.drop(columns=["phi"]).to_parquet(tmp_path / "other.parquet")
+    with pytest.raises(ConfigurationError, match="no column phi"):
+        fs.Trajectory.from_parquet(tmp_path / "other.parquet")
+    one.to_parquet(tmp_path / "one.parquet")
+    assert np.array_equal(fs.Trajectory.from_parquet(tmp_path / "one.parquet").x, one.x)
+
+
+@pytest.mark.parametrize("mission", ["ascend", "follow(K1=1, K2=1)"])
+def test_an_infinite_first_reading_is_named_as_the_reading(mission):
+    from fieldscout.fields import Expression
+
+    spike = Expression("1/(x**2 + y**2)", bounds=(-1, 1, -1, 1))
+    one = fs.simulate(spike, mission, start=(0, 0, 0), duration=1)
+    batch = fs.simulate_batch(spike, mission, starts=[(0, 0, 0)], duration=1)
+    for reason, message in ((one.reason, one.message), (batch.reason[0], batch.message(0))):
+        assert reason == "error"
+        assert "the reading it started on was inf" in message
+        assert "level" not in message  # ascend has no level; this follow takes the reading
+
+
+def test_a_level_that_is_given_and_infinite_is_still_the_level():
+    tr = fs.simulate(HILLS, "follow(level=start.Y / 0, K1=1, K2=1)", start=START, duration=1)
+    assert tr.reason == "error" and "its level evaluated to inf" in tr.message
+
+
+def test_simulate_batch_docstring_names_only_what_exists():
+    import re
+
+    names = re.findall(r"BatchResult\.(\w+)", fs.simulate_batch.__doc__)
+    assert names, "the docstring says where the seeds come from"
+    for name in names:
+        assert hasattr(fs.BatchResult, name), name

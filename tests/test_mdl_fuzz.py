@@ -198,4 +198,4 @@ def test_generated_expressions_round_trip(e):
 def test_numbers_read_back_exactly(v):
     got = mdl.parse_expression(mdl.format_expr(A.Num(v)))
     assert isinstance(got, A.Num)
-    assert got.value == v and math.copysign(1, got.value) == math.copysign(1, v) or v == 0
+    assert got.value == v and math.copysign(1, got.value) == math.copysign(1, v)  # -0 too

@@ -140,3 +140,23 @@ def test_depth_limit_counts_levels_not_length():
     plan = mdl.parse(text)
     assert len(plan.body) == 3 * MAX_NESTING
     assert mdl.parse(mdl.format(plan)) == plan
+
+
+# --- numbers ---------------------------------------------------------------------------------
+
+
+@pytest.mark.parametrize("digits", ["５０", "5٠", "৫"])
+def test_only_ascii_digits_are_numbers(digits):
+    with pytest.raises(MissionSyntaxError) as info:
+        mdl.parse("ascend within " + digits)
+    assert info.value.column == 15 + next(i for i, c in enumerate(digits) if not c.isascii())
+    assert "unexpected character" in info.value.message
+
+
+def test_negative_zero_keeps_its_sign():
+    from fieldscout.mdl import ast as A
+
+    assert mdl.format_expr(A.Num(-0.0)) == "-0"
+    back = mdl.parse_expression(mdl.format_expr(A.Num(-0.0)))
+    assert back == A.Num(-0.0) and str(back.value) == "-0.0"
+    assert mdl.format_expr(A.Num(0.0)) == "0"

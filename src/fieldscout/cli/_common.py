@@ -54,14 +54,16 @@ def _message(exc: BaseException) -> tuple[str, int]:
         return f"{exc}. {_HINTS[FieldNotFoundError]}", 1
     if isinstance(exc, ConfigurationError | FieldError):
         return str(exc), 1
+    # some writers (pyarrow) raise these with the path in the text and no ``filename``
+    name = exc.filename if isinstance(exc, OSError) else None
     if isinstance(exc, FileNotFoundError):
-        return f"there is no file {exc.filename!r}.", 2
+        return (f"there is no file {name!r}." if name else f"a file is missing: {exc}."), 2
     if isinstance(exc, IsADirectoryError):
-        return f"{exc.filename!r} is a directory, not a file.", 2
+        return (f"{name!r} is a directory, not a file." if name else f"{exc}."), 2
     if isinstance(exc, PermissionError):
-        return f"permission denied: {exc.filename!r}.", 2
+        return (f"permission denied: {name!r}." if name else f"permission denied: {exc}."), 2
     if isinstance(exc, OSError):
-        return f"{exc.filename or ''}: {exc.strerror or exc}.", 2
+        return f"{f'{name}: ' if name else ''}{exc.strerror or exc}.", 2
     raise exc
 
 

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import os
 from pathlib import Path
 from typing import Annotated
 
@@ -65,7 +66,9 @@ def _value_range(field, n: int = 201) -> tuple[float, float]:
 @friendly("fields show")
 def show(
     name: str = typer.Argument(..., help="a catalogue name (see `fieldscout fields`) or a file (GeoTIFF, NetCDF...)"),
-    out_file: Annotated[Path | None, typer.Option("--out", "-o", help="picture to write (default: NAME.png)")] = None,
+    out_file: Annotated[
+        str | None, typer.Option("--out", "-o", help="picture to write, or a folder for NAME.png (default: NAME.png)")
+    ] = None,
     picture: bool = typer.Option(True, "--picture/--no-picture", help="draw the field"),
     variable: Annotated[str | None, typer.Option(help="a file's variable or channel (NetCDF, .gwy, .sxm)")] = None,
     band: Annotated[int, typer.Option(help="a raster's band, from 1")] = 1,
@@ -80,7 +83,7 @@ def show(
         t = int(time) if time is not None and time.lstrip("-").isdigit() else time
         from ._field_file import show_file
 
-        show_file(out, Path(name), out_file=out_file, picture=picture, variable=variable, band=band, crs=crs, time=t)
+        show_file(out, Path(name), out_file=_picture_path(out_file, Path(name).stem), picture=picture, variable=variable, band=band, crs=crs, time=t)
         return
     info = F.info(name)  # FieldNotFoundError suggests close names
     field = F.load(name)
@@ -91,9 +94,9 @@ def show(
             "singular_points": [{"x": x, "y": y, "what": w} for x, y, w in info.singular_points]}  # fmt: skip
     path = None
     if picture:
-        path = out_file if out_file is not None else Path(f"{name}.png")
+        path = _picture_path(out_file, name)
         with out.status(f"Drawing {name}"):
-            _draw(field, info, path)
+            path = _draw(field, info, path)  # the path written (".png" added when it has no suffix)
         data["picture"] = str(path)
     out.json(data)
     if not out.talks:
@@ -121,7 +124,16 @@ def show(
         out.print(f"picture: [bold]{path}[/bold]")
 
 
-def _draw(field, info, path: Path) -> None:
+def _picture_path(out_file: str | None, name: str) -> Path:
+    """``--out``: a file, or a folder (one that exists, or any path ending in ``/``) for NAME.png."""
+    if out_file is None:
+        return Path(f"{name}.png")
+    if out_file.endswith(("/", os.sep)) or Path(out_file).is_dir():
+        return Path(out_file) / f"{name}.png"
+    return Path(out_file)
+
+
+def _draw(field, info, path: Path) -> Path:
     import matplotlib
 
     matplotlib.use("Agg")
@@ -132,4 +144,4 @@ def _draw(field, info, path: Path) -> None:
     for x, y, kind in info.critical_points:
         ax.plot(x, y, marks[kind], color="k", ms=5, mfc="none" if kind != "saddle" else None)
     ax.set_title(f"{info.name}: {info.description}", fontsize=8)
-    viz.save(ax.figure, path)
+    return viz.save(ax.figure, path, close=True)

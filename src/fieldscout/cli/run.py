@@ -2,7 +2,6 @@
 
 from __future__ import annotations
 
-import shutil
 import time
 from pathlib import Path
 from typing import Annotated
@@ -106,6 +105,12 @@ def print_result(out: Out, summary: dict, folder: Path) -> None:
     out.print(f"files in [bold]{folder}[/bold]: {names}")
 
 
+def _mp4_available() -> bool:
+    from ..viz.animate import mp4_available  # a system ffmpeg, or the one imageio-ffmpeg ships
+
+    return mp4_available()
+
+
 @friendly("run")
 def run(
     scenario: str = typer.Argument(..., metavar="SCENARIO.toml", help="the scenario file"),
@@ -113,7 +118,7 @@ def run(
         Path | None, typer.Option("--out", "-o", help="output folder (default: ./NAME-out/ for NAME.toml)")
     ] = None,
     animate: bool = typer.Option(False, "--animate", help="also write an animation of the run (run.gif)"),
-    video: str = typer.Option("gif", "--video-format", help="format of the animation: gif or mp4 (needs ffmpeg)"),
+    video: str = typer.Option("gif", "--video-format", help="format of the animation: gif or mp4"),
     duration: float = typer.Option(None, "--duration", help="override the scenario's \\[run] duration (seconds)"),
     pictures: bool = typer.Option(True, "--pictures/--no-pictures", help="draw run.png and signals.png"),
     threads: int = typer.Option(None, "--threads", min=1, help="worker threads for a batch (default: all cores)"),
@@ -125,8 +130,9 @@ def run(
     out = Out(quiet, as_json)
     if video not in ("gif", "mp4"):
         fail(f"--video-format must be gif or mp4, got {video!r}.")
-    if animate and video == "mp4" and shutil.which("ffmpeg") is None:
-        fail("--video-format mp4 needs ffmpeg on the PATH; use gif (the default) or install ffmpeg.")
+    if animate and video == "mp4" and not _mp4_available():
+        fail("--video-format mp4 needs ffmpeg, and neither the imageio-ffmpeg package's nor one on the PATH "
+             "was found; use gif (the default) or install ffmpeg.")
     with out.status(f"Reading {scenario}"):
         sc = load_scenario(scenario)
         if duration is not None:

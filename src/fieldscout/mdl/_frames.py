@@ -20,6 +20,7 @@ from ._state import (  # fmt: skip
     ERR_K2,
     ERR_LEVEL,
     ERR_LOOP,
+    ERR_READING,
     ERR_WITHIN,
     EV_DONE,
     EV_END,
@@ -182,8 +183,8 @@ def _start_frame(node, d, P, R, r, t, x, y, th, robot):
             ev[e, EV_LEVEL] = level
             ev[e, EV_K1] = K1
             ev[e, EV_K2] = K2
-        if not math.isfinite(level):
-            _fail(R, r, ERR_LEVEL, node, level)
+        if not math.isfinite(level):  # without a level of its own the atom starts on the reading
+            _fail(R, r, ERR_LEVEL if lv >= 0 else ERR_READING, node, level)
             return False
         if not (K1 > 0.0 and math.isfinite(K1)):
             _fail(R, r, ERR_K1, node, K1)

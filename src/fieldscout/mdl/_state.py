@@ -30,7 +30,7 @@ L_P_BASE, L_M_BASE, L_E_T, L_E_Y, L_WIN, L_FRI, L_MI, L_NF, L_NI = range(9)
 
 # status, errors, commands, events
 RUNNING, DONE, FAILED = 0, 1, 2
-ERR_NONE, ERR_LEVEL, ERR_K1, ERR_K2, ERR_WITHIN, ERR_COUNT, ERR_COMMAND, ERR_LOOP, ERR_PARAM = range(9)
+ERR_NONE, ERR_LEVEL, ERR_K1, ERR_K2, ERR_WITHIN, ERR_COUNT, ERR_COMMAND, ERR_LOOP, ERR_PARAM, ERR_READING = range(10)
 CMD_OMEGA, CMD_HEADING, CMD_NONE = 0, 1, 2
 #: the largest repeat count: the count is a float, exact up to 2^53 (and it must fit an int64)
 MAX_REPEAT = 2.0**53

@@ -46,11 +46,13 @@ _ERRORS = {
     st.ERR_COUNT: "its repeat count evaluated to {value!r} (must be a whole number from 0 to 2^53)",
     st.ERR_COMMAND: "its law gave a non-finite command ({value!r})",
     st.ERR_LOOP: "the mission looped without ever running an atom",
+    st.ERR_READING: "the reading it started on was {value!r} (a reading must be finite)",
 }
 
 ERROR_NAMES = {
     st.ERR_LEVEL: "bad_level", st.ERR_K1: "bad_K1", st.ERR_K2: "bad_K2", st.ERR_WITHIN: "bad_within",
     st.ERR_COUNT: "bad_count", st.ERR_COMMAND: "bad_command", st.ERR_LOOP: "loop",
+    st.ERR_READING: "bad_reading",
 }  # fmt: skip
 
 

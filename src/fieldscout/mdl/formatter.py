@@ -39,6 +39,8 @@ def format_number(value: float) -> str:
         raise MissionError("cannot write NaN in a mission")
     if math.isinf(v):
         return "1e999" if v > 0 else "-1e999"
+    if v == 0 and math.copysign(1.0, v) < 0:
+        return "-0"  # str(int(-0.0)) would lose the sign
     if v.is_integer() and abs(v) < 1e16:
         return str(int(v))
     return repr(v)

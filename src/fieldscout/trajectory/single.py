@@ -25,6 +25,7 @@ from pathlib import Path
 
 import numpy as np
 
+from ..errors import ConfigurationError
 from .events import EVENT_COLUMNS, event_from_record
 
 __all__ = ["Trajectory", "SIGNALS"]
@@ -154,6 +155,18 @@ class Trajectory:
         import pyarrow.parquet as pq
 
         table = pq.read_table(path)
+        if "robot" in table.column_names:
+            robots = len(table.column("robot").unique())
+            raise ConfigurationError(
+                f"{str(path)!r} holds the samples of {robots} robots (a batch's file, with a robot "
+                "column): read it with pandas.read_parquet, or the batch with fieldscout.load_batch "
+                "and one robot with BatchResult.trajectory(i)"
+            )
+        missing = [name for name in SIGNALS if name not in table.column_names]
+        if missing:
+            raise ConfigurationError(
+                f"{str(path)!r} is not a trajectory file: it has no column {', '.join(missing)}"
+            )
         md = {k.decode(): v.decode() for k, v in (table.schema.metadata or {}).items()}
         cols = {name: table.column(name).to_numpy() for name in SIGNALS}
         events = [event_from_record(e) for e in json.loads(md.get("fieldscout.events", "[]"))]

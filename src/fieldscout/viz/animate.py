@@ -11,7 +11,7 @@ from ..trajectory import Trajectory
 from ._style import atom_colour
 from .run import plot_run
 
-__all__ = ["animate", "frame_indices"]
+__all__ = ["animate", "frame_indices", "mp4_available"]
 
 
 def frame_indices(n: int, max_frames: int) -> np.ndarray:
@@ -38,6 +38,15 @@ def _use_bundled_ffmpeg() -> None:
         return
 
 
+def mp4_available() -> bool:
+    """Whether `animate` can write MP4: an ffmpeg on the PATH, or the one imageio-ffmpeg ships."""
+    from matplotlib import animation
+
+    if not animation.writers.is_available("ffmpeg"):
+        _use_bundled_ffmpeg()
+    return animation.writers.is_available("ffmpeg")
+
+
 def _writer(path: Path, fps: float):
     from matplotlib import animation
 
@@ -45,9 +54,7 @@ def _writer(path: Path, fps: float):
     if suffix == ".gif":
         return animation.PillowWriter(fps=fps)
     if suffix == ".mp4":
-        if not animation.writers.is_available("ffmpeg"):
-            _use_bundled_ffmpeg()
-        if not animation.writers.is_available("ffmpeg"):
+        if not mp4_available():
             raise ConfigurationError(
                 f"cannot write {path}: MP4 needs the ffmpeg program, which was not found on this "
                 "machine (install it, e.g. 'apt-get install ffmpeg', or set "
