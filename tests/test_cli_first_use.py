@@ -70,7 +70,7 @@ def test_run_mp4_uses_the_bundled_ffmpeg(tmp_path, monkeypatch):
     monkeypatch.setenv("PATH", str(tmp_path / "empty"))  # no system ffmpeg to be found
     sc = tmp_path / "tiny.toml"
     sc.write_text(TINY, encoding="utf-8")
-    result = run("run", sc, "--out", tmp_path / "o", "--animate", "--video-format", "mp4", "--no-pictures")
+    result = run("run", sc, "--out", tmp_path / "o", "--animate", "--video-format", "mp4")
     assert result.exit_code == 0, result.output
     assert (tmp_path / "o" / "run.mp4").read_bytes()[4:8] == b"ftyp"
 
@@ -91,3 +91,21 @@ def test_file_errors_name_the_file_or_say_what_failed(exc, needle):
     message, code = _message(exc)
     assert code == 2
     assert needle in message and "None" not in message
+
+
+def test_docs_cli_lists_every_file_run_writes(tmp_path):
+    """The table of `run`'s files and its example's file list are what a batch run writes."""
+    text = (DOCS / "cli.md").read_text(encoding="utf-8")
+    section = text[text.index("## `fieldscout run"):text.index("## `fieldscout fields")]
+    table = set(re.findall(r"^\| `([\w.]+)` \|", section, re.M))
+    example = re.search(r"^files in hills_peaks-out: (.*)$", section, re.M).group(1).split(", ")
+    sc = tmp_path / "two.toml"
+    sc.write_text(TINY.replace("start = [0.3, 0.2, 0]", "starts = [[0.3, 0.2, 0], [-0.5, 0.4, 1]]\nrecord = 2"),
+                  encoding="utf-8")
+    result = run("run", sc, "--out", tmp_path / "o", "--json")
+    assert result.exit_code == 0, result.output
+    import json
+
+    written = [Path(f).name for f in json.loads(result.stdout)["files"]]
+    assert set(written) <= table, set(written) - table
+    assert example == written  # the example's batch keeps samples too: the same files, same order

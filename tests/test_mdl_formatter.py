@@ -108,7 +108,7 @@ def test_parentheses_only_where_needed():
     "value, text",
     [
         (0.0, "0"),
-        (-0.0, "0"),
+        (-0.0, "-0"),  # the sign is kept: it reads back as -0.0
         (3.0, "3"),
         (-120.0, "-120"),
         (0.15, "0.15"),

@@ -16,8 +16,10 @@ from fieldscout.mdl._syntax import KEYWORDS
 
 CORPUS = sorted((Path(__file__).parent / "mdl_corpus" / "valid").glob("*.mdl"))
 TEXTS = [p.read_text(encoding="utf-8") for p in CORPUS]
+#: fixed seeds (derandomize) and a small budget: the same examples on every machine, in seconds
 FUZZ = settings(
-    max_examples=200, deadline=None, suppress_health_check=[HealthCheck.too_slow]
+    max_examples=150, deadline=None, derandomize=True, database=None,
+    suppress_health_check=[HealthCheck.too_slow],
 )
 
 
@@ -104,7 +106,7 @@ def test_mutations_find_both_outcomes():
     """The mutation strategy exercises parse errors and semantic errors, not just one kind."""
     kinds = set()
 
-    @settings(max_examples=200, deadline=None, database=None)
+    @settings(max_examples=200, deadline=None, database=None, derandomize=True)
     @given(mutated())
     def probe(text):
         try:

@@ -63,8 +63,8 @@ class PointSensor:
     def __post_init__(self):
         def check(name, ok, what):
             v = getattr(self, name)
-            try:
-                good = bool(np.isfinite(v)) and ok(float(v))
+            try:  # a bool is an int to Python, never a rate or a noise level to a user
+                good = not isinstance(v, bool | np.bool_) and bool(np.isfinite(v)) and ok(float(v))
             except (TypeError, ValueError):
                 good = False
             if not good:
