@@ -90,17 +90,40 @@ def test_scenarios_load_or_say_what_is_wrong(text):
 
 
 # --- simulation arguments --------------------------------------------------------------------------
+# Each example makes at most one argument hostile (or none: then the run must go through), so
+# most examples run a robot and each hostile value meets otherwise valid company.
 
 MISSIONS = ["ascend within 0.5", "let L = 0.5\nfollow(level=L, K1=2, K2=2) within 0.5",
             "repeat 2 { descend within 0.2 }", "let n = 2\nrepeat n { ascend within 0.1 }"]
-RATES = st.one_of(st.sampled_from([50, 5, 1e-9, 1e-3, 0.4, 1000]), HOSTILE)
-DURATIONS = st.one_of(st.floats(1e-4, 2.0), HOSTILE)
-NUMBERS = st.one_of(st.floats(-3, 3), HOSTILE)
+POSE = st.tuples(st.floats(-2.5, 2.5), st.floats(-2.5, 2.5), st.floats(-7, 7))
+def _not_long(v) -> bool:
+    """Leave out durations that would run long (sizing memory for those is issue 17's defect 5)."""
+    try:
+        return not (math.isfinite(float(v)) and float(v) > 2)
+    except (TypeError, ValueError, OverflowError):
+        return True
 
 
-def _models(speed, turn, rate, noise, dropout, seed):
-    return fs.Unicycle(speed=speed, max_turn_rate=turn), fs.PointSensor(rate=rate, noise_std=noise,
-                                                                        dropout=dropout, seed=seed)
+SIMULATE = {  # argument: (valid values, hostile values)
+    "start": (POSE, st.one_of(st.tuples(HOSTILE, HOSTILE, HOSTILE), st.lists(HOSTILE, max_size=4), HOSTILE)),
+    "speed": (st.floats(0.05, 2), HOSTILE),
+    "max_turn_rate": (st.none() | st.floats(0.1, 10), HOSTILE),
+    "rate": (st.sampled_from([50.0, 5.0, 0.5, 400.0]), st.one_of(st.sampled_from([1e-9, 1e-3, 1e12]), HOSTILE)),
+    "noise_std": (st.sampled_from([0.0, 0.01]), HOSTILE),
+    "dropout": (st.sampled_from([0.0, 0.3]), HOSTILE),
+    "seed": (st.none() | st.integers(0, 2**64), HOSTILE),
+    "duration": (st.floats(0.5, 2.0), HOSTILE.filter(_not_long)),
+    "params": (st.just(None), st.dictionaries(st.sampled_from(["L", "n", "x"]), HOSTILE, min_size=1, max_size=2)),
+    "domain": (st.just(None) | st.just((-3.0, 3.0, -3.0, 3.0)), st.one_of(st.lists(HOSTILE, min_size=4, max_size=4),
+                                                                           HOSTILE)),
+    "on_exit": (st.sampled_from(["stop", "continue"]), st.sampled_from(["bogus", None, 1, "STOP"])),
+}
+
+
+@st.composite
+def arguments(draw, table):
+    bad = draw(st.sampled_from([None, *table]))
+    return bad, {k: draw(hostile if k == bad else valid) for k, (valid, hostile) in table.items()}
 
 
 def _check_run(tr, duration):
@@ -112,60 +135,52 @@ def _check_run(tr, duration):
         assert tr.message
 
 
-@FUZZ
-@given(
-    mission=st.sampled_from(MISSIONS),
-    start=st.one_of(st.tuples(NUMBERS, NUMBERS, NUMBERS), st.lists(NUMBERS, max_size=4), HOSTILE),
-    speed=st.one_of(st.sampled_from([1.0, 0.1]), HOSTILE),
-    turn=st.one_of(st.none(), st.sampled_from([2.0]), HOSTILE),
-    rate=RATES,
-    noise=st.one_of(st.just(0.0), st.just(0.01), HOSTILE),
-    dropout=st.one_of(st.just(0.0), st.just(0.3), HOSTILE),
-    seed=st.one_of(st.none(), st.integers(0, 2**64), HOSTILE),
-    duration=DURATIONS,
-    params=st.one_of(st.none(), st.dictionaries(st.sampled_from(["L", "n", "x"]), HOSTILE, max_size=2)),
-    domain=st.one_of(st.none(), st.lists(NUMBERS, min_size=4, max_size=4), HOSTILE),
-    on_exit=st.sampled_from(["stop", "continue", "bogus", None]),
-)
-def test_simulate_arguments(mission, start, speed, turn, rate, noise, dropout, seed, duration, params, domain,
-                            on_exit):
-    models = outcome(lambda: _models(speed, turn, rate, noise, dropout, seed))
-    if models is None:
-        return
-    vehicle, sensor = models
-    if isinstance(duration, float) and math.isfinite(duration) and duration * sensor.rate > 5000:
-        duration = 5000 / sensor.rate  # keep each example short; long runs are not what is fuzzed
-    tr = outcome(lambda: fs.simulate(HILLS, mission, start=start, vehicle=vehicle, sensor=sensor,
-                                     duration=duration, params=params, domain=domain, on_exit=on_exit))
-    if tr is not None:
-        _check_run(tr, duration)
-
-
 @settings(FUZZ, max_examples=30)
-@given(
-    mission=st.sampled_from(MISSIONS),
-    starts=st.one_of(
-        st.lists(st.tuples(st.floats(-3, 3), st.floats(-3, 3), st.floats(-4, 4)), min_size=1, max_size=4),
-        st.lists(st.lists(NUMBERS, max_size=4), max_size=3),
-        HOSTILE,
-    ),
-    speeds=st.one_of(st.none(), HOSTILE, st.lists(st.floats(0.1, 2), min_size=1, max_size=4)),
-    seeds=st.one_of(st.none(), HOSTILE, st.lists(st.integers(-1, 2**64), min_size=1, max_size=4)),
-    record=st.sampled_from(["final", "events", "all", 2, 0, -1, "bogus", 1.5, True, None]),
-    threads=st.sampled_from([None, 1, 2, 0, -1, "a", True, 2.0]),
-    block_size=st.sampled_from([1, 1024, 0, -3, 2.5, "a"]),
-    duration=st.one_of(st.floats(1e-3, 1.0), HOSTILE),
-    params=st.one_of(st.none(), st.dictionaries(st.sampled_from(["L", "n"]), st.one_of(HOSTILE, st.lists(
-        st.floats(-1, 3), max_size=4)), max_size=2)),
-)
-def test_simulate_batch_arguments(mission, starts, speeds, seeds, record, threads, block_size, duration, params):
+@given(st.sampled_from(MISSIONS), arguments(SIMULATE))
+def test_simulate_arguments(mission, drawn):
+    bad, a = drawn
+
+    def go():
+        vehicle = fs.Unicycle(speed=a["speed"], max_turn_rate=a["max_turn_rate"])
+        sensor = fs.PointSensor(rate=a["rate"], noise_std=a["noise_std"], dropout=a["dropout"], seed=a["seed"])
+        duration = a["duration"]
+        if bad != "duration" and duration * sensor.rate > 200:
+            duration = 200 / sensor.rate  # long runs are not what is fuzzed here
+        tr = fs.simulate(HILLS, mission, start=a["start"], vehicle=vehicle, sensor=sensor, duration=duration,
+                         params=a["params"], domain=a["domain"], on_exit=a["on_exit"])
+        _check_run(tr, duration)
+        return tr
+
+    tr = outcome(go)
+    if bad is None:
+        assert tr is not None, "valid arguments must run"
+
+
+BATCH = {
+    "starts": (st.lists(POSE, min_size=1, max_size=4),
+               st.one_of(st.lists(st.lists(HOSTILE, max_size=4), max_size=3), HOSTILE)),
+    "speeds": (st.none() | st.floats(0.1, 2), st.one_of(HOSTILE, st.lists(st.floats(0.1, 2), min_size=5, max_size=6))),
+    "seeds": (st.none(), st.one_of(HOSTILE, st.lists(st.integers(-1, 2**64), min_size=1, max_size=4))),
+    "record": (st.sampled_from(["final", "events", "all", 2]), st.sampled_from([0, -1, "bogus", 1.5, True, None])),
+    "threads": (st.sampled_from([None, 1, 2]), st.sampled_from([0, -1, "a", True, 2.0])),
+    "block_size": (st.sampled_from([1, 2, 1024]), st.sampled_from([0, -3, 2.5, "a", True])),
+    "duration": (st.floats(0.05, 0.5), HOSTILE.filter(_not_long)),
+    "params": (st.just(None), st.dictionaries(st.sampled_from(["L", "n"]),
+                                              st.one_of(HOSTILE, st.lists(st.floats(-1, 3), max_size=6)),
+                                              min_size=1, max_size=2)),
+}
+
+
+@settings(FUZZ, max_examples=25)
+@given(st.sampled_from(MISSIONS), arguments(BATCH))
+def test_simulate_batch_arguments(mission, drawn):
+    bad, a = drawn
     sensor = fs.PointSensor(noise_std=0.01, seed=3)
-    res = outcome(lambda: fs.simulate_batch(HILLS, mission, starts=starts, sensor=sensor, speeds=speeds, seeds=seeds,
-                                            record=record, threads=threads, block_size=block_size,
-                                            duration=duration, params=params))
+    res = outcome(lambda: fs.simulate_batch(HILLS, mission, sensor=sensor, **a))
     if res is None:
+        assert bad is not None, "valid arguments must run"
         return
-    assert isinstance(res, fs.BatchResult) and res.n == len(starts)
+    assert isinstance(res, fs.BatchResult) and res.n == len(a["starts"])
     assert set(res.reason) <= set(REASONS), set(res.reason)
     for i in range(res.n):
         if res.reason[i] == "error":

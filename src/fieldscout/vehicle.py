@@ -86,8 +86,13 @@ def clip_turn_rate(omega, max_turn_rate):
 
 
 def _is_real(v) -> bool:
-    """A real number and not a bool (``True`` is an int to Python, never a speed to a user)."""
-    return isinstance(v, int | float | np.floating | np.integer) and not isinstance(v, bool | np.bool_)
+    """A finite real number and not a bool (``True`` is an int to Python, never a speed to a user)."""
+    if not isinstance(v, int | float | np.floating | np.integer) or isinstance(v, bool | np.bool_):
+        return False
+    try:
+        return math.isfinite(float(v))
+    except OverflowError:  # an int beyond any float
+        return False
 
 
 @dataclass(frozen=True)
@@ -103,12 +108,12 @@ class Unicycle:
 
     def __post_init__(self):
         v = self.speed
-        if not (_is_real(v) and np.isfinite(v) and v > 0):
+        if not (_is_real(v) and v > 0):
             raise ConfigurationError(f"Unicycle speed must be a positive finite number, got {v!r}")
         object.__setattr__(self, "speed", float(v))
         w = self.max_turn_rate
         if w is not None:
-            if not (_is_real(w) and np.isfinite(w) and w > 0):
+            if not (_is_real(w) and w > 0):
                 raise ConfigurationError(
                     f"Unicycle max_turn_rate must be a positive number (or None for no limit), got {w!r}"
                 )

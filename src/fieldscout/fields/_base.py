@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import math
 from abc import ABC, abstractmethod
 from dataclasses import dataclass
 from typing import TYPE_CHECKING
@@ -27,8 +28,12 @@ class Box:
 
     def __post_init__(self):
         vals = (self.xmin, self.xmax, self.ymin, self.ymax)
-        if not all(np.isfinite(v) for v in vals):
-            raise ConfigurationError(f"box bounds must be finite, got {vals}")
+        try:  # numbers only: text, bools and complex values are not bounds
+            ok = all(not isinstance(v, bool | str | complex | np.bool_) and math.isfinite(float(v)) for v in vals)
+        except (TypeError, ValueError, OverflowError):
+            ok = False
+        if not ok:
+            raise ConfigurationError(f"box bounds must be finite numbers, got {vals}")
         if not (self.xmin < self.xmax and self.ymin < self.ymax):
             raise ConfigurationError(
                 f"box must have xmin < xmax and ymin < ymax, got {vals}"

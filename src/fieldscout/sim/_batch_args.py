@@ -6,12 +6,13 @@ import numpy as np
 
 from ..errors import ConfigurationError
 from ..sensor import PointSensor
+from ._args import real_values
 
 RECORD_MODES = ("final", "events", "all")
 
 
 def _as_array(name, value, n, *, dtype=float, positive=False):
-    a = np.asarray(value, dtype=dtype)
+    a = real_values(name, value) if dtype is float else np.asarray(value, dtype=dtype)
     if a.ndim == 0:
         a = np.full(n, a, dtype=dtype)
     if a.shape != (n,):
