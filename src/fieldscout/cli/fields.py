@@ -83,7 +83,8 @@ def show(
         t = int(time) if time is not None and time.lstrip("-").isdigit() else time
         from ._field_file import show_file
 
-        show_file(out, Path(name), out_file=_picture_path(out_file, Path(name).stem), picture=picture, variable=variable, band=band, crs=crs, time=t)
+        show_file(out, Path(name), out_file=_picture_path(out_file, Path(name).stem), picture=picture,
+                  variable=variable, band=band, crs=crs, time=t)
         return
     info = F.info(name)  # FieldNotFoundError suggests close names
     field = F.load(name)
