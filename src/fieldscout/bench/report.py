@@ -6,6 +6,8 @@ from __future__ import annotations
 
 import math
 
+import numpy as np
+
 from .setups import SETUPS
 from .tasks import recon_table
 
@@ -41,7 +43,7 @@ def recon_report(fields=tuple(SETUPS), *, tasks=TASKS, variants=("conservative",
 
 
 def _fmt(v, digits: int = 4) -> str:
-    if isinstance(v, float):
+    if isinstance(v, float | np.floating):
         if math.isnan(v):
             return ""
         if math.isinf(v):

@@ -10,22 +10,14 @@ from pathlib import Path
 
 import numpy as np
 
+from .report import _fmt
+
 __all__ = ["suite_summary", "suite_markdown", "write_suite"]
 
 COLUMNS = ("field", "method", "found", "significant", "claims", "false", "path", "path_total", "ratio_lawnmower",
            "ratio_gp", "stop", "stop_multiple", "note")  # fmt: skip
 #: a run stops well by itself when it stops before this multiple of the path at which its last true maximum was claimed
 STOP_WITHIN = 1.5
-
-
-def _fmt(v, digits: int = 4) -> str:
-    if isinstance(v, float | np.floating):
-        if math.isnan(v):
-            return ""
-        if math.isinf(v):
-            return "not reached"
-        return f"{v:.{digits}g}"
-    return str(v)
 
 
 def suite_summary(df) -> list[dict]:

@@ -18,6 +18,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from .._values import real_values
 from ..errors import MissionError, did_you_mean
 from ..primitives import FORMS, PRIMITIVE_NAMES, primitive_defaults
 from . import ast
@@ -112,7 +113,7 @@ class Program:
         out = np.empty((n, len(self.param_names)))
         for j, (name, expr) in enumerate(zip(self.param_names, self.let_values, strict=True)):
             if name in overrides:
-                v = _override_values(name, overrides[name])
+                v = real_values(f"override {name!r}", overrides[name], MissionError)
                 if v.ndim > 1 or (v.ndim == 1 and v.shape[0] != n):
                     raise MissionError(
                         f"override {name!r} must be a number or an array of {n} numbers, "
@@ -126,18 +127,6 @@ class Program:
             i, j = np.argwhere(bad)[0]
             raise MissionError(f"let {self.param_names[j]} is not finite (robot {i}: {out[i, j]})")
         return out
-
-
-def _override_values(name: str, value) -> np.ndarray:
-    """An override as floats; bools, text, complex and other non-numbers are refused, not cast."""
-    try:
-        raw = np.asarray(value)
-        if raw.dtype.kind in "bcUSV" or (raw.dtype.kind == "O" and any(
-                isinstance(v, bool | complex | str | np.bool_) for v in raw.ravel())):
-            raise TypeError
-        return np.asarray(raw, dtype=float)
-    except (TypeError, ValueError):
-        raise MissionError(f"override {name!r} must be a number or an array of numbers, got {value!r:.80}") from None
 
 
 def _const_eval(e: ast.Expr, env: dict[str, np.ndarray]):

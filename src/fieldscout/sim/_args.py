@@ -22,19 +22,6 @@ _POLICIES = ("stop", "continue")
 MAX_HEADING = 1e6
 
 
-def real_values(name: str, value, error=ConfigurationError) -> np.ndarray:
-    """``value`` (a number or an array of them) as floats; ``error`` naming ``name`` if it is not
-    real numbers (bools, text and complex values are refused, not cast)."""
-    try:
-        raw = np.asarray(value)
-        if raw.dtype.kind in "bcUSV" or (raw.dtype.kind == "O" and any(
-                isinstance(v, bool | complex | str | np.bool_) for v in raw.ravel())):
-            raise TypeError
-        return np.asarray(raw, dtype=float)
-    except (TypeError, ValueError):
-        raise error(f"{name} must be a real number or an array of them, got {value!r:.80}") from None
-
-
 def check_start(start) -> tuple[float, float, float]:
     try:
         x, y, th = (float(v) for v in start)

@@ -4,9 +4,9 @@ from __future__ import annotations
 
 import numpy as np
 
+from .._values import real_values
 from ..errors import ConfigurationError
 from ..sensor import PointSensor
-from ._args import real_values
 
 RECORD_MODES = ("final", "events", "all")
 
