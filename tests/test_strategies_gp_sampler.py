@@ -42,6 +42,12 @@ def test_claims_are_dated_and_within_budget(run):
     assert run.path_length <= 14.0 + 1e-9
     assert len(run.found_at["max"]) == len(run.maxima)
     assert np.all((run.found_at["max"] > 0) & (run.found_at["max"] <= run.path_length))
+    # which claims lie on the domain's edge: one flag per claim, and those flagged are on it
+    for kind, claims in (("max", run.maxima), ("min", run.minima)):
+        edge = run.on_edge[kind]
+        assert edge.shape == (len(claims),)
+        rim = np.isclose(np.abs(claims), 1.0).any(axis=1)
+        assert np.all(rim[edge])
     assert run.reason in ("complete", "budget")
     # readings all along the path, thinned for the GP
     assert run.params["readings_kept"] < np.isfinite(run.trajectory.Y).sum()

@@ -10,8 +10,7 @@ import math
 import numpy as np
 
 from ..fields import Box
-from ..mapping import critical_points, true_contours
-from ..mapping.metrics import grid_extrema
+from ..mapping import critical_points, grid_extrema, true_contours
 from ..mapping.reconstruct import Samples, reconstruct
 
 __all__ = ["true_extrema", "steepest_ascent", "shortest_tour", "length_until_within", "ascent_starts",

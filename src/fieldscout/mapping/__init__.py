@@ -6,6 +6,7 @@ field, the topology of what has been discovered and how much is still unknown.
 
 from .atom_runs import Activation, activations
 from .extrema import Extremum, distinct, fit_circle
+from .grid_extrema import edge_extrema, grid_extrema
 from .isolines import MappedIsoline
 from .map import Map, build_map
 from .metrics import critical_points, isoline_hausdorff, match, persistence, swath_coverage, true_contours
@@ -22,6 +23,8 @@ __all__ = [
     "Extremum",
     "fit_circle",
     "distinct",
+    "grid_extrema",
+    "edge_extrema",
     "Samples",
     "GridMap",
     "reconstruct",

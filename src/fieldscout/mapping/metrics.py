@@ -22,6 +22,7 @@ import math
 import numpy as np
 
 from ..fields import Box, Field, grid_persistence, truth
+from .grid_extrema import grid_extrema  # noqa: F401  (its home was here; callers import it from both)
 
 __all__ = [
     "true_contours",
@@ -197,36 +198,3 @@ def swath_coverage(points, box, swath: float, n: int = 400) -> float:
     Q = np.stack(np.meshgrid(xs, ys), -1).reshape(-1, 2)
     d = cKDTree(p).query(Q, distance_upper_bound=swath / 2.0)[0]
     return float(np.mean(np.isfinite(d)))
-
-
-def grid_extrema(xs, ys, Z, *, kind: str = "max", min_prominence: float = 0.0) -> np.ndarray:
-    """Local extrema of a gridded field (3 x 3 neighbourhood, persistence above
-    ``min_prominence``), refined by the vertex of a quadratic fitted to the 3 x 3 block."""
-    pers = persistence(Z, kind)
-    nx = len(xs)
-    out = []
-    sgn = 1.0 if kind == "max" else -1.0
-    for k, p in pers.items():
-        if p < min_prominence:
-            continue
-        j, i = divmod(k, nx)
-        if not (0 < i < nx - 1 and 0 < j < len(ys) - 1):
-            continue  # on the edge of the grid: not a local extremum inside
-        blk = sgn * Z[j - 1 : j + 2, i - 1 : i + 2]
-        if not np.all(np.isfinite(blk)) or blk[1, 1] < blk.max():
-            continue
-        hx, hy = xs[1] - xs[0], ys[1] - ys[0]
-        gx = (blk[1, 2] - blk[1, 0]) / (2 * hx)
-        gy = (blk[2, 1] - blk[0, 1]) / (2 * hy)
-        hxx = (blk[1, 2] - 2 * blk[1, 1] + blk[1, 0]) / hx**2
-        hyy = (blk[2, 1] - 2 * blk[1, 1] + blk[0, 1]) / hy**2
-        hxy = (blk[2, 2] - blk[2, 0] - blk[0, 2] + blk[0, 0]) / (4 * hx * hy)
-        H = np.array([[hxx, hxy], [hxy, hyy]])
-        try:
-            d = -np.linalg.solve(H, [gx, gy])
-        except np.linalg.LinAlgError:
-            d = np.zeros(2)
-        if not np.all(np.abs(d) <= [hx, hy]):
-            d = np.zeros(2)
-        out.append((xs[i] + d[0], ys[j] + d[1]))
-    return np.array(out).reshape(-1, 2)

@@ -73,7 +73,7 @@ class GridMap:
 
     def extrema(self, kind: str = "max", *, min_prominence: float = 0.0):
         """Local maxima (minima) of the grid, polished by a quadratic fit: ``(n, 2)`` array."""
-        from .metrics import grid_extrema
+        from .grid_extrema import grid_extrema
 
         return grid_extrema(self.x, self.y, self.Z, kind=kind, min_prominence=min_prominence)
 

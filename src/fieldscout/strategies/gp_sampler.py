@@ -21,8 +21,10 @@ turn radius to face ``x``. The robot drives there with a pure-pursuit law (turn 
 `Unicycle` and `PointSensor` as every strategy, until within ``reach`` diagonals.
 
 Claims: the local maxima and minima of ``mu`` of persistence at least ``claim_persistence``
-of the range of ``mu``, where ``sd`` is below ``claim_sd`` of ``s``, each polished on a finer
-lattice of ``mu`` around it. A claim keeps the place and path at which it was made until the
+of the range of ``mu``, where ``sd`` is below ``claim_sd`` of ``s``: inside the domain each
+polished on a finer lattice of ``mu`` around it, on the domain's edge (where the gradient of
+``mu`` points out of the box) refined along the edge on ``mu`` (`fieldscout.mapping.edge_extrema`;
+``result.on_edge`` says which claims lie on the edge). A claim keeps the place and path at which it was made until the
 posterior's extremum moves more than ``claim_tolerance`` diagonals from it (then it is claimed
 anew there), so ``found_at`` is the path at which each claimed position was first claimed.
 
@@ -41,8 +43,7 @@ import numpy as np
 
 from ..errors import ConfigurationError
 from ..fields import Box
-from ..mapping import build_map
-from ..mapping.metrics import grid_extrema
+from ..mapping import build_map, edge_extrema, grid_extrema
 from ._driver import Controller, Robot
 from .result import StrategyResult
 
@@ -142,37 +143,45 @@ def _keep(part, every: float, since: float) -> tuple[np.ndarray, np.ndarray, flo
     return P[keep], Y[keep], acc
 
 
-def _claims(post: _Posterior, xs, ys, mu, sd, s: float, p: GPSamplerParams, kind: str) -> np.ndarray:
-    """Extrema of ``mu`` on the lattice worth claiming, each polished on a finer lattice of
-    ``mu`` around it (one cell either side, ``POLISH`` nodes a side, then `grid_extrema`'s
-    quadratic)."""
+def _claims(post: _Posterior, xs, ys, mu, sd, s: float, p: GPSamplerParams, kind: str):
+    """``(points, on_edge)``: the extrema of ``mu`` on the lattice worth claiming. One inside is
+    polished on a finer lattice of ``mu`` around it (one cell either side, ``POLISH`` nodes a
+    side, then `grid_extrema`'s quadratic); one on the domain's edge is refined along the edge
+    on ``mu`` itself (`edge_extrema`)."""
     rng = float(np.ptp(mu))
-    ext = grid_extrema(xs, ys, mu, kind=kind, min_prominence=p.claim_persistence * rng)
     hx, hy = xs[1] - xs[0], ys[1] - ys[0]
-    out = []
-    for q in ext:
+
+    def seen(q):  # the posterior is sure enough at the lattice node nearest q
         i, j = int(round((q[0] - xs[0]) / hx)), int(round((q[1] - ys[0]) / hy))
-        if sd[min(j, len(ys) - 1), min(i, len(xs) - 1)] > p.claim_sd * s:
+        return sd[min(max(j, 0), len(ys) - 1), min(max(i, 0), len(xs) - 1)] <= p.claim_sd * s
+
+    out = []
+    for q in grid_extrema(xs, ys, mu, kind=kind, min_prominence=p.claim_persistence * rng):
+        if not seen(q):
             continue
         fx = np.linspace(q[0] - 1.5 * hx, q[0] + 1.5 * hx, POLISH)
         fy = np.linspace(q[1] - 1.5 * hy, q[1] + 1.5 * hy, POLISH)
         F = post.predict(np.column_stack([g.ravel() for g in np.meshgrid(fx, fy)]), return_std=False)
         fine = grid_extrema(fx, fy, F.reshape(POLISH, POLISH), kind=kind)
         out.append(fine[np.argmin(np.hypot(*(fine - q).T))] if len(fine) else q)
-    return np.array(out).reshape(-1, 2)
+    rim, edge = edge_extrema(xs, ys, mu, kind=kind, min_prominence=p.claim_persistence * rng,
+                             value=lambda Q: post.predict(Q, return_std=False))
+    ok = np.array([seen(q) for q in rim], dtype=bool)
+    pts = np.vstack([np.array(out).reshape(-1, 2), rim[ok]])
+    return pts, np.r_[np.zeros(len(out), dtype=bool), edge[ok]]
 
 
 #: nodes a side of the lattice a claim is polished on (its step: a tenth of a grid cell)
 POLISH = 31
 
 
-def _track(claims: list, new: np.ndarray, path: float, tol: float) -> list:
-    """Keep each old claim ``(point, found_at)`` that lies within ``tol`` of a new extremum; a
-    new extremum with no claim that close is claimed now, at ``path``."""
+def _track(claims: list, new: np.ndarray, on_edge: np.ndarray, path: float, tol: float) -> list:
+    """Keep each old claim ``(point, found_at, on_edge)`` that lies within ``tol`` of a new
+    extremum; a new extremum with no claim that close is claimed now, at ``path``."""
     out = []
-    for q in new:
+    for q, e in zip(new, on_edge, strict=True):
         old = [c for c in claims if math.hypot(*(c[0] - q)) <= tol]
-        out.append(min(old, key=lambda c: c[1]) if old else (q, path))
+        out.append(min(old, key=lambda c: c[1]) if old else (q, path, bool(e)))
     return out
 
 
@@ -256,8 +265,8 @@ def gp_adaptive(field, *, start, domain=None, budget: float | None = None, vehic
         mu, sd = post.predict(Q)
         MU, SD = mu.reshape(p.grid, p.grid), sd.reshape(p.grid, p.grid)
         for kind in ("max", "min"):
-            new = _claims(post, xs, ys, MU, SD, s, p, kind)
-            claims[kind] = _track(claims[kind], new, robot.path_length, p.claim_tolerance * D)
+            new, edge = _claims(post, xs, ys, MU, SD, s, p, kind)
+            claims[kind] = _track(claims[kind], new, edge, robot.path_length, p.claim_tolerance * D)
         if float(sd.max()) < p.stop_sd * s:
             reason = "complete"
             message = f"the posterior std is below {p.stop_sd:g} of the prior's everywhere after {decisions} waypoints"
@@ -269,10 +278,11 @@ def gp_adaptive(field, *, start, domain=None, budget: float | None = None, vehic
     m.meta.update(strategy="gp_adaptive")
     mx = np.array([c[0] for c in claims["max"]]).reshape(-1, 2)
     mn = np.array([c[0] for c in claims["min"]]).reshape(-1, 2)
-    found = {"max": np.array([c[1] for c in claims["max"]]), "min": np.array([c[1] for c in claims["min"]])}
+    found = {k: np.array([c[1] for c in claims[k]], dtype=float) for k in ("max", "min")}
+    on_edge = {k: np.array([c[2] for c in claims[k]], dtype=bool) for k in ("max", "min")}
     return StrategyResult(name="gp_adaptive", maxima=mx, minima=mn, path_length=robot.path_length, duration=robot.t,
                           trajectory=traj, map=m, log=robot.log, found_at=found,
-                          reason=reason, message=message,
+                          reason=reason, message=message, on_edge=on_edge,
                           params={"decisions": decisions, "readings_kept": len(Y),
                                   "kernel": str(post.kernel), "settings": p})  # fmt: skip
 

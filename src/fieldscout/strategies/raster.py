@@ -18,7 +18,10 @@ discrete time of `simulate`. Coverage with a swath of ``spacing`` is complete
 
 Extrema: local maxima and minima of the reconstruction (`Map.reconstruct`, thin-plate RBF on a
 grid of ``grid`` x ``grid``), with persistence at least ``min_prominence`` (default 2% of the
-range read), each refined by a quadratic through its 3 x 3 neighbourhood.
+range read): inside the domain each refined by a quadratic through its 3 x 3 neighbourhood
+(`fieldscout.mapping.grid_extrema`), on the domain's edge (where the reconstruction's gradient
+points out of the box) refined along the edge (`fieldscout.mapping.edge_extrema`).
+``result.on_edge`` says which claims lie on the edge.
 """
 
 from __future__ import annotations
@@ -29,7 +32,7 @@ import numpy as np
 
 from ..errors import ConfigurationError
 from ..fields import Box
-from ..mapping import build_map
+from ..mapping import build_map, edge_extrema, grid_extrema
 from ._driver import Robot
 from .result import StrategyResult
 
@@ -107,7 +110,8 @@ def raster(field, *, domain=None, spacing: float, start=None, vehicle=None, sens
     traj = robot.trajectory()
     m = build_map(traj, domain=box)
     m.meta.update(strategy="raster", spacing=spacing)
-    maxima, minima = raster_extrema(m, box, spacing, min_prominence=min_prominence, grid=grid, method=method)
+    (maxima, minima), on_edge = raster_extrema(m, box, spacing, min_prominence=min_prominence, grid=grid,
+                                               method=method)
     L = robot.path_length
     blind = float(np.mean(np.isnan(traj.f))) if len(traj) else 0.0
     gaps = f"; {blind:.0%} of its readings fell where the field has no data" if blind > 0 else ""
@@ -120,15 +124,24 @@ def raster(field, *, domain=None, spacing: float, start=None, vehicle=None, sens
         name="raster", maxima=maxima, minima=minima, path_length=L, duration=robot.t, trajectory=traj, map=m,
         log=robot.log, found_at={"max": np.full(len(maxima), L), "min": np.full(len(minima), L)},
         params={"spacing": spacing, "planned_path": total, "offset": offset}, reason=reason, message=message,
+        on_edge=on_edge,
     )  # fmt: skip
 
 
 def raster_extrema(m, box: Box, spacing: float, *, min_prominence=None, grid=None, method="rbf", t=None):
-    """Maxima and minima of the reconstruction of ``m`` (samples up to ``t``)."""
+    """``((maxima, minima), on_edge)``: the extrema of the reconstruction of ``m`` (samples up to
+    ``t``), inside and on the domain's edge, ``on_edge`` per kind saying which lie on the edge."""
     mm = m.until(t) if t is not None else m
+    none = np.zeros((0, 2))
     if len(mm.samples) < 4:
-        return np.zeros((0, 2)), np.zeros((0, 2))
+        return (none, none), {"max": np.zeros(0, dtype=bool), "min": np.zeros(0, dtype=bool)}
     n = grid if grid is not None else int(min(401, max(81, math.ceil(4 * max(box.width, box.height) / spacing))))
     g = mm.reconstruct(box, n, method=method)
     prom = min_prominence if min_prominence is not None else 0.02 * mm.observed_range
-    return g.extrema("max", min_prominence=prom), g.extrema("min", min_prominence=prom)
+    out, on_edge = [], {}
+    for kind in ("max", "min"):
+        inner = grid_extrema(g.x, g.y, g.Z, kind=kind, min_prominence=prom)
+        rim, edge = edge_extrema(g.x, g.y, g.Z, kind=kind, min_prominence=prom)
+        out.append(np.vstack([inner, rim]))
+        on_edge[kind] = np.r_[np.zeros(len(inner), dtype=bool), edge]
+    return tuple(out), on_edge

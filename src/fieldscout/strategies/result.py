@@ -39,6 +39,10 @@ class StrategyResult:
     ``map`` is `fieldscout.mapping.build_map` of the whole trajectory (isolines, extrema,
     ``topology()``, ``information()``); ``log`` lists the decisions.
 
+    ``on_edge`` (strategies that claim from a reconstruction: `raster`, `gp_adaptive`; None
+    for the others) says per claimed maximum and minimum (``{"max": bool array, "min": ...}``)
+    whether it lies on the domain's edge (where the field's gradient points out of the box).
+
     ``reason`` says in one word why the run ended, one of `REASONS`: ``"complete"``,
     ``"budget"``, ``"no_data"``, ``"edge"``, ``"flat"``, ``"open"``, ``"unreached"``,
     ``"stuck"``, ``"gain"``; ``message`` says it in a sentence for a person.
@@ -56,6 +60,7 @@ class StrategyResult:
     params: dict = field(default_factory=dict)
     reason: str = "complete"
     message: str = ""
+    on_edge: dict | None = None
     _info: object = field(default=None, repr=False)
 
     @property
