@@ -7,7 +7,7 @@
   an extremum on the domain's edge: a boundary node that is a local extremum of the grid with
   the same persistence test, where the field's gradient points out of the box (so it does not
   vanish there). Each is refined along its edge (for a corner node, along both edges) by a
-  bounded 1-D optimisation of the field within one cell either side, then along the inward
+  1-D optimisation of the field within one cell either side, then along the inward
   normal within one cell: when the field still rises inwards there, the extremum lies just
   inside the boundary (an interior one the grid put on its boundary node) and is reported as
   such (``on_edge`` false). The field between the nodes is a caller's ``value`` function (the
@@ -19,8 +19,6 @@ extrapolated (noisier than its inside), and the same threshold keeps its small w
 """
 
 from __future__ import annotations
-
-import math
 
 import numpy as np
 
@@ -92,9 +90,9 @@ def edge_extrema(xs, ys, Z, *, kind: str = "max", min_prominence: float = 0.0,
 
     A boundary node counts when it is a local extremum of ``Z`` (8 neighbours) of persistence
     at least ``min_prominence`` (the test `grid_extrema` applies inside). It is refined along
-    its edge, within one cell either side (a corner: along both edges, the better kept), by a
-    bounded 1-D optimisation of ``value`` (or of a spline through the nodes near it), then
-    along the inward normal within one cell.
+    its edge, within one cell either side (a corner: along both edges, the better kept), on a
+    fine 1-D lattice of ``value`` (or of a spline through the nodes near it) polished by a
+    parabola, then likewise along the inward normal within one cell.
 
     Parameters
     ----------
@@ -147,13 +145,8 @@ def edge_extrema(xs, ys, Z, *, kind: str = "max", min_prominence: float = 0.0,
         if f is None:  # no data beside it: the node itself
             out.append((xs[i], ys[j])), edge.append(True)
             continue
-        best = None
-        for axis in _edge_axes(i, j, nx, ny):
-            q, on = _refine(f, xs, ys, i, j, axis)
-            score = f(q)
-            if best is None or score > best[0]:
-                best = (score, q, on)
-        out.append(tuple(best[1])), edge.append(best[2])
+        best = max((_refine(f, xs, ys, i, j, axis) for axis in _edge_axes(i, j, nx, ny)), key=lambda r: r[1])
+        out.append(tuple(best[0])), edge.append(best[2])
     return np.array(out, dtype=float).reshape(-1, 2), np.array(edge, dtype=bool)
 
 
@@ -169,12 +162,12 @@ def _edge_axes(i: int, j: int, nx: int, ny: int) -> list[int]:
 
 
 def _scalar(value, xs, ys, Z, i, j, sgn):
-    """``f(point) -> sgn * field``: ``value``, or a spline of the nodes within two cells of
-    ``(i, j)`` (cubic where there are enough of them); None when those nodes hold a NaN."""
+    """``f(points (m, 2)) -> sgn * field (m,)``: ``value``, or a spline of the nodes within two
+    cells of ``(i, j)`` (cubic where there are enough of them); None when those nodes hold a NaN."""
     if value is not None:
         def f(q):
-            v = float(np.asarray(value(np.asarray(q, dtype=float).reshape(1, 2))).ravel()[0])
-            return sgn * v if math.isfinite(v) else -math.inf
+            v = np.asarray(value(np.asarray(q, dtype=float).reshape(-1, 2)), dtype=float).ravel()
+            return np.where(np.isfinite(v), sgn * v, -np.inf)
 
         return f
     from scipy.interpolate import RectBivariateSpline
@@ -185,45 +178,49 @@ def _scalar(value, xs, ys, Z, i, j, sgn):
     if not np.all(np.isfinite(patch)):
         return None
     s = RectBivariateSpline(ys[j0:j1], xs[i0:i1], sgn * patch, kx=min(3, j1 - j0 - 1), ky=min(3, i1 - i0 - 1))
-    return lambda q: float(s(q[1], q[0])[0, 0])
+    return lambda q: s.ev(q[:, 1], q[:, 0])
+
+
+#: points a side of the 1-D lattice an edge extremum is refined on (one call of the field per
+#: direction: a bounded search would call it point by point, which a posterior makes slow)
+LINE = 65
 
 
 def _best_on(f, point, axis: int, lo: float, hi: float):
-    """``point`` moved along ``axis`` within ``[lo, hi]`` to where ``f`` is largest (bounded
-    Brent search, the interval's ends compared too: an extremum at a corner sits on one)."""
-    from scipy.optimize import minimize_scalar
-
-    def at(t):
-        q = np.array(point, dtype=float)
-        q[axis] = t
-        return q
-
-    cands = [lo, hi]
-    if hi > lo:
-        r = minimize_scalar(lambda t: -f(at(t)), bounds=(lo, hi), method="bounded",
-                            options={"xatol": 1e-6 * (hi - lo)})
-        cands.append(float(r.x))
-    cands.append(min(max(point[axis], lo), hi))
-    return max((at(t) for t in cands), key=f)
+    """``(point, score)``: ``point`` moved along ``axis`` within ``[lo, hi]`` to where ``f`` is
+    largest: the best of a lattice of ``LINE`` points (which holds both ends: an extremum at a
+    corner sits on one), polished by the vertex of the parabola through it and its neighbours
+    when that lies between them and is better."""
+    t = np.linspace(lo, hi, LINE) if hi > lo else np.array([lo])
+    q = np.repeat(np.asarray(point, dtype=float)[None, :], len(t), axis=0)
+    q[:, axis] = t
+    v = f(q)
+    k = int(np.argmax(v))
+    best, score = q[k], float(v[k])
+    if 0 < k < len(t) - 1 and np.all(np.isfinite(v[k - 1 : k + 2])):
+        den = v[k - 1] - 2.0 * v[k] + v[k + 1]
+        if den < 0:
+            top = best.copy()
+            top[axis] = t[k] + 0.5 * (v[k - 1] - v[k + 1]) / den * (t[1] - t[0])
+            ft = float(f(top[None, :])[0])
+            if ft > score:
+                best, score = top, ft
+    return best, score
 
 
 def _refine(f, xs, ys, i, j, axis):
     """The boundary node ``(i, j)`` refined along its edge (``axis``), then inwards along the
-    normal; ``(point, on_edge)``."""
+    normal; ``(point, score, on_edge)``."""
     grid = (xs, ys)
     h = grid[axis][1] - grid[axis][0]
     node = np.array([xs[i], ys[j]])
     c = node[axis]
-    lo, hi = max(c - h, grid[axis][0]), min(c + h, grid[axis][-1])
-    q = _best_on(f, node, axis, lo, hi)
+    q, fq = _best_on(f, node, axis, max(c - h, grid[axis][0]), min(c + h, grid[axis][-1]))
     normal = 1 - axis
     g = grid[normal]
     hn = g[1] - g[0]
-    idx = (i, j)[normal]
-    if idx == 0:
-        a, b = g[0], g[0] + hn  # the boundary at the low end: inwards is up
-    else:
-        a, b = g[-1] - hn, g[-1]
-    inner = _best_on(f, q, normal, a, b)
-    on = bool(np.isclose(inner[normal], q[normal]))
-    return (q, True) if on or f(inner) <= f(q) else (inner, False)
+    a, b = (g[0], g[0] + hn) if (i, j)[normal] == 0 else (g[-1] - hn, g[-1])  # one cell inwards
+    inner, fi = _best_on(f, q, normal, a, b)
+    if np.isclose(inner[normal], q[normal]) or fi <= fq:
+        return q, fq, True
+    return inner, fi, False

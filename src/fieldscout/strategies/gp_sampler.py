@@ -68,6 +68,7 @@ class GPSamplerParams:
     claim_tolerance: float = 1.0 / 800.0  # a claim moves only when the posterior's extremum moved this far
     exclusion: float = 1.0 / 20.0  # radius around a claimed maximum where the mean no longer attracts
     stop_sd: float = 0.15  # the map is known everywhere (to this fraction of the prior std): stop
+    longest: float = 1.0  # upper bound of the kernel's length scale
 
 
 def _wrap(a: float) -> float:
@@ -96,11 +97,12 @@ class _PursueWaypoint(Controller):
 class _Posterior:
     """The GP of the kept readings; refits the kernel by marginal likelihood when asked."""
 
-    def __init__(self, box: Box, seed):
+    def __init__(self, box: Box, seed, longest: float = 1.0):
         from sklearn.gaussian_process.kernels import ConstantKernel, Matern, WhiteKernel
 
         D = box.diagonal
-        self.kernel = (ConstantKernel(1.0, (1e-3, 1e3)) * Matern(D / 10.0, (D / 300.0, D), nu=2.5)
+        ell = Matern(min(D / 10.0, longest * D), (D / 300.0, longest * D), nu=2.5)
+        self.kernel = (ConstantKernel(1.0, (1e-3, 1e3)) * ell
                        + WhiteKernel(1e-4, (1e-9, 1e-1)))  # fmt: skip
         self.seed = seed
         self.gp = None
@@ -235,7 +237,7 @@ def gp_adaptive(field, *, start, domain=None, budget: float | None = None, vehic
         raise ConfigurationError(f"gp_adaptive: bad settings {p}")
     robot = Robot(field, start, vehicle=vehicle, sensor=sensor, domain=box, budget=budget, seed=seed)
     v, R = robot.speed, vehicle.min_turn_radius
-    post = _Posterior(box, seed)
+    post = _Posterior(box, seed, p.longest)
     xs, ys = np.linspace(box.xmin, box.xmax, p.grid), np.linspace(box.ymin, box.ymax, p.grid)
     Q = np.column_stack([g.ravel() for g in np.meshgrid(xs, ys)])
     P, Y, since = np.zeros((0, 2)), np.zeros(0), 0.0
