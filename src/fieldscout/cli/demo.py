@@ -80,8 +80,8 @@ def _print(out: Out, sc, traj, found: dict, summary: dict, folder: Path) -> None
     out.print("[bold]fieldscout demo[/bold]: a robot with one point sensor climbs the highest hill of the "
               "[bold]hills[/bold] field, then maps two contours below the peak, steering from its readings "
               "alone.\n")  # fmt: skip
-    out.print(f"  start      ({x0:g}, {y0:g}) heading {np.degrees(th0):.0f}°, speed {s.vehicle.speed:g}, "
-              f"sensor {s.sensor.rate:g} Hz, gains from the theorems")  # fmt: skip
+    out.print(f"  start      ({x0:g}, {y0:g}) heading {np.degrees(th0):.0f}°, speed {sc.vehicle.speed:g}, "
+              f"sensor {sc.sensor.rate:g} Hz, gains from the theorems")  # fmt: skip
     p = found["peak"]
     if p is not None:
         out.print(f"  peak       reached after {p['t']:.0f} s: reading {p['reading']:.4f} "

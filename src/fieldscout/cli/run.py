@@ -35,16 +35,18 @@ robot; run.gif with --animate). The file format is in docs/scenarios.md."""
 
 def header(sc, seconds: float) -> dict:
     """The run-level part of summary.json."""
-    s = sc.spec
+    s, robot = sc.spec, sc.robot
     return {
         "scenario": sc.title,
         "file": sc.file,
         "field": getattr(sc.field, "name", type(sc.field).__name__),
         "mission": sc.mission_text,
         "duration": s.run.duration,
-        "speed": s.vehicle.speed,
-        "sensor_rate": s.sensor.rate,
+        "speed": robot.vehicle.speed,
+        "sensor_rate": robot.sensor.rate,
         "noise_std": s.sensor.noise_std,
+        "defaults": robot.meta(),
+        "robot": robot.describe(),
         "simulated_in_seconds": round(seconds, 3),
     }
 
@@ -59,6 +61,8 @@ def print_result(out: Out, summary: dict, folder: Path) -> None:
     who = "one robot" if n == 1 else f"{n} robots"
     out.print(f"[bold]{summary['scenario']}[/bold]: {who} on {summary['field']}, up to {summary['duration']:g} s "
               f"(simulated in {summary['simulated_in_seconds']:.2g} s)")  # fmt: skip
+    if summary.get("robot"):
+        out.print("  " + "; ".join(summary["robot"]))
     robots = summary["per_robot"]
     if n == 1:
         r = robots[0]

@@ -134,18 +134,34 @@ class Scenario:
             raise self._err(f"field.file {fs.file!r}: {why}", "field", "file") from None
 
     @property
-    def vehicle(self):
+    def robot(self):
+        """The vehicle and sensor, with the speed and rate the file does not give made for the
+        domain (`fieldscout.defaults.RobotDefaults`: ``describe()`` says which and why)."""
+        from ..defaults import RATE_RULE, SPEED_RULE, RobotDefaults, default_rate, default_speed
+        from ..sensor import PointSensor
         from ..vehicle import Unicycle
 
-        return Unicycle(speed=self.spec.vehicle.speed, max_turn_rate=self.spec.vehicle.max_turn_rate)
+        v, s, box = self.spec.vehicle, self.spec.sensor, self.domain
+        chosen = {}
+        speed, rate = v.speed, s.rate
+        if speed is None:
+            speed, chosen["speed"] = default_speed(box), SPEED_RULE
+        if rate is None:
+            rate, chosen["rate"] = default_rate(box, speed), RATE_RULE
+        return RobotDefaults(
+            vehicle=Unicycle(speed=speed, max_turn_rate=v.max_turn_rate),
+            sensor=PointSensor(rate=rate, noise_std=s.noise_std, bias=s.bias, dropout=s.dropout, quantum=s.quantum,
+                               seed=s.seed),
+            diagonal=box.diagonal, xy_units=getattr(self.field, "xy_units", None), chosen=chosen,
+        )  # fmt: skip
+
+    @property
+    def vehicle(self):
+        return self.robot.vehicle
 
     @property
     def sensor(self):
-        from ..sensor import PointSensor
-
-        s = self.spec.sensor
-        return PointSensor(rate=s.rate, noise_std=s.noise_std, bias=s.bias, dropout=s.dropout, quantum=s.quantum,
-                           seed=s.seed)  # fmt: skip
+        return self.robot.sensor
 
     @property
     def estimator(self):
@@ -269,7 +285,7 @@ class Scenario:
 
     @property
     def n_steps(self) -> int:
-        return max(1, round(self.spec.run.duration * self.spec.sensor.rate))
+        return max(1, round(self.spec.run.duration * self.sensor.rate))
 
     def params(self) -> dict:
         """The mission's ``let`` overrides, checked against the mission and the robot count."""

@@ -103,16 +103,16 @@ class FieldSpec(_Strict):
 
 
 class VehicleSpec(_Strict):
-    """``[vehicle]``: the unicycle."""
+    """``[vehicle]``: the unicycle (``speed`` by default made for the domain: `fieldscout.defaults`)."""
 
-    speed: Positive = 1.0
+    speed: Positive | None = None
     max_turn_rate: Positive | None = None
 
 
 class SensorSpec(_Strict):
-    """``[sensor]``: the point sensor."""
+    """``[sensor]``: the point sensor (``rate`` by default made for the domain and the speed)."""
 
-    rate: Positive = 50.0
+    rate: Positive | None = None
     noise_std: NonNegative = 0.0
     bias: float = 0.0
     dropout: Annotated[float, Field(ge=0, lt=1)] = 0.0

@@ -8,9 +8,10 @@ from pathlib import Path
 
 import numpy as np
 
+from ..defaults import RobotDefaults, robot_defaults
 from ..errors import ConfigurationError
 from ..estimators import Estimator
-from ..fields import Field
+from ..fields import Box, Field
 from ..sensor import PointSensor
 from ..vehicle import Unicycle
 
@@ -78,11 +79,23 @@ def resolve_steps(duration, rate: float) -> int:
     return max(1, round(d * rate))
 
 
-def _check_common(field, vehicle, sensor, estimator, on_exit, on_no_data):
+def resolve_robot(field, domain, vehicle, sensor) -> tuple[Box, RobotDefaults]:
+    """The domain (the field's bounds by default) and the vehicle and sensor a run uses: the given
+    ones, or defaults made for the domain's size (`fieldscout.defaults`)."""
+    _check_field(field)
+    box = Box.of(domain) or field.bounds
+    return box, robot_defaults(box, vehicle, sensor, xy_units=getattr(field, "xy_units", None))
+
+
+def _check_field(field):
     if not isinstance(field, Field):
         raise ConfigurationError(
             f"field must be a fieldscout Field (e.g. fieldscout.fields.load('hills')), got {type(field).__name__}"
         )
+
+
+def _check_common(field, vehicle, sensor, estimator, on_exit, on_no_data):
+    _check_field(field)
     if not isinstance(vehicle, Unicycle):
         raise ConfigurationError(f"vehicle must be a Unicycle, got {type(vehicle).__name__}")
     if not isinstance(sensor, PointSensor):

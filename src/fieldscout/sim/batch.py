@@ -19,6 +19,7 @@ from pathlib import Path
 
 import numpy as np
 
+from ..defaults import default_rate
 from ..errors import ConfigurationError, RunInterrupted
 from ..estimators import BackwardDifference, Estimator
 from ..fields import Box, Field
@@ -37,7 +38,7 @@ from ..trajectory.batch import (
 )
 from ..vehicle import Unicycle, sin_cos
 from . import _batch_kernel as bk
-from ._args import _check_common, check_out, check_starts, resolve_steps
+from ._args import _check_common, check_out, check_starts, resolve_robot, resolve_steps
 from ._batch_args import RECORD_MODES, _as_array, _record_every, _robot_ids, _seed_sequences, _threads
 from ._batch_io import (
     Progress,
@@ -92,6 +93,9 @@ def simulate_batch(
     ----------
     starts
         ``(N, 3)`` array of ``(x, y, theta)``.
+    vehicle, sensor
+        As in `simulate`: by default made for the domain's size (`fieldscout.defaults`; with
+        ``speeds`` given, the default rate is the one for the fastest robot).
     params
         Per-robot values of the mission's ``let`` constants: ``{name: number or (N,) array}``.
         A primitive given as the mission has lets ``level``, ``K1``, ``K2``.
@@ -120,13 +124,16 @@ def simulate_batch(
         about a second, its ``result`` holding what was measured: running robots end with reason
         ``interrupted`` where they were, robots not started are ``not_run``.
     """
-    vehicle = vehicle if vehicle is not None else Unicycle()
-    sensor = sensor if sensor is not None else PointSensor()
+    box, robot = resolve_robot(field, domain, vehicle, sensor)
+    vehicle, sensor = robot.vehicle, robot.sensor
     estimator = estimator if estimator is not None else BackwardDifference()
     _check_common(field, vehicle, sensor, estimator, on_exit, on_no_data)
     starts = check_starts(starts)
     n = len(starts)
+    given_speeds = speeds is not None
     speeds = _as_array("speeds", vehicle.speed if speeds is None else speeds, n, positive=True)
+    if given_speeds and "rate" in robot.chosen:  # one rate for all: enough readings for the fastest
+        sensor = PointSensor(rate=default_rate(box, float(np.max(speeds))))
     n_steps = resolve_steps(duration, sensor.rate)
     every, keep_events = _record_every(record, n_steps)
     if not (isinstance(block_size, int | np.integer) and block_size > 0):
@@ -135,7 +142,6 @@ def simulate_batch(
     ids = _robot_ids(ids, n)
     seqs = _seed_sequences(sensor, seeds, ids)
     seed_list = None if seeds is None else np.asarray(seeds)
-    box = Box.of(domain) or field.bounds
 
     program = compile_plan(as_plan(mission))
     param_matrix = program.resolve_params(params, n)
@@ -146,7 +152,7 @@ def simulate_batch(
         seqs=seqs, sensor=sensor, dt=sensor.dt, n_steps=n_steps, every=every, keep_events=keep_events,
         box=np.array(box.as_tuple()), stop_rules=np.array([on_exit == "stop", on_no_data == "stop", bk.S_DURATION]),
         wmax=vehicle.turn_limit, block_size=int(block_size), out=Path(out) if out is not None else None,
-        seed_list=seed_list, ids=ids,
+        seed_list=seed_list, ids=ids, defaults=robot.meta(),
     )  # fmt: skip
     return job.run(threads, progress)
 
@@ -352,7 +358,8 @@ class _Job:
 
     def _meta(self) -> dict:
         return {"field": getattr(self.field, "name", type(self.field).__name__), "mission": self.program.plan.source,
-                "n_steps": self.n_steps, "dt": self.dt, "record_every": self.every}  # fmt: skip
+                "n_steps": self.n_steps, "dt": self.dt, "record_every": self.every,
+                "defaults": self.defaults}  # fmt: skip
 
     # --- streaming ------------------------------------------------------------------------------
     def _tag(self, a: int) -> str:

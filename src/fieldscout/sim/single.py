@@ -19,7 +19,7 @@ from ..mdl.executive import Executive
 from ..sensor import PointSensor
 from ..trajectory import Trajectory
 from ..vehicle import Unicycle, arc_step
-from ._args import _check_common, check_start, resolve_steps
+from ._args import _check_common, check_start, resolve_robot, resolve_steps
 
 __all__ = ["simulate", "check_start", "resolve_steps"]
 
@@ -71,7 +71,10 @@ def simulate(
     start
         ``(x, y, theta)``.
     vehicle, sensor, estimator
-        ``Unicycle(speed=1)``, ``PointSensor(rate=50)`` and ``BackwardDifference()`` by default.
+        By default a vehicle and a sensor made for the domain's size (`fieldscout.defaults`: the
+        speed a power of ten near ``diagonal / 15 s``, the rate 50 Hz within 250-10,000 readings
+        per diagonal; on every catalogue field ``Unicycle(speed=1)`` and ``PointSensor(rate=50)``),
+        and ``BackwardDifference()``. Given ones are used as they are.
     domain
         Where the robot may go (the field's ``bounds`` by default).
     params
@@ -84,14 +87,14 @@ def simulate(
     -------
     Trajectory
         Signals sampled once per period and ``reason``: ``done``, ``duration``,
-        ``left_domain``, ``no_data`` or ``error``.
+        ``left_domain``, ``no_data`` or ``error``; ``meta["defaults"]`` names the values taken
+        by default (``speed``, ``rate``) and the rule that chose them.
     """
-    vehicle = vehicle if vehicle is not None else Unicycle()
-    sensor = sensor if sensor is not None else PointSensor()
+    box, robot = resolve_robot(field, domain, vehicle, sensor)
+    vehicle, sensor = robot.vehicle, robot.sensor
     estimator = estimator if estimator is not None else BackwardDifference()
     _check_common(field, vehicle, sensor, estimator, on_exit, on_no_data)
     x, y, th = check_start(start)
-    box = Box.of(domain) or field.bounds
     dt = sensor.dt
     n = resolve_steps(duration, sensor.rate)
     exe = Executive(mission, speed=vehicle.speed, period=dt, estimator=estimator, domain=box, params=params)
@@ -121,6 +124,7 @@ def simulate(
         interrupted = False
     rec, atom, received = bufs
     traj = _trajectory(field, exe, vehicle, sensor, box, rec, atom, received, last, reason, message)
+    traj.meta["defaults"] = robot.meta()
     if interrupted:
         raise RunInterrupted(traj, message)
     return traj

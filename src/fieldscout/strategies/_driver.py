@@ -39,6 +39,7 @@ from dataclasses import replace
 import numba as nb
 import numpy as np
 
+from ..defaults import robot_defaults
 from ..errors import ConfigurationError
 from ..fields import Box, Field
 from ..fields.geometry import heading_angle
@@ -60,6 +61,13 @@ def _integrate(pose, w, v, dt):
         pose[k + 1, 0], pose[k + 1, 1], pose[k + 1, 2] = arc_step(pose[k, 0], pose[k, 1], pose[k, 2], w[k], v, dt)
 
 
+def _grown(a: np.ndarray, rows: int, fill) -> np.ndarray:
+    """``a`` with room for ``rows`` rows, the new ones ``fill``."""
+    b = np.full((rows, *a.shape[1:]), fill, dtype=a.dtype)
+    b[: len(a)] = a
+    return b
+
+
 class Controller:
     """A reactive law of our own: ``step(t, reading, pose) -> omega`` (reading None: no sample)."""
 
@@ -79,9 +87,10 @@ class Robot:
         if not isinstance(field, Field):
             raise ConfigurationError(f"field must be a fieldscout Field, got {type(field).__name__}")
         self.field = field
-        self.vehicle = vehicle or Unicycle()
-        self.sensor = sensor or PointSensor()
         self.domain = Box.of(domain) or field.bounds
+        # without a vehicle or a sensor, ones made for the domain's size (fieldscout.defaults)
+        self.defaults = robot_defaults(self.domain, vehicle, sensor, xy_units=getattr(field, "xy_units", None))
+        self.vehicle, self.sensor = self.defaults.vehicle, self.defaults.sensor
         self.budget = float(budget)
         if not (self.budget > 0):
             raise ConfigurationError(f"budget must be a positive path length, got {budget!r}")
@@ -193,12 +202,17 @@ class Robot:
         dt, v, wmax = self.dt, self.speed, self.vehicle.turn_limit
         stream = self._sensor().stream()
         x, y, th = self.pose
-        rec = np.full((n + 1, 6), np.nan)  # t x y theta Y f
-        om = np.full(n + 1, np.nan)
-        got = np.zeros(n + 1, dtype=bool)
+        # the buffers grow as the part goes (a controller that ends early records only what it ran)
+        rows = min(n + 1, 4096)
+        rec = np.full((rows, 6), np.nan)  # t x y theta Y f
+        om = np.full(rows, np.nan)
+        got = np.zeros(rows, dtype=bool)
         last = n
         t0 = self.t  # controllers see the run's clock (a controller may drive several parts)
         for k in range(n + 1):
+            if k == len(rec):
+                rows = min(n + 1, 2 * rows)
+                rec, om, got = _grown(rec, rows, np.nan), _grown(om, rows, np.nan), _grown(got, rows, False)
             t = k * dt
             f = self.field.value_at(x, y)
             r = stream.read(f)
@@ -325,4 +339,5 @@ class Robot:
         return {"field": getattr(self.field, "name", type(self.field).__name__), "speed": self.speed,
                 "max_turn_rate": self.vehicle.max_turn_rate, "rate": self.sensor.rate,
                 "noise_std": self.sensor.noise_std, "dropout": self.sensor.dropout,
-                "domain": list(self.domain.as_tuple()), "budget": self.budget}  # fmt: skip
+                "domain": list(self.domain.as_tuple()), "budget": self.budget,
+                "defaults": self.defaults.meta()}  # fmt: skip

@@ -100,7 +100,9 @@ def saddle_like(P, Y, up: bool, tol: float = 0.25) -> bool:
     ev = np.linalg.eigvalsh(np.cov(P.T))
     if not (ev[1] > 0 and ev[0] / ev[1] > 0.1):
         return False
-    x, y = P[:, 0], P[:, 1]
+    # offsets in units of their spread (on a nanometre image in metres x^2 is 1e-18, under
+    # lstsq's cutoff); the verdict compares curvatures with each other, so the unit drops out
+    x, y = (P / math.sqrt(ev[1])).T
     A = np.column_stack([np.ones(len(P)), x, y, x * x, x * y, y * y])
     c, *_ = np.linalg.lstsq(A, np.asarray(Y, dtype=float), rcond=None)
     curv = np.linalg.eigvalsh(np.array([[2 * c[3], c[4]], [c[4], 2 * c[5]]])) * (-1.0 if up else 1.0)

@@ -30,7 +30,7 @@ atom's `closed` (tolerance rho) measures from a point on it.
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 
 import numpy as np
 
@@ -366,10 +366,15 @@ class Scout(ClimbGains, LevelMoves):
 def new_scout(field, *, start, domain, budget, diagonals: float, vehicle, sensor, seed, rho, estimator,
               **scout) -> tuple[Box, Robot, Scout]:
     """The domain, robot and scout a strategy runs with: the domain defaults to the field's
-    bounds, the budget to ``diagonals`` domain diagonals, the derivative filter to the sensor's
+    bounds, the budget to ``diagonals`` domain diagonals, the vehicle and sensor to ones made for
+    the domain's size (`fieldscout.defaults`), the derivative filter to the sensor's
     (`noise_tolerant`), ``rho`` to 1/150 of the domain's diagonal; ``scout``: `Scout`'s options."""
     box = Box.of(domain) or field.bounds
+    chosen = {} if budget is not None else {"budget": f"{diagonals:g} domain diagonals"}
+    if rho is None:
+        chosen["rho"] = "1/150 of the domain's diagonal"
     budget = float(budget) if budget is not None else diagonals * box.diagonal
-    robot = Robot(field, start, vehicle=vehicle, sensor=sensor, domain=box, budget=budget, seed=seed,
-                  estimator=estimator if estimator is not None else noise_tolerant(sensor))  # fmt: skip
+    robot = Robot(field, start, vehicle=vehicle, sensor=sensor, domain=box, budget=budget, seed=seed)
+    robot.estimator = estimator if estimator is not None else noise_tolerant(robot.sensor)
+    robot.defaults = replace(robot.defaults, chosen={**robot.defaults.chosen, **chosen})
     return box, robot, Scout(robot, rho=rho if rho is not None else box.diagonal / 150.0, **scout)

@@ -60,9 +60,10 @@ def judge_ring(buf, *, up: bool, slope: float, rho: float, noise_std: float, y_r
     near = (d > 0.5 * rho) & (d < 5.0 * rho) & np.isfinite(Yall)
     lam = math.nan
     if near.sum() > 10 and np.ptp(d[near]) > rho:  # Y = a -/+ (lambda/2) d^2 around it
-        A = np.column_stack([np.ones(near.sum()), d[near] ** 2])
+        # d in units of rho: d^2 in metres on a nanometre image is 1e-18, under lstsq's cutoff
+        A = np.column_stack([np.ones(near.sum()), (d[near] / rho) ** 2])
         coef, *_ = np.linalg.lstsq(A, Yall[near], rcond=None)
-        lam = -2.0 * float(coef[1]) * (1.0 if up else -1.0)
+        lam = -2.0 * float(coef[1]) / rho**2 * (1.0 if up else -1.0)
     if math.isfinite(lam) and saddle_like(allP[near] - (e.x, e.y), Yall[near], up):
         # around the ring the readings curve the wrong way across one direction (the tail of a
         # hill, convex along the slope but concave around it): no extremum

@@ -46,7 +46,7 @@ def batch_args(task, *, steps: int | None = None) -> dict:
     lo, hi = task.lo, task.hi
     params = {k: (v[lo:hi] if isinstance(v, np.ndarray) else v) for k, v in sc.params().items()}
     r = sc.spec.run
-    duration = r.duration if steps is None else steps / sc.spec.sensor.rate
+    duration = r.duration if steps is None else steps / sc.sensor.rate
     return dict(
         field=sc.field, mission=sc.program.plan, starts=sc.starts[lo:hi], ids=np.arange(lo, hi), params=params,
         vehicle=sc.vehicle, sensor=sc.sensor.with_seed(sensor_seed(task.seed, task.point_seed)),
