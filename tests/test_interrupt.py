@@ -17,8 +17,15 @@ import pytest
 import fieldscout as fs
 from fieldscout.errors import IncompleteRunWarning
 
-# a batch that would run for days: robots following a contour for 1e6 s, in two blocks, one thread
+# a batch that would run for days: robots following a contour for 1e6 s, in two blocks, one thread.
+# Ctrl-C as from an interactive shell: whatever started the test run (a CI runner's background job,
+# nohup-like) may have handed SIGINT on ignored, and every process inherits that (Python then never
+# installs its KeyboardInterrupt handler), so the child puts Python's handler back first. Done in
+# the child, not with preexec_fn: that runs Python between fork and exec, unsafe with the threads a
+# pytest-xdist worker has.
 SCRIPT = textwrap.dedent("""
+    import signal
+    signal.signal(signal.SIGINT, signal.default_int_handler)
     import sys, numpy as np, fieldscout as fs
     from fieldscout.errors import RunInterrupted
     starts = np.column_stack([np.linspace(-1, 1, 1500), np.full(1500, 0.2), np.zeros(1500)])
@@ -39,17 +46,13 @@ def _wait_for(path, proc, timeout=180.0):
         time.sleep(0.05)
 
 
-@pytest.mark.skipif(bool(os.environ.get("PYTEST_XDIST_WORKER")),
-                    reason="under pytest-xdist the child once ignored the SIGINT and ran on (a fresh clone's CI run, "
-                           "2026-12-17); run it alone: pytest -p no:xdist tests/test_interrupt.py")
 def test_sigint_stops_a_long_batch_quickly_and_keeps_what_it_measured(tmp_path):
     # compile the kernel here first: the child loads it from the cache
     fs.simulate_batch(fs.fields.load("hills"), fs.FollowIsoline(level=0.5, K1=2, K2=2), starts=[[0, 0.2, 0]],
                       duration=1, record=25)  # fmt: skip
     out = tmp_path / "run"
     proc = subprocess.Popen([sys.executable, "-c", SCRIPT, str(out)], stdout=subprocess.PIPE, stderr=subprocess.PIPE,
-                            text=True, env={**os.environ, "PYTHONUNBUFFERED": "1"},
-                            preexec_fn=lambda: signal.signal(signal.SIGINT, signal.SIG_DFL))  # fmt: skip
+                            text=True, env={**os.environ, "PYTHONUNBUFFERED": "1"})  # fmt: skip
     try:
         _wait_for(out / "samples-00000.parquet.partial", proc)  # the first samples are being written
         time.sleep(0.5)
