@@ -69,9 +69,27 @@ def test_writes_csv_and_markdown(ascent_rows):
     assert md.startswith("| field | eps | task | method |") and md.count("\n") == len(rows) + 2
 
 
-def test_text_table(tmp_path):
+def test_text_table(ascent_rows, monkeypatch):
+    """Without --json the command prints the report as the Markdown table, the options reaching the
+    report. The rows are `ascent_rows`' (the ascent task does not depend on the variant), handed
+    back by the report, so the task's minute of climbs runs once per module, not twice."""
+    import fieldscout.bench.report as report
+
+    rows, _ = ascent_rows
+    asked = {}
+
+    def recon_report(fields, *, tasks, variants, eps, seed, progress=None):
+        asked.update(fields=list(fields), tasks=list(tasks), variants=list(variants), seed=seed)
+        if progress is not None:
+            progress("radial-gaussian: ascent")
+        return pd.DataFrame(rows)
+
+    monkeypatch.setattr(report, "recon_report", recon_report)
     result = run("bench", "recon", "--field", "radial-gaussian", "--task", "ascent", "--variant", "aggressive")
     assert result.exit_code == 0, result.output
+    assert asked == {"fields": ["radial-gaussian"], "tasks": ["ascent"], "variants": ["aggressive"], "seed": 0}
+    lines = result.stdout.strip().splitlines()
+    assert lines[0].startswith("| field | eps | task | method |") and len(lines) == len(rows) + 2
     assert "| radial-gaussian | 0.05 | ascent | optimum (steepest-ascent line) |" in result.stdout
 
 
