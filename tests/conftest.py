@@ -10,9 +10,18 @@ changed since the last session.
 from __future__ import annotations
 
 import hashlib
+import os
 from pathlib import Path
 
-import matplotlib
+# One thread per BLAS and OpenMP pool. The suite runs in two pytest-xdist workers on two cores, and
+# a pool per worker with a thread per core oversubscribes them: OpenBLAS's threads spin while they
+# wait, and the GP fit of tests/test_mapping_reconstruct.py took 80-115 s with two threads on a busy
+# machine, 6-10 s with one. Set before numpy, scipy and scikit-learn load their pools (and handed on
+# to the processes the tests start); a value set by whoever runs the tests is kept.
+for _var in ("OPENBLAS_NUM_THREADS", "OMP_NUM_THREADS", "MKL_NUM_THREADS"):
+    os.environ.setdefault(_var, "1")
+
+import matplotlib  # noqa: E402
 
 matplotlib.use("Agg")
 
