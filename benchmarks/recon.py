@@ -4,7 +4,7 @@
     python benchmarks/recon.py --fields hills --tasks maxima --eps 0.05 0.01
     python benchmarks/recon.py --out results/recon            # also writes .csv and .md
 
-See ``fieldscout.bench.tasks`` (what each number means) and ``docs/mapping.md``.
+See ``fieldscout.bench.tasks`` (what each number means) and ``benchmarks/results/mapping_notes.md``.
 """
 
 from __future__ import annotations

@@ -1,6 +1,6 @@
 """fieldscout: reactive reconnaissance of unknown scalar fields (Baronov & Baillieul, 2011)."""
 
-from . import errors, fields, mdl, theory
+from . import defaults, errors, fields, mdl, theory
 from .estimators import BackwardDifference, LeastSquaresSlope
 from .fields import Box, Field, geometry
 from .mdl import Executive, parse
@@ -14,6 +14,7 @@ from .vehicle import Unicycle
 __version__ = "0.1.0"
 
 __all__ = [
+    "defaults",
     "errors",
     "fields",
     "mdl",

@@ -5,7 +5,7 @@ sliding-mode isoline tracking).
 Every strategy takes ``start=(x, y, theta)``, ``domain=(xmin, xmax, ymin, ymax)``, the same
 `Unicycle` and `PointSensor` models, a ``seed``, and returns a `StrategyResult` (``maxima``,
 ``minima``, ``path_length``, ``duration``, ``trajectory``, ``map``). ``budget`` is the most path
-it may travel. The benchmark is `fieldscout.bench.recon_table`. See
+it may travel. The benchmark is `fieldscout.bench` (`recon_suite`, `recon_table`). See
 ``docs/mapping.md``.
 """
 

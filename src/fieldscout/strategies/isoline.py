@@ -3,19 +3,10 @@
 Calibrate the gains on one lap (`Scout.calibrate`), ascend or descend until the reading crosses
 ``level``, settle on the isoline, then follow it until the loop closes (`Scout.trace`). With
 ``correct_bias`` the mapping atom aims off by the offset the settling atom read (the isoline
-law settles on ``fd + v^2 kappa_f / K1``, Corollary 1); off by default, as the settling atom is
-too short to read the offset well (in our runs the correction made the mapped level worse).
-
-The isoline gains are made for a bandwidth of 2.2 v / rho (the `Scout` default, used by
-`reconnoitre`, is 1.6): the Corollary 1 offset, ``v^2 kappa / wn^2`` ~ ``0.2 rho^2 kappa`` instead
-of ``0.4 rho^2 kappa``, is what a map of a rough contour pays where the contour bends tighter
-than rho (on `jacksboro` the 950 m contour has bends of radius 0.45 rho, below the vehicle's
-minimum turn radius, where the slope is also 0.6x the calibrated one, softening the gains
-further). Measured (`fieldscout bench recon --task isoline`): Hausdorff / diameter on
-`jacksboro` 0.024 -> 0.020, on `hills` 0.016 -> 0.009; `twin-peaks` and `radial-gaussian` stay
-under 0.006; path after acquisition 0.98-1.01x the contour's length. Higher bandwidths or more
-damping (``zeta``) help `jacksboro` a little more but cost `twin-peaks` (2.5 v / rho with
-``zeta = 1.5``: 0.019 there).
+law settles on ``fd + v^2 kappa_f / K1``, Corollary 1); off by default. The isoline gains are
+made for a bandwidth of ``isoline_bandwidth x v / rho`` (2.2; `reconnoitre`'s is 1.6), which
+halves the Corollary 1 offset where the contour bends tighter than rho. How these defaults were
+chosen: ``benchmarks/results/mapping_notes.md``.
 """
 
 from __future__ import annotations

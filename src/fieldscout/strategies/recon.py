@@ -97,12 +97,11 @@ def reconnoitre(field, *, start, domain=None, budget: float | None = None, varia
     climb_rule
         How each climb retunes the ascent gain: ``"heading"`` (the default: 1/8-lap atoms, the
         gain kept just under the slope fitted from the readings' increments) or ``"lap"``
-        (half-lap atoms, fits over the last lap; climbs less straight). See docs/mapping.md.
+        (half-lap atoms, fits over the last lap; climbs less straight). How each works:
+        benchmarks/results/mapping_notes.md.
     catch_falls
-        The heading rule's falling-slope catch (on in `seek_extremum`), off by default here: with
-        it on, ``hills`` finds all 7 maxima in both variants (the conservative one too), but
-        ``jacksboro`` from 4 starts finds fewer (16/24 and 13/24 against 18/24 and 18/24;
-        docs/mapping.md).
+        The heading rule's falling-slope catch (on in `seek_extremum`), off by default here (on
+        rough ground it cost maxima; measured: benchmarks/results/mapping_notes.md).
 
     Returns
     -------

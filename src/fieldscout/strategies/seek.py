@@ -13,9 +13,8 @@ centre is claimed (Corollary 3). With ``catch_falls`` (the default) the heading 
 catches the slope falling away under the law (`ClimbGains._slope_falls_away`: where the path
 bends onto a ridge or nears a top), which otherwise takes the robot round a loop.
 
-The lap and its turn cost ``2 pi rho`` and on average another ``pi rho``; the arc and its turn
-cost a path of 0.10-0.17 on the benchmark's fields against 0.54-1.16 (`docs/mapping.md` has
-what each costs the ascent).
+The lap and its turn cost ``2 pi rho`` and on average another ``pi rho``, the arc and its turn
+much less (measured: ``benchmarks/results/mapping_notes.md``).
 """
 
 from __future__ import annotations
