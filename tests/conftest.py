@@ -5,6 +5,9 @@ editing a kernel's dependency (say ``mdl/runtime.py``) its callers elsewhere (th
 would still load their old compiled copy. A fresh install replaces every file and is safe; a
 working tree is not, so the session clears the package's numba cache whenever any source file
 changed since the last session.
+
+Under pytest-xdist (``-n 2``) the tests of `SHARED_FIXTURES` go to one worker each module, and
+every test process runs its BLAS and OpenMP pools with one thread.
 """
 
 from __future__ import annotations
@@ -22,6 +25,7 @@ for _var in ("OPENBLAS_NUM_THREADS", "OMP_NUM_THREADS", "MKL_NUM_THREADS"):
     os.environ.setdefault(_var, "1")
 
 import matplotlib  # noqa: E402
+import pytest  # noqa: E402
 
 matplotlib.use("Agg")
 
@@ -36,7 +40,34 @@ def _sources_digest() -> str:
     return h.hexdigest()
 
 
+#: modules whose module-scoped fixtures run something long (a benchmark task, a demo, a Dask cluster,
+#: the figures): under pytest-xdist their tests go to one worker, so the fixture runs once, not once
+#: per worker that gets one of its tests
+SHARED_FIXTURES = ("test_cli_bench", "test_cli_demo", "test_figures", "test_sweep", "test_viz", "test_writers",
+                   "test_strategies_gp_sampler", "test_mapping_edge_extrema", "test_jacksboro_geotiff")  # fmt: skip
+
+
+def pytest_collection_modifyitems(config, items):
+    for item in items:
+        name = item.module.__name__.rpartition(".")[2] if item.module is not None else ""
+        if name in SHARED_FIXTURES:
+            item.add_marker(pytest.mark.xdist_group(name))
+
+
+@pytest.hookimpl(optionalhook=True)
+def pytest_configure_node(node):
+    # pytest-xdist hook (controller): workers parse the command line themselves, so they learn here
+    # that they are to send each test's group
+    node.workerinput["loadgroup"] = node.config.getvalue("dist") == "loadgroup"
+
+
 def pytest_configure(config):
+    # pytest-xdist's default scheduling ("load", set by -n) ignores xdist_group; "loadgroup" keeps a
+    # group on one worker and hands every other test out one by one as "load" does
+    if getattr(config.option, "dist", "no") == "load":
+        config.option.dist = "loadgroup"
+    if getattr(config, "workerinput", {}).get("loadgroup"):
+        config.option.loadgroup = True
     # only the controller process clears (xdist workers start after it)
     if hasattr(config, "workerinput"):
         return
