@@ -42,6 +42,8 @@ def test_claims_are_dated_and_within_budget(run):
     assert run.path_length <= 14.0 + 1e-9
     assert len(run.found_at["max"]) == len(run.maxima)
     assert np.all((run.found_at["max"] > 0) & (run.found_at["max"] <= run.path_length))
+    # the kernel's length scale stays within its bound (a tenth of the diagonal)
+    assert run.params["length_scale"] <= 0.1 * math.sqrt(8) * (1 + 1e-9)
     # which claims lie on the domain's edge: one flag per claim, and those flagged are on it
     for kind, claims in (("max", run.maxima), ("min", run.minima)):
         edge = run.on_edge[kind]
@@ -54,7 +56,7 @@ def test_claims_are_dated_and_within_budget(run):
 
 
 def test_stops_by_itself_when_the_posterior_is_sure():
-    r = _run(budget=40.0, stop_sd=0.6)  # a loose bar: met long before the budget
+    r = _run(budget=40.0, stop_sd=0.6, longest=1.0)  # a loose bar, a kernel free to run long: met early
     assert r.reason == "complete" and "posterior std" in r.message
     assert r.path_length < 40.0
 
@@ -69,3 +71,29 @@ def test_same_seed_same_run():
 def test_bad_settings_are_refused(bad):
     with pytest.raises(ConfigurationError, match="gp_adaptive"):
         _run(budget=1.0, **bad)
+
+
+def test_claims_are_polished_on_every_reading_near_them():
+    """The GP is fitted to a thinned few of the readings; a claim polished on the posterior of
+    all the readings near it lies closer to the top than one polished on the thinned fit."""
+    from fieldscout.fields import Box, truth
+    from fieldscout.strategies.gp_sampler import _claims, _Posterior
+
+    box = Box(*BOX)
+    ys = np.arange(-0.95, 1.0, 0.1)
+    P = np.vstack([np.column_stack([np.arange(-1.0, 1.0, 0.01), np.full(200, y)]) for y in ys])
+    Y = TWO.value(P)
+    post = _Posterior(box, 0, longest=0.1)
+    s = post.fit(P[::20], Y[::20], refit=True)  # 195 of the 3900 readings
+    p = GPSamplerParams(grid=25)
+    xs = np.linspace(-1.0, 1.0, p.grid)
+    Q = np.column_stack([g.ravel() for g in np.meshgrid(xs, xs)])
+    mu, sd = (a.reshape(p.grid, p.grid) for a in post.predict(Q))
+    tops = truth(TWO, box).significant("max").xy
+    err = {}
+    for r in (0.0, 3.0):
+        claimed, _ = _claims(post, xs, xs, mu, sd, s, GPSamplerParams(grid=25, near_radius=r), "max", P, Y)
+        assert len(claimed) == 2
+        err[r] = np.hypot(claimed[:, None, 0] - tops[None, :, 0], claimed[:, None, 1] - tops[None, :, 1]).min(axis=0)
+    assert np.all(err[3.0] < box.diagonal / 2000), err  # a tenth of the benchmark's eps
+    assert err[3.0].max() < err[0.0].max(), err

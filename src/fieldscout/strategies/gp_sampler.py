@@ -3,7 +3,9 @@
 The robot keeps a Gaussian-process posterior of its readings (scikit-learn's
 `GaussianProcessRegressor`: a constant times a Matern-5/2 kernel plus white noise, the
 readings standardised, hyperparameters fitted by maximising the marginal likelihood every
-``refit_every`` waypoints and kept fixed in between). Readings are taken every sample along
+``refit_every`` waypoints and kept fixed in between; the length scale at most ``longest``
+diagonals: fitted to the few readings of the first legs, it runs long, and the posterior then
+claims to know the whole domain). Readings are taken every sample along
 the whole path; the GP keeps one every ``thin`` domain diagonals of path (and at most
 ``max_points``, evenly thinned further), so it stays tractable.
 
@@ -21,9 +23,11 @@ turn radius to face ``x``. The robot drives there with a pure-pursuit law (turn 
 `Unicycle` and `PointSensor` as every strategy, until within ``reach`` diagonals.
 
 Claims: the local maxima and minima of ``mu`` of persistence at least ``claim_persistence``
-of the range of ``mu``, where ``sd`` is below ``claim_sd`` of ``s``: inside the domain each
-polished on a finer lattice of ``mu`` around it, on the domain's edge (where the gradient of
-``mu`` points out of the box) refined along the edge on ``mu`` (`fieldscout.mapping.edge_extrema`;
+of the range of ``mu``, where ``sd`` is below ``claim_sd`` of ``s``, each polished on the
+posterior of every kept reading within ``near_radius`` lattice cells of a claim (the fit sees
+at most ``max_points`` of them, evenly thinned): inside the domain on a finer lattice around
+it, on the domain's edge (where the gradient of
+``mu`` points out of the box) refined along the edge (`fieldscout.mapping.edge_extrema`;
 ``result.on_edge`` says which claims lie on the edge). A claim keeps the place and path at which it was made until the
 posterior's extremum moves more than ``claim_tolerance`` diagonals from it (then it is claimed
 anew there), so ``found_at`` is the path at which each claimed position was first claimed.
@@ -65,10 +69,12 @@ class GPSamplerParams:
     first_leg: float = 1.0 / 8.0  # the first leg, straight ahead, before any GP exists
     claim_persistence: float = 0.05  # of the range of mu: smaller bumps of the mean are not claimed
     claim_sd: float = 0.1  # claim only where the posterior std is this small (the place was seen)
-    claim_tolerance: float = 1.0 / 800.0  # a claim moves only when the posterior's extremum moved this far
+    claim_tolerance: float = 1.0 / 400.0  # a claim moves only when the posterior's extremum moved this far
     exclusion: float = 1.0 / 20.0  # radius around a claimed maximum where the mean no longer attracts
     stop_sd: float = 0.15  # the map is known everywhere (to this fraction of the prior std): stop
-    longest: float = 1.0  # upper bound of the kernel's length scale
+    longest: float = 0.1  # upper bound of the kernel's length scale (a longer fit trusts too little data)
+    near_radius: float = 3.0  # claims are polished on every reading this many lattice cells from one (0: on mu)
+    near_readings: int = 600  # ... at most this many of them, nearest first
 
 
 def _wrap(a: float) -> float:
@@ -123,6 +129,25 @@ class _Posterior:
         self.gp = gp
         return math.sqrt(float(gp.kernel_.k1(np.zeros((1, 2)))[0, 0])) * self.sy
 
+    def length_scale(self) -> float:
+        """The kernel's length scale as last fitted (NaN before any fit)."""
+        return float(self.kernel.k1.k2.length_scale) if self.gp is not None else math.nan
+
+    def near(self, P: np.ndarray, Y: np.ndarray, centres: np.ndarray, radius: float, most: int):
+        """The posterior mean (a function of points) of the readings within ``radius`` of any of
+        ``centres`` (at most ``most``, nearest first), with the kernel as last fitted: every
+        reading near a claim, where the fitted GP may see only a thinned few of them."""
+        from scipy.spatial import cKDTree
+        from sklearn.gaussian_process import GaussianProcessRegressor
+
+        d = cKDTree(centres).query(P)[0] if len(centres) and len(P) else np.zeros(0)
+        idx = np.flatnonzero(d <= radius)
+        if len(idx) < 5:
+            return lambda Q: self.predict(Q, return_std=False)
+        idx = idx[np.argsort(d[idx], kind="stable")[:most]]
+        gp = GaussianProcessRegressor(self.kernel, optimizer=None).fit(P[idx], (Y[idx] - self.m) / self.sy)
+        return lambda Q: self.m + self.sy * gp.predict(np.asarray(Q, dtype=float).reshape(-1, 2))
+
     def predict(self, Q: np.ndarray, return_std: bool = True):
         out = self.gp.predict(Q, return_std=return_std)
         if return_std:
@@ -145,11 +170,12 @@ def _keep(part, every: float, since: float) -> tuple[np.ndarray, np.ndarray, flo
     return P[keep], Y[keep], acc
 
 
-def _claims(post: _Posterior, xs, ys, mu, sd, s: float, p: GPSamplerParams, kind: str):
-    """``(points, on_edge)``: the extrema of ``mu`` on the lattice worth claiming. One inside is
-    polished on a finer lattice of ``mu`` around it (one cell either side, ``POLISH`` nodes a
-    side, then `grid_extrema`'s quadratic); one on the domain's edge is refined along the edge
-    on ``mu`` itself (`edge_extrema`)."""
+def _claims(post: _Posterior, xs, ys, mu, sd, s: float, p: GPSamplerParams, kind: str, P, Y):
+    """``(points, on_edge)``: the extrema of ``mu`` on the lattice worth claiming, polished on
+    the posterior of every kept reading near them (`_Posterior.near`; ``near_readings`` at
+    most): one inside on a finer lattice around it (one cell either side, ``POLISH`` nodes a
+    side, then `grid_extrema`'s quadratic), one on the domain's edge along the edge
+    (`edge_extrema`)."""
     rng = float(np.ptp(mu))
     hx, hy = xs[1] - xs[0], ys[1] - ys[0]
 
@@ -157,20 +183,28 @@ def _claims(post: _Posterior, xs, ys, mu, sd, s: float, p: GPSamplerParams, kind
         i, j = int(round((q[0] - xs[0]) / hx)), int(round((q[1] - ys[0]) / hy))
         return sd[min(max(j, 0), len(ys) - 1), min(max(i, 0), len(xs) - 1)] <= p.claim_sd * s
 
+    prom = p.claim_persistence * rng
+    inner = [q for q in grid_extrema(xs, ys, mu, kind=kind, min_prominence=prom) if seen(q)]
+    rim, _ = edge_extrema(xs, ys, mu, kind=kind, min_prominence=prom)  # where to look (on a spline of mu)
+    rim = rim[[seen(q) for q in rim]] if len(rim) else rim
+    centres = np.vstack([np.array(inner).reshape(-1, 2), rim])
+    if not len(centres):
+        return np.zeros((0, 2)), np.zeros(0, dtype=bool)
+    f = post.near(P, Y, centres, p.near_radius * math.hypot(hx, hy), p.near_readings)
     out = []
-    for q in grid_extrema(xs, ys, mu, kind=kind, min_prominence=p.claim_persistence * rng):
-        if not seen(q):
-            continue
+    for q in inner:
         fx = np.linspace(q[0] - 1.5 * hx, q[0] + 1.5 * hx, POLISH)
         fy = np.linspace(q[1] - 1.5 * hy, q[1] + 1.5 * hy, POLISH)
-        F = post.predict(np.column_stack([g.ravel() for g in np.meshgrid(fx, fy)]), return_std=False)
+        F = f(np.column_stack([g.ravel() for g in np.meshgrid(fx, fy)]))
         fine = grid_extrema(fx, fy, F.reshape(POLISH, POLISH), kind=kind)
         out.append(fine[np.argmin(np.hypot(*(fine - q).T))] if len(fine) else q)
-    rim, edge = edge_extrema(xs, ys, mu, kind=kind, min_prominence=p.claim_persistence * rng,
-                             value=lambda Q: post.predict(Q, return_std=False))
-    ok = np.array([seen(q) for q in rim], dtype=bool)
-    pts = np.vstack([np.array(out).reshape(-1, 2), rim[ok]])
-    return pts, np.r_[np.zeros(len(out), dtype=bool), edge[ok]]
+    edge_pts, edge = np.zeros((0, 2)), np.zeros(0, dtype=bool)
+    if len(rim):
+        edge_pts, edge = edge_extrema(xs, ys, mu, kind=kind, min_prominence=prom, value=f)
+        ok = np.array([seen(q) for q in edge_pts], dtype=bool)
+        edge_pts, edge = edge_pts[ok], edge[ok]
+    pts = np.vstack([np.array(out).reshape(-1, 2), edge_pts])
+    return pts, np.r_[np.zeros(len(out), dtype=bool), edge]
 
 
 #: nodes a side of the lattice a claim is polished on (its step: a tenth of a grid cell)
@@ -267,7 +301,7 @@ def gp_adaptive(field, *, start, domain=None, budget: float | None = None, vehic
         mu, sd = post.predict(Q)
         MU, SD = mu.reshape(p.grid, p.grid), sd.reshape(p.grid, p.grid)
         for kind in ("max", "min"):
-            new, edge = _claims(post, xs, ys, MU, SD, s, p, kind)
+            new, edge = _claims(post, xs, ys, MU, SD, s, p, kind, P, Y)
             claims[kind] = _track(claims[kind], new, edge, robot.path_length, p.claim_tolerance * D)
         if float(sd.max()) < p.stop_sd * s:
             reason = "complete"
@@ -286,7 +320,8 @@ def gp_adaptive(field, *, start, domain=None, budget: float | None = None, vehic
                           trajectory=traj, map=m, log=robot.log, found_at=found,
                           reason=reason, message=message, on_edge=on_edge,
                           params={"decisions": decisions, "readings_kept": len(Y),
-                                  "kernel": str(post.kernel), "settings": p})  # fmt: skip
+                                  "kernel": str(post.kernel), "length_scale": post.length_scale(),
+                                  "settings": p})  # fmt: skip
 
 
 def _straight_on(pose, box: Box, length: float):
