@@ -76,10 +76,25 @@ def _lark() -> Lark:
         parser="lalr",
         lexer="basic",
         start=["start", "expression"],
-        propagate_positions=True,
+        # no propagate_positions: lark then works out every rule's span as it reduces, inlined
+        # ``?rule`` levels again each time (40% of a parse); `_Converter.loc` reads the same span
+        # off the first and last token, for the nodes that need one
         maybe_placeholders=True,
         postlex=_Continuations(),
     )
+
+
+def _edge_token(tree: Tree, *, last: bool) -> Token:
+    """The first (last) token in ``tree``, found without recursion (a chain ``a or b or ...``
+    nests as deep as it is long)."""
+    stack = [tree]
+    while stack:
+        node = stack.pop()
+        if isinstance(node, Token):
+            return node
+        if isinstance(node, Tree):
+            stack.extend(node.children if last else reversed(node.children))
+    raise AssertionError("a syntax node without tokens")  # pragma: no cover - the grammar has none
 
 
 class _Converter:
@@ -108,8 +123,8 @@ class _Converter:
             return A.Loc(node.line, node.column, node.end_line, node.end_column)
         if isinstance(node, A.Loc):
             return node
-        m = node.meta
-        return A.Loc(m.line, m.column, m.end_line, m.end_column)
+        first, last = _edge_token(node, last=False), _edge_token(node, last=True)
+        return A.Loc(first.line, first.column, last.end_line, last.end_column)
 
     @staticmethod
     def span(first, last) -> A.Loc:
