@@ -36,7 +36,9 @@ def parse_setting(text: str) -> dict:
         key = key.strip()
         if key not in fields:
             raise SystemExit(f"no setting {key!r}; the settings are {', '.join(fields)}")
-        out[key] = int(value) if fields[key] in (int, "int") else float(value)
+        kind = getattr(fields[key], "__name__", fields[key])
+        value = value.strip()
+        out[key] = {"int": int, "str": str, "bool": lambda v: v.lower() in ("1", "true", "yes")}.get(kind, float)(value)
     return out
 
 
@@ -81,7 +83,7 @@ def main(argv=None) -> int:
         found, sig = sum(r["found"] for r in g), sum(r["significant"] for r in g)
         path = float(np.median([r["path"] for r in g]))
         stops = ", ".join(f"{r['field']} {r['stop']} at {r['path_total']:.4g}" for r in g)
-        label = ",".join(f"{k}={v:g}" for k, v in s.items()) or "default"
+        label = ",".join(f"{k}={v:g}" if isinstance(v, float) else f"{k}={v}" for k, v in s.items()) or "default"
         lines.append(f"{label}: found {found}/{sig}, median path {path:.4g}, "
                      f"false {sum(r['false'] for r in g)}/{sum(r['claims'] for r in g)}; {stops}; "
                      f"{sum(r['seconds'] for r in g):.0f} s")  # fmt: skip

@@ -97,3 +97,18 @@ def test_claims_are_polished_on_every_reading_near_them():
         err[r] = np.hypot(claimed[:, None, 0] - tops[None, :, 0], claimed[:, None, 1] - tops[None, :, 1]).min(axis=0)
     assert np.all(err[3.0] < box.diagonal / 2000), err  # a tenth of the benchmark's eps
     assert err[3.0].max() < err[0.0].max(), err
+
+
+def test_a_claim_withdrawn_and_made_again_keeps_its_first_date():
+    from fieldscout.strategies.gp_sampler import _track
+
+    here, no = np.array([[0.2, 0.3]]), np.zeros((0, 2))
+    for memory, date in ((True, 5.0), (False, 9.0)):
+        claims, hist = _track([], here, np.array([False]), 5.0, 0.01, memory)
+        claims, hist = _track(hist, no, np.zeros(0, dtype=bool), 7.0, 0.01, memory)  # withdrawn
+        assert claims == []
+        claims, hist = _track(hist, here + 0.003, np.array([False]), 9.0, 0.01, memory)
+        assert [c[1] for c in claims] == [date]
+        far, _ = _track(hist, here + 0.5, np.array([False]), 11.0, 0.01, memory)
+        assert [c[1] for c in far] == [11.0]  # elsewhere: a new claim
+

@@ -30,7 +30,10 @@ it, on the domain's edge (where the gradient of
 ``mu`` points out of the box) refined along the edge (`fieldscout.mapping.edge_extrema`;
 ``result.on_edge`` says which claims lie on the edge). A claim keeps the place and path at which it was made until the
 posterior's extremum moves more than ``claim_tolerance`` diagonals from it (then it is claimed
-anew there), so ``found_at`` is the path at which each claimed position was first claimed.
+anew there); an extremum that comes back within that distance of a claim made earlier and
+withdrawn since (the mean's bumps come and go as readings arrive) takes that claim's place and
+date (``claim_memory``), so ``found_at`` is the path at which each claimed position was first
+claimed.
 
 It stops by itself (``reason == "complete"``) when ``sd`` is below ``stop_sd`` of ``s``
 everywhere on the lattice, else when the budget is spent (``"budget"``) or the robot cannot go
@@ -75,6 +78,7 @@ class GPSamplerParams:
     longest: float = 0.1  # upper bound of the kernel's length scale (a longer fit trusts too little data)
     near_radius: float = 3.0  # claims are polished on every reading this many lattice cells from one (0: on mu)
     near_readings: int = 600  # ... at most this many of them, nearest first
+    claim_memory: bool = True  # a claim keeps the date of the earliest claim ever made near it
 
 
 def _wrap(a: float) -> float:
@@ -211,14 +215,18 @@ def _claims(post: _Posterior, xs, ys, mu, sd, s: float, p: GPSamplerParams, kind
 POLISH = 31
 
 
-def _track(claims: list, new: np.ndarray, on_edge: np.ndarray, path: float, tol: float) -> list:
-    """Keep each old claim ``(point, found_at, on_edge)`` that lies within ``tol`` of a new
-    extremum; a new extremum with no claim that close is claimed now, at ``path``."""
-    out = []
+def _track(history: list, new: np.ndarray, on_edge: np.ndarray, path: float, tol: float, memory: bool):
+    """``(claims, history)``: each new extremum keeps the earliest claim ``(point, found_at,
+    on_edge)`` within ``tol`` of it, among the claims ever made (``memory``) or those of the
+    last decision only; one with no claim that close is claimed now, at ``path``."""
+    out, seen = [], list(history)
     for q, e in zip(new, on_edge, strict=True):
-        old = [c for c in claims if math.hypot(*(c[0] - q)) <= tol]
-        out.append(min(old, key=lambda c: c[1]) if old else (q, path, bool(e)))
-    return out
+        old = [c for c in seen if math.hypot(*(c[0] - q)) <= tol]
+        c = min(old, key=lambda c: c[1]) if old else (q, path, bool(e))
+        out.append(c)
+        if not old:
+            seen.append(c)
+    return out, (seen if memory else out)
 
 
 def gp_adaptive(field, *, start, domain=None, budget: float | None = None, vehicle=None, sensor=None, seed=None,
@@ -275,7 +283,7 @@ def gp_adaptive(field, *, start, domain=None, budget: float | None = None, vehic
     xs, ys = np.linspace(box.xmin, box.xmax, p.grid), np.linspace(box.ymin, box.ymax, p.grid)
     Q = np.column_stack([g.ravel() for g in np.meshgrid(xs, ys)])
     P, Y, since = np.zeros((0, 2)), np.zeros(0), 0.0
-    claims = {"max": [], "min": []}
+    claims, history = {"max": [], "min": []}, {"max": [], "min": []}
     x0, y0, th0 = robot.pose
     goal = (min(max(x0 + p.first_leg * D * math.cos(th0), box.xmin), box.xmax),
             min(max(y0 + p.first_leg * D * math.sin(th0), box.ymin), box.ymax))  # fmt: skip
@@ -302,7 +310,8 @@ def gp_adaptive(field, *, start, domain=None, budget: float | None = None, vehic
         MU, SD = mu.reshape(p.grid, p.grid), sd.reshape(p.grid, p.grid)
         for kind in ("max", "min"):
             new, edge = _claims(post, xs, ys, MU, SD, s, p, kind, P, Y)
-            claims[kind] = _track(claims[kind], new, edge, robot.path_length, p.claim_tolerance * D)
+            claims[kind], history[kind] = _track(history[kind], new, edge, robot.path_length,
+                                                 p.claim_tolerance * D, p.claim_memory)
         if float(sd.max()) < p.stop_sd * s:
             reason = "complete"
             message = f"the posterior std is below {p.stop_sd:g} of the prior's everywhere after {decisions} waypoints"
