@@ -150,3 +150,42 @@ def test_scenario_without_vehicle_or_sensor_runs_a_dem(tmp_path):
     assert set(summary["defaults"]) == {"speed", "rate"}
     path = summary["per_robot"][0]["path_length"]
     assert 0.5 * f.bounds.diagonal < path < 1.01 * f.bounds.diagonal  # 30 s at 10 km/s: 300 km
+
+
+def test_the_same_image_in_metres_and_in_nanometres_gives_the_same_run():
+    """Units are a choice: with the defaults, a climb on an image in metres (heights in metres)
+    and on the same image in nanometres (heights in pm) is the same run, to rounding."""
+    runs = []
+    for scale in ("stm-metres", "stm-nm"):
+        extent, h, unit = SCALES[scale]
+        r = seek_extremum(bump(extent, h, unit), start=(0.3 * extent, 0.3 * extent, 0.0))
+        runs.append((r.path_length / extent, r.maxima[0] / extent, len(r.trajectory.t)))
+    (pa, ma, na), (pb, mb, nb) = runs
+    assert na == nb
+    assert pa == pytest.approx(pb, rel=1e-9)
+    np.testing.assert_allclose(ma, mb, rtol=0, atol=1e-7)
+
+
+def test_continuous_reference_with_defaults_is_the_same_in_metres_and_nanometres():
+    """`simulate_continuous` takes the same defaults (speed, reporting rate, tolerances in the
+    field's scales): the Corollary 3 ascent on the image in metres is the one in nanometres,
+    scaled (at 1 m/s and an absolute tolerance of 1e-12 m it left the image at once)."""
+    from fieldscout import Ascend
+    from fieldscout.sim.continuous import simulate_continuous
+
+    out = []
+    for scale in ("stm-metres", "stm-nm"):
+        extent, h, unit = SCALES[scale]
+        f = bump(extent, h, unit)
+        v = default_speed(f.bounds)
+        p0 = np.array([0.3 * extent, 0.3 * extent])
+        M = float(np.hypot(*f.gradient(p0)))
+        tr = simulate_continuous(f, Ascend(K1=v / (f.bounds.diagonal / 150), K2=1.0 / (v * M)),
+                                 start=(*p0, 0.0), duration=20.0)  # fmt: skip
+        out.append((tr, extent))
+    (a, ea), (b, eb) = out
+    assert a.reason == b.reason == "duration"
+    assert len(a.t) == len(b.t) == 2001  # 20 s at twice the default rate, 100 Hz
+    np.testing.assert_allclose(a.points / ea, b.points / eb, rtol=0, atol=1e-6)
+    # and it climbed: the last reading is above the first
+    assert a.Y[-1] > a.Y[0]

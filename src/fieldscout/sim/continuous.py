@@ -27,6 +27,7 @@ import math
 
 import numpy as np
 
+from ..defaults import default_rate, default_speed
 from ..errors import ConfigurationError
 from ..fields import Box, Field
 from ..fields.geometry import heading_angle
@@ -47,28 +48,48 @@ def _positive(name, value) -> float:
     return v
 
 
+def _scaled_atol(field, box, n: int, heading: bool) -> np.ndarray:
+    """1e-12 per state component in the field's scales: positions in units of the default
+    speed's second, the follow heading form's integral of ``Y - fd`` in the power of ten of
+    the field's range (seen on a 9 x 9 grid) times a second, headings in radians."""
+    length = default_speed(box)
+    X, Y = box.grid(9)
+    with np.errstate(invalid="ignore"):
+        z = np.asarray(field.value(np.stack([X, Y], -1)), dtype=float)
+    span = float(np.nanmax(z) - np.nanmin(z)) if np.isfinite(z).any() else 0.0
+    value = 10.0 ** round(math.log10(span)) if span > 0 else 1.0
+    third = value if heading else 1.0  # I = int (Y - fd) dt, or theta
+    return 1e-12 * np.array([length, length, third][:n])
+
+
 def simulate_continuous(
     field: Field,
     primitive: Primitive,
     *,
     start,
-    speed: float = 1.0,
+    speed: float | None = None,
     duration: float = 60.0,
     rtol: float = 1e-10,
-    atol: float = 1e-12,
+    atol: float | None = None,
     max_step: float = math.inf,
-    sample_rate: float = 100.0,
+    sample_rate: float | None = None,
     domain: Box | tuple[float, float, float, float] | None = None,
 ) -> Trajectory:
     """Integrate ``primitive`` (`FollowIsoline`, `Ascend` or `Descend`) in continuous time.
 
-    ``start = (x, y, theta)``; ``speed`` is v. The solution is reported at ``sample_rate``
-    samples per second (``t = 0, 1/rate, ...``, dense output of the integrator) in a
+    ``start = (x, y, theta)``; ``speed`` is v (default: made for the domain's size, as
+    `simulate`'s vehicle: `fieldscout.defaults.default_speed`). The solution is reported at
+    ``sample_rate`` samples per second (default: twice `simulate`'s default sensor rate at that
+    speed, 100 on the catalogue fields) (``t = 0, 1/rate, ...``, dense output of the integrator) in a
     `Trajectory` with the signals of `simulate`: ``Y = f`` (the ideal sensor), ``ydot`` the
     exact ``grad f . r'``, ``omega`` the law's turn rate, ``phi`` the heading relative to the
     isoline. The run ends at ``duration`` (``reason="duration"``) or where the path leaves
     ``domain`` (default the field's bounds; ``reason="left_domain"``, last sample on the edge).
-    ``rtol``, ``atol`` and ``max_step`` go to ``solve_ivp``.
+    ``rtol``, ``atol`` and ``max_step`` go to ``solve_ivp``; ``atol`` defaults to 1e-12 in the
+    field's own scales (a position in units of the default speed times a second, the
+    integral of the follow heading form in the power of ten of the field's range times a
+    second; 1e-12 throughout on the catalogue fields), so a field 100 nm or 300 km across is
+    integrated as tightly as one a few units across.
     """
     from scipy.integrate import solve_ivp
 
@@ -80,12 +101,12 @@ def simulate_continuous(
             f"got {type(primitive).__name__}"
         )
     x0, y0, th0 = check_start(start)
-    v = _positive("speed", speed)
-    T = _positive("duration", duration)
-    rate = _positive("sample_rate", sample_rate)
-    rtol, atol = _positive("rtol", rtol), _positive("atol", atol)
-    max_step = _positive("max_step", max_step)
     box = Box.of(domain) or field.bounds
+    v = _positive("speed", default_speed(box) if speed is None else speed)
+    T = _positive("duration", duration)
+    rate = _positive("sample_rate", 2.0 * default_rate(box, v) if sample_rate is None else sample_rate)
+    rtol = _positive("rtol", rtol)
+    max_step = _positive("max_step", max_step)
     K1, K2 = primitive.K1, primitive.K2
     heading = primitive.form == "heading"
     Y0 = field.value_at(x0, y0)
@@ -122,6 +143,7 @@ def simulate_continuous(
             return [v * c, v * sn, omega_of(Y, v * (g[0] * c + g[1] * sn))]
 
         s0 = [x0, y0, th0]
+    atol = _positive("atol", atol) if atol is not None else _scaled_atol(field, box, len(s0), heading)
 
     def leave(t, s):
         return min(s[0] - box.xmin, box.xmax - s[0], s[1] - box.ymin, box.ymax - s[1])
@@ -163,7 +185,8 @@ def simulate_continuous(
         atom=np.zeros(m, dtype=np.int64), reason=reason, message=message, events=[],
         labels=[kind],
         meta={
-            "engine": "continuous", "method": "DOP853", "rtol": rtol, "atol": atol,
+            "engine": "continuous", "method": "DOP853", "rtol": rtol,
+            "atol": atol.tolist() if isinstance(atol, np.ndarray) else atol,
             "nfev": int(nfev), "field": getattr(field, "name", type(field).__name__),
             "speed": v, "sample_rate": rate, "domain": list(box.as_tuple()),
             "mission": repr(primitive), "level": fd if kind == "follow" else None,
