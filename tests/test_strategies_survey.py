@@ -13,7 +13,10 @@ from fieldscout.fields.mixture import GaussianMixture
 from fieldscout.mapping import Extremum, Samples
 from fieldscout.mapping.posterior import Posterior
 from fieldscout.strategies._moves import Found, new_scout
-from fieldscout.strategies.survey import VARIANTS, ReconState, _candidates, _leads, survey
+from fieldscout.strategies._survey_map import Candidate
+from fieldscout.strategies._survey_map import candidates as _candidates
+from fieldscout.strategies._survey_map import leads as _leads
+from fieldscout.strategies.survey import VARIANTS, ReconState, _confirm_edge, survey
 
 BOX = (-2.0, 2.0, -2.0, 2.0)
 TWO = GaussianMixture([(-0.8, 0.3), (0.9, -0.4)], [0.35, 0.4], [1.0, 0.8], bounds=BOX)
@@ -64,10 +67,36 @@ def test_leads_mark_what_the_readings_have_not_ruled_out():
     assert _candidates(st) == [] and _leads(st) == []
 
 
-def test_the_domain_rim_holds_no_candidate():
+def test_the_top_corner_of_a_plane_is_a_candidate_on_the_edge():
     plane = fs.fields.Expression("x + 0.5 * y", bounds=BOX)
     st, _ = _state(plane, _lanes(0.5))
-    assert _candidates(st) == []  # the top corner is the domain's, not the field's
+    (c,) = _candidates(st)  # the box's only maximum: the corner where the plane leaves it highest
+    assert c.edge and np.allclose(c.xy, (2.0, 2.0))
+
+
+def test_an_edge_maximum_is_claimed_on_the_edge_from_a_run_along_it():
+    # a bump centred outside the box: inside, the field is greatest on the right edge
+    field = GaussianMixture([(2.4, 0.5)], [0.6], [1.0], bounds=BOX)
+    (top,) = fs.fields.truth(field, BOX).significant("max", 0.05).xy
+    st, S = _state(field, _lanes(0.5))
+    (c,) = _candidates(st)
+    assert c.edge and abs(c.xy[0] - 2.0) < 1e-9
+    ell = st.fitted.length_scale
+    _confirm_edge(st, c)
+    (f,) = S.maxima
+    eps = math.hypot(4.0, 4.0) / 200.0
+    assert math.hypot(*(f.xy - top)) < eps, (f.xy, top)
+    assert S.path < 2.0 + 1.5 * ell  # to the edge, then one run along it: not a search
+
+
+def test_no_edge_claim_where_the_field_is_highest_inside():
+    # a peak one correlation length inside the edge: the run along the edge finds the field
+    # falling toward the box's edge, so the edge holds no maximum of its own
+    field = GaussianMixture([(1.5, 0.0)], [0.4], [1.0], bounds=BOX)
+    st, S = _state(field, _lanes(0.5))
+    edge = Candidate(np.array([2.0, 0.0]), "max", 0.5, 0.5, edge=True)
+    _confirm_edge(st, edge)
+    assert S.maxima == []
 
 
 def test_a_lead_run_through_twice_is_dropped():

@@ -22,6 +22,7 @@ import numpy as np
 from sklearn.exceptions import ConvergenceWarning
 from sklearn.gaussian_process import GaussianProcessRegressor
 from sklearn.gaussian_process.kernels import RBF, ConstantKernel, WhiteKernel
+from threadpoolctl import threadpool_limits
 
 from ..fields import Box
 from .reconstruct import GridMap, Samples, _farthest, bin_samples
@@ -46,6 +47,8 @@ class Posterior:
     """how many binned readings the hyperparameters were last fitted on"""
 
     @classmethod
+    @threadpool_limits.wrap(limits=1)  # matrices of MAX_POINTS: threads gain little, and beside
+    # other busy processes (a sweep's workers, a test run's) they cost ten times over
     def fit(cls, samples: Samples, box, *, previous: Posterior | None = None,
             refit_growth: float = REFIT_GROWTH) -> Posterior:
         """The posterior of ``samples`` (see the module doc).
@@ -98,6 +101,7 @@ class Posterior:
         """The fitted correlation length of the squared-exponential kernel."""
         return float(self.gp.kernel_.k1.k2.length_scale)
 
+    @threadpool_limits.wrap(limits=1)
     def predict(self, points) -> tuple[np.ndarray, np.ndarray]:
         """Mean and standard deviation of the field at ``points`` (``(m, 2)``)."""
         Q = np.asarray(points, dtype=float).reshape(-1, 2)

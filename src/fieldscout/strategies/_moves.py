@@ -228,13 +228,35 @@ class Scout(ClimbGains, LevelMoves):
             self.r.run(f"follow(level=Y + {_g(D)}, K1={_g(rate * self.v / D)}, K2=1e-9) within {_g(T)}",
                        within=T + 2 * self.r.dt, note=note)  # fmt: skip
 
-    def head_to(self, point, *, max_path: float, note: str = "head to") -> str:
+    def face(self, angle: float, *, note: str = "turn") -> None:
+        """Turn by ``angle`` (counter-clockwise positive) in a whole number of sensor periods, at
+        the rate that makes it exact, at most K1 (`turn` at K1 ends on a period, off by up to
+        ``K1 dt``: 0.5 rad when rho is two sensor periods of path)."""
+        n = math.ceil(abs(angle) / (self.K1a * self.r.dt) - 1e-9)
+        if n < 1 or abs(angle) < 1e-6:
+            return
+        rate = abs(angle) / (n * self.r.dt)
+        # timed half a period short of n periods: the atom's clock then stops after the n-th
+        T = (n - 0.5) * self.r.dt
+        if angle > 0:
+            self.r.run(f"ascend(K1={_g(rate)}, K2=1e-9) within {_g(T)}", within=T + 2 * self.r.dt, note=note)
+        else:
+            D = TURN_LEVEL * (1.0 + abs(self.y_hi - self.y_lo if self.y_hi > self.y_lo else 0.0))
+            self.r.run(f"follow(level=Y + {_g(D)}, K1={_g(rate * self.v / D)}, K2=1e-9) within {_g(T)}",
+                       within=T + 2 * self.r.dt, note=note)  # fmt: skip
+
+    def head_to(self, point, *, max_path: float, note: str = "head to", short_way: bool = False) -> str:
         """Turn (on the ascent circle) to face ``point``, then run straight at it: an ascent with
         negligible gains, until within ``rho`` of it or out of the domain (from inside):
-        ``"ok"|"edge"|"budget"``. The robot steers by its own pose only."""
+        ``"ok"|"edge"|"budget"``. The robot steers by its own pose only. The turn is
+        counter-clockwise, or with ``short_way`` the shorter way round (`face`)."""
         x, y, th = self.r.pose
         px, py = point
-        self.turn((math.atan2(py - y, px - x) - th) % (2.0 * math.pi))
+        ahead = (math.atan2(py - y, px - x) - th) % (2.0 * math.pi)
+        if short_way:
+            self.face((ahead + math.pi) % (2.0 * math.pi) - math.pi)
+        else:
+            self.turn(ahead)
         if self.done:
             return "budget"
         x, y, _ = self.r.pose

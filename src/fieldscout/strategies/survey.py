@@ -10,18 +10,20 @@ the domain). One loop, each turn one move:
    (`Scout.acquire`, `Scout.climb`: the ascent law, its gain retuned from the readings, ringing
    on the limit cycle of Corollary 3 around the top, whose centre is claimed).
 2. **Read the map.** Fit the posterior to every reading so far.
-3. **Candidates**: extrema the map is sure of that no climb has confirmed. A local maximum of
-   the posterior mean, off the grid's rim (on the rim the domain cuts the field), whose
-   persistence in the mean is at least half the least persistence sought ``delta``
-   (`Settings.min_persistence` of the range read) and at least ``z`` posterior standard
-   deviations there (`Settings.z_miss`), and that no claimed maximum explains (none within
-   `Settings.explained_within` correlation lengths of the map).
+3. **Candidates**: extrema the map is sure of that no claim has confirmed. A local maximum of
+   the posterior mean whose persistence in the mean is at least half the least persistence
+   sought ``delta`` (`Settings.min_persistence` of the range read) and at least ``z``
+   posterior standard deviations there (`Settings.z_miss`), and that no claimed maximum
+   explains (none within `Settings.explained_within` correlation lengths of the map). One on
+   the grid's rim is a maximum of the domain's edge, where the field rises out of the box.
 4. **Leads**: where the map still allows an undiscovered maximum. A peak of the upper bound
    ``mean + z sd`` whose persistence is at least ``delta`` and that no claim explains: an
    unread region, or a rise the readings only brushed.
 5. **Move** to the candidate or lead with the most persistence per unit of path (the turn to
    face it on the ascent circle, then the straight run). A lead is run through (half a
-   correlation length past it); a candidate is run at, then climbed to from there.
+   correlation length past it); a candidate is run at, then climbed to from there; a candidate
+   on the edge is run past along the edge, just inside it, and the refitted map's best point
+   of the edge is claimed (no climb ends there: the ascent law runs on out of the box).
 6. **Stop** when no candidate and no lead is left: no undiscovered maximum of persistence
    ``delta`` remains at the risk ``z``. The result says so (``reason="complete"``), or why it
    stopped before (``"budget"``).
@@ -43,10 +45,12 @@ import numpy as np
 from ..errors import ConfigurationError, did_you_mean
 from ..fields import Box
 from ..mapping import build_map
-from ..mapping.metrics import persistence
+from ..mapping.extrema import Extremum
 from ..mapping.posterior import Posterior
-from ..mapping.reconstruct import GridMap, Samples
+from ..mapping.reconstruct import GridMap
+from ._boundary import arc_of, edge_extremum, inside_at
 from ._moves import Found, Scout, new_scout
+from ._survey_map import Candidate, candidates, leads, length_scale, read_map
 from .result import StrategyResult
 
 __all__ = ["survey", "Settings", "VARIANTS"]
@@ -78,21 +82,8 @@ VARIANTS = {
 }
 
 
-#: runs through one lead after which it is dropped (a lead the runs do not resolve lies where
-#: the robot cannot read: past the domain's margin, in a no-data hole)
-RUNS_PER_LEAD = 2
 
 FIND = {"max": ("max",), "min": ("min",), "both": ("max", "min")}
-
-
-@dataclass
-class Candidate:
-    """An extremum the map sees and no climb has confirmed."""
-
-    xy: np.ndarray
-    kind: str
-    value: float
-    persistence: float
 
 
 @dataclass
@@ -171,19 +162,19 @@ def survey(field, *, start, domain=None, budget: float | None = None, variant: s
     st = ReconState(S, cfg, box, kinds=FIND[find])
     _begin(st)
     while not S.done:
-        _read_map(st)
+        read_map(st)
         if st.posterior is None:
             break
-        cands = _candidates(st)
-        leads = _leads(st)
-        if not cands and not leads:
+        cands = candidates(st)
+        open_leads = leads(st)
+        if not cands and not open_leads:
             st.reason = "complete"
             st.message = (f"no undiscovered extremum of persistence {cfg.min_persistence:.0%} of the range read "
                           f"remains: no peak of the map's {cfg.z_miss:g}-sigma bounds is left unexplained")
             break
-        target = max(cands + leads, key=lambda c: c.persistence / (_cost(S, c.xy) + S.rho))
+        target = max(cands + open_leads, key=lambda c: c.persistence / (_cost(S, c.xy) + S.rho))
         if any(target is c for c in cands):
-            _confirm(st, target)
+            (_confirm_edge if target.edge else _confirm)(st, target)
         else:
             _run_to(st, _through(st, target.xy), note=f"explore {target.kind} lead")
             st.leads_run.append(target.xy)
@@ -216,87 +207,6 @@ def _begin(st: ReconState) -> None:
         st.moves.append({"move": "climb", "status": status, "path": S.path})
 
 
-def _readings(S: Scout) -> Samples:
-    pts = np.vstack([p.points for p in S.r.parts]) if S.r.parts else np.zeros((0, 2))
-    Y = np.concatenate([p.Y for p in S.r.parts]) if S.r.parts else np.zeros(0)
-    t = np.arange(len(Y), dtype=float)
-    ok = np.isfinite(Y)
-    return Samples(pts[ok], Y[ok], t[ok], S.r.sensor.noise_std)
-
-
-def _read_map(st: ReconState) -> None:
-    """The posterior of every reading so far, and the standard deviation that rules out an
-    undiscovered extremum of the least persistence sought."""
-    S = st.scout
-    samples = _readings(S)
-    if len(samples) < 8 or not (S.y_hi > S.y_lo):
-        st.posterior = None
-        return
-    st.fitted = Posterior.fit(samples, st.box, previous=st.fitted)
-    st.posterior = st.fitted.grid(st.settings.grid)
-    st.delta = st.settings.min_persistence * (S.y_hi - S.y_lo)
-
-
-def _length_scale(st: ReconState) -> float:
-    """The map's correlation length (its kernel's)."""
-    return st.fitted.length_scale
-
-
-def _interior(g: GridMap, flat_i: int) -> tuple[int, int] | None:
-    """``(j, i)`` of a grid node off the grid's rim, else None: on the rim the domain cuts the
-    field, and a peak there is the domain's, not the field's."""
-    j, i = divmod(int(flat_i), len(g.x))
-    return (j, i) if 0 < i < len(g.x) - 1 and 0 < j < len(g.y) - 1 else None
-
-
-def _explained(st: ReconState, xy, kind: str) -> bool:
-    """Is ``xy`` within reach of a claimed extremum of its kind, or of a point a confirming climb
-    already left from?"""
-    S, cfg = st.scout, st.settings
-    r = max(cfg.explained_within * _length_scale(st), 4.0 * S.rho)
-    pts = [f.xy for f in S.known(kind)] + [t for t, k in st.tried if k == kind]
-    return any(math.hypot(*(p - xy)) < r for p in pts)
-
-
-def _candidates(st: ReconState) -> list[Candidate]:
-    """Extrema the map is sure of that no claim explains: local extrema of the posterior mean
-    whose persistence is at least half the least persistence sought and ``z_miss`` standard
-    deviations there."""
-    g, cfg = st.posterior, st.settings
-    out = []
-    for kind in st.kinds:
-        for flat_i, p in persistence(g.Z, kind).items():
-            ji = _interior(g, flat_i)
-            if ji is None or not (p >= max(0.5 * st.delta, cfg.z_miss * g.std[ji])):
-                continue
-            xy = np.array([g.x[ji[1]], g.y[ji[0]]])
-            if not _explained(st, xy, kind):
-                out.append(Candidate(xy, kind, float(g.Z[ji]), float(p)))
-    return out
-
-
-def _leads(st: ReconState) -> list[Candidate]:
-    """Where the map still allows an undiscovered extremum: peaks of the upper bound
-    ``mean + z sd`` (pits of the lower bound, for minima) with persistence at least the least
-    persistence sought, that no claim or candidate explains."""
-    g, cfg = st.posterior, st.settings
-    out = []
-    for kind in st.kinds:
-        s = 1.0 if kind == "max" else -1.0
-        bound = g.Z + s * cfg.z_miss * g.std
-        for flat_i, p in persistence(bound, kind).items():
-            j, i = divmod(int(flat_i), len(g.x))
-            if not p >= st.delta:
-                continue
-            xy = np.array([g.x[i], g.y[j]])
-            r = max(cfg.explained_within * _length_scale(st), 4.0 * st.scout.rho)
-            if sum(math.hypot(*(q - xy)) < r for q in st.leads_run) >= RUNS_PER_LEAD:
-                continue  # run through as often as it is worth: what is left there cannot be read better
-            if not _explained(st, xy, kind):
-                out.append(Candidate(xy, kind, float(bound[j, i]), float(p)))
-    return out
-
-
 def _confirm(st: ReconState, c: Candidate) -> None:
     """Run at a candidate, then climb (descend) from there to the extremum it stands for."""
     S = st.scout
@@ -310,6 +220,40 @@ def _confirm(st: ReconState, c: Candidate) -> None:
     status, f = S.climb(up, max_path=st.settings.climb_path * st.box.diagonal, note=f"confirm {c.kind}")
     st.moves.append({"move": "climb", "kind": c.kind, "status": status, "path": S.path,
                      "candidate": c.xy.tolist()})  # fmt: skip
+
+
+def _confirm_edge(st: ReconState, c: Candidate) -> None:
+    """Run along the domain's edge, just inside it, through a candidate on the map's rim, then
+    claim the best point of the refitted map's mean along the edge (`_boundary.edge_extremum`):
+    no climb ends on the edge, the ascent law runs on out of the box."""
+    S, b = st.scout, st.box
+    st.tried.append((c.xy, c.kind))
+    ell = length_scale(st)
+    s0 = arc_of(b, c.xy)
+    margin = 2.0 * S.rho
+    half = 0.5 * ell
+    ends = [inside_at(b, s0 - half, margin), inside_at(b, s0 + half, margin)]
+    if _distance(S, ends[1]) < _distance(S, ends[0]):
+        ends.reverse()  # start from the nearer end
+    first = len(S.r.parts)
+    for k, p in enumerate([ends[0], inside_at(b, s0, margin), ends[1]]):
+        if k == 1:
+            first = len(S.r.parts)  # the run along the edge starts here
+        _run_to(st, p, note=f"along the edge to {c.kind} candidate" if k == 0 else f"along the edge ({c.kind})")
+        if S.done:
+            return
+    read_map(st)
+    if st.fitted is None:
+        return
+    run = np.vstack([part.points for part in S.r.parts[first:]])
+    got = edge_extremum(st.fitted.predict, b, run, c.kind, margin=margin)
+    st.moves.append({"move": "edge", "kind": c.kind, "path": S.path, "candidate": c.xy.tolist(),
+                     "claimed": None if got is None else got[0].tolist()})  # fmt: skip
+    if got is None:
+        return
+    xy, value, sd = got
+    e = Extremum(float(xy[0]), float(xy[1]), c.kind, value, sigma=sd, radius_bound=margin, label="edge of the domain")
+    S.known(c.kind).append(Found(e, S.path))
 
 
 def _aim_from_map(st: ReconState, up: bool) -> None:
@@ -333,11 +277,9 @@ def _run_to(st: ReconState, point, *, note: str) -> None:
     """Turn the short way to face ``point``, then run straight at it (`Scout.head_to`: an ascent
     with negligible gains) until within rho of it, or out of the domain."""
     S = st.scout
-    x, y, th = S.r.pose
+    x, y, _ = S.r.pose
     px, py = float(point[0]), float(point[1])
-    S.turn((math.atan2(py - y, px - x) - th + math.pi) % (2.0 * math.pi) - math.pi, note="turn")
-    if not S.done:
-        S.head_to((px, py), max_path=math.hypot(px - x, py - y) + 2.0 * S.rho, note=note)
+    S.head_to((px, py), max_path=math.hypot(px - x, py - y) + 2.0 * S.rho, note=note, short_way=True)
     st.moves.append({"move": "run", "to": [px, py], "path": S.path, "note": note})
 
 
@@ -354,7 +296,7 @@ def _through(st: ReconState, xy):
     S, b = st.scout, st.box
     x, y, _ = S.r.pose
     d = max(_distance(S, xy), 1e-12)
-    ext = 0.5 * _length_scale(st)
+    ext = 0.5 * length_scale(st)
     px, py = xy[0] + (xy[0] - x) / d * ext, xy[1] + (xy[1] - y) / d * ext
     m = 2.0 * S.rho
     return (float(np.clip(px, b.xmin + m, b.xmax - m)), float(np.clip(py, b.ymin + m, b.ymax - m)))
