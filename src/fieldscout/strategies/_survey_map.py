@@ -1,9 +1,8 @@
 """What `survey`'s map says: the extrema it is sure of, and where it still allows one.
 
 `read_map` fits the posterior of every reading so far (`fieldscout.mapping.Posterior`);
-`candidates` are the extrema of its mean that no claim explains; `leads` the peaks of its
-``z``-sigma bound (pits, for minima) that no claim explains: where an undiscovered extremum may
-still be.
+`candidates` are the extrema of its mean that no claim explains; `leads` the places where its
+``z``-sigma bounds still leave `room` for an undiscovered extremum that no claim explains.
 """
 
 from __future__ import annotations
@@ -13,6 +12,7 @@ from dataclasses import dataclass
 from typing import TYPE_CHECKING
 
 import numpy as np
+from scipy.ndimage import maximum_filter
 
 from ..mapping.metrics import persistence
 from ..mapping.posterior import Posterior
@@ -22,11 +22,16 @@ if TYPE_CHECKING:
     from ._moves import Scout
     from .survey import ReconState
 
-__all__ = ["Candidate", "read_map", "candidates", "leads", "explained", "length_scale", "RUNS_PER_LEAD"]
+__all__ = ["Candidate", "read_map", "candidates", "leads", "room", "explained", "length_scale", "RUNS_PER_LEAD",
+           "LEAD_RADII"]
 
 #: runs through one lead after which it is dropped (a lead the runs do not resolve lies where
 #: the robot cannot read: past the domain's margin, in a no-data hole)
 RUNS_PER_LEAD = 2
+#: radii, in correlation lengths of the map, of the circles on which an undiscovered peak must
+#: fall away (`room`): a field that varies over a correlation length falls off a peak within
+#: about one; half and twice bracket it
+LEAD_RADII = (0.5, 1.0, 2.0)
 
 
 @dataclass
@@ -99,25 +104,44 @@ def candidates(st: ReconState) -> list[Candidate]:
     return out
 
 
+def room(g: GridMap, z: float, kind: str, radii) -> np.ndarray:
+    """How far an undiscovered maximum (minimum, ``kind="min"``) at each node could stand above
+    (below) the way out of it, as far as the map allows: the upper bound ``mean + z sd`` there
+    less the greatest lower bound ``mean - z sd`` on a circle around it, best of the circles of
+    ``radii`` (lengths). A peak of persistence ``delta`` needs a closed curve around it on which
+    the field lies ``delta`` below it; the map allows one where the room is ``delta`` or more.
+    Parts of a circle outside the domain are left out (the domain's edge closes the curve)."""
+    F = g.Z if kind == "max" else -g.Z
+    up, lo = F + z * g.std, F - z * g.std
+    h = min(float(np.diff(g.x[:2])[0]), float(np.diff(g.y[:2])[0]))
+    n = min(len(g.x), len(g.y))
+    best = np.full(F.shape, -np.inf)
+    for R in radii:
+        r = float(np.clip(R / h, 1.0, 0.5 * n))
+        k = int(math.ceil(r + 0.5))
+        dj, di = np.mgrid[-k : k + 1, -k : k + 1]
+        ring = np.abs(np.hypot(dj, di) - r) <= 0.5
+        out = maximum_filter(lo, footprint=ring, mode="constant", cval=-np.inf)
+        best = np.maximum(best, up - out)
+    return best
+
+
 def leads(st: ReconState) -> list[Candidate]:
-    """Where the map still allows an undiscovered extremum: peaks of the upper bound
-    ``mean + z sd`` (pits of the lower bound, for minima) with persistence at least the least
-    persistence sought, that no claim or candidate explains."""
+    """Where the map still allows an undiscovered extremum: the local peaks of its `room`
+    (circles of `LEAD_RADII` correlation lengths) where that room is at least the least
+    persistence sought, that no claim explains and that have not been run through
+    `RUNS_PER_LEAD` times."""
     g, cfg = st.posterior, st.settings
+    ell = length_scale(st)
+    r = max(cfg.explained_within * ell, 4.0 * st.scout.rho)
     out = []
     for kind in st.kinds:
-        s = 1.0 if kind == "max" else -1.0
-        bound = g.Z + s * cfg.z_miss * g.std
-        for flat_i, p in persistence(bound, kind).items():
-            j, i = divmod(int(flat_i), len(g.x))
-            if not p >= st.delta:
-                continue
+        W = room(g, cfg.z_miss, kind, [f * ell for f in LEAD_RADII])
+        peak = (W >= st.delta) & (W == maximum_filter(W, size=3, mode="nearest"))
+        for j, i in zip(*np.nonzero(peak), strict=True):
             xy = np.array([g.x[i], g.y[j]])
-            r = max(cfg.explained_within * length_scale(st), 4.0 * st.scout.rho)
             if sum(math.hypot(*(q - xy)) < r for q in st.leads_run) >= RUNS_PER_LEAD:
                 continue  # run through as often as it is worth: what is left there cannot be read better
             if not explained(st, xy, kind):
-                out.append(Candidate(xy, kind, float(bound[j, i]), float(p)))
+                out.append(Candidate(xy, kind, float(g.Z[j, i]), float(W[j, i])))
     return out
-
-

@@ -189,7 +189,8 @@ def survey(field, *, start, domain=None, budget: float | None = None, variant: s
         duration=robot.t, trajectory=traj, map=m, log=robot.log,
         found_at={"max": np.array([f.path for f in S.maxima]), "min": np.array([f.path for f in S.minima])},
         params={"variant": variant, "settings": cfg, "rho": S.rho, "budget": robot.budget,
-                "posterior": st.posterior, "moves": st.moves},
+                "posterior": st.posterior, "length_scale": st.fitted.length_scale if st.fitted else math.nan,
+                "moves": st.moves},
         reason=reason, message=message,
     )  # fmt: skip
 
