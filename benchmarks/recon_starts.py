@@ -10,7 +10,7 @@ of them lie within eps of an extremum of their kind: `near_extremum`) and the pa
 totals.
 
     PYTHONPATH=src python benchmarks/recon_starts.py --field jacksboro --starts 4
-    PYTHONPATH=src python benchmarks/recon_starts.py --field hills --starts 1 --catch-falls
+    PYTHONPATH=src python benchmarks/recon_starts.py --field hills --starts 1
 """
 
 from __future__ import annotations
@@ -20,7 +20,7 @@ import time
 from concurrent.futures import ProcessPoolExecutor
 
 
-def one(field: str, variant: str, k: int, n: int, catch_falls: bool = False) -> dict:
+def one(field: str, variant: str, k: int, n: int) -> dict:
     from fieldscout.bench import SETUPS
     from fieldscout.bench.yardsticks import ascent_starts, first_within, near_extremum, true_extrema
     from fieldscout.fields import load
@@ -32,7 +32,7 @@ def one(field: str, variant: str, k: int, n: int, catch_falls: bool = False) -> 
     t0 = time.perf_counter()
     fld = load(field)
     r = reconnoitre(fld, start=start, domain=s.box, variant=variant, vehicle=s.vehicle(),
-                    sensor=s.sensor(0), seed=0, rho=s.rho, budget=s.budget, catch_falls=catch_falls)  # fmt: skip
+                    sensor=s.sensor(0), seed=0, rho=s.rho, budget=s.budget)  # fmt: skip
     truth = true_extrema(field, s.box, "max", s.min_persistence)
     found = int((match(truth, r.maxima) <= s.eps).sum()) if len(r.maxima) else 0
     first = first_within(truth, r.maxima, r.found_at["max"], s.eps) if len(r.maxima) else [float("inf")]
@@ -49,9 +49,8 @@ def main() -> None:
     ap.add_argument("--field", action="append", help="catalogue field with a bench setup (default: jacksboro)")
     ap.add_argument("--starts", type=int, default=4)
     ap.add_argument("--workers", type=int, default=2)
-    ap.add_argument("--catch-falls", action="store_true", help="climb with the falling-slope catch on")
     a = ap.parse_args()
-    jobs = [(f, v, k, a.starts, a.catch_falls) for f in (a.field or ["jacksboro"]) for k in range(a.starts)
+    jobs = [(f, v, k, a.starts) for f in (a.field or ["jacksboro"]) for k in range(a.starts)
             for v in ("aggressive", "conservative")]  # fmt: skip
     totals: dict = {}
     with ProcessPoolExecutor(a.workers) as ex:

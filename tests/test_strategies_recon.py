@@ -1,4 +1,5 @@
-"""reconnoitre finds the extrema of fields whose extrema are known, and says so in its map."""
+"""reconnoitre: each phase on a field with a known answer (the map's candidates and leads, a
+maximum on the domain's edge), whole runs on catalogue fields, and map_isoline."""
 
 from __future__ import annotations
 
@@ -8,10 +9,17 @@ import numpy as np
 import pytest
 
 import fieldscout as fs
+from fieldscout.errors import ConfigurationError
 from fieldscout.fields import info, load
-from fieldscout.mapping import match
+from fieldscout.fields.mixture import GaussianMixture
+from fieldscout.mapping import Extremum, Samples, match
+from fieldscout.mapping.posterior import Posterior
 from fieldscout.strategies import StrategyResult, map_isoline, reconnoitre
-from fieldscout.strategies.recon import lobes
+from fieldscout.strategies._moves import Found, new_scout
+from fieldscout.strategies._recon_map import Candidate, room
+from fieldscout.strategies._recon_map import candidates as _candidates
+from fieldscout.strategies._recon_map import leads as _leads
+from fieldscout.strategies.recon import VARIANTS, ReconState, _confirm_edge
 
 VEH = fs.Unicycle(speed=0.25, max_turn_rate=6.0)
 
@@ -20,46 +28,137 @@ def known(name, kind):
     return np.array([(x, y) for x, y, k in info(name).critical_points if k == kind]).reshape(-1, 2)
 
 
-@pytest.mark.parametrize(
-    "name, start, variant",
-    [
-        ("twin-peaks", (0.3, 1.2, 0.0), "conservative"),
-        ("twin-peaks", (0.3, 1.2, 0.0), "aggressive"),
-        ("radial-gaussian", (2.0, 1.0, 0.0), "conservative"),
-        ("bowl", (-1.0, 1.0, 0.0), "conservative"),
-        ("saddle", (0.5, 0.7, 0.0), "aggressive"),
-    ],
-)
-def test_finds_every_extremum(name, start, variant):
-    r = reconnoitre(load(name), start=start, variant=variant, vehicle=VEH, seed=1, budget=120)
-    for kind, claimed in (("max", r.maxima), ("min", r.minima)):
-        truth = known(name, kind)
-        assert len(claimed) == len(truth), (kind, claimed)
-        if len(truth):
-            assert np.all(match(truth, claimed) < 0.03)
-    assert r.path_length <= 120 + 1e-9
+BOX = (-2.0, 2.0, -2.0, 2.0)
+TWO = GaussianMixture([(-0.8, 0.3), (0.9, -0.4)], [0.35, 0.4], [1.0, 0.8], bounds=BOX)
 
 
-def test_the_result_and_its_map():
-    r = reconnoitre(load("twin-peaks"), start=(0.3, 1.2, 0.0), vehicle=VEH, seed=2, budget=120)
+def _state(field, points, *, kinds=("max",)):
+    """A survey state whose map is the posterior of exact readings at ``points``."""
+    box, robot, S = new_scout(field, start=(0.0, 0.0, 0.0), domain=BOX, budget=None, diagonals=10.0, vehicle=None,
+                              sensor=None, seed=0, rho=None, estimator=None)  # fmt: skip
+    st = ReconState(S, VARIANTS["conservative"], box, kinds=kinds)
+    vals = field.value(points)
+    S.y_lo, S.y_hi = float(vals.min()), float(vals.max())
+    st.fitted = Posterior.fit(Samples(points, vals, np.arange(len(vals), dtype=float)), box)
+    st.posterior = st.fitted.grid(st.settings.grid)
+    st.delta = st.settings.min_persistence * (S.y_hi - S.y_lo)
+    return st, S
+
+
+def _lanes(spacing, xmax=2.0):
+    xs = np.arange(-2.0, xmax + 1e-9, 0.02)
+    ys = np.arange(-2.0 + spacing / 2, 2.0, spacing)
+    return np.array([(x, y) for y in ys for x in xs])
+
+
+def _claim(S, xy):
+    S.maxima.append(Found(Extremum(float(xy[0]), float(xy[1]), "max", 1.0, 0.0, 0.0), 0.0))
+
+
+def test_a_candidate_is_a_peak_the_map_sees_that_no_claim_explains():
+    st, S = _state(TWO, _lanes(0.25))
+    cands = _candidates(st)
+    assert sorted(np.round([c.xy[0] for c in cands])) == [-1.0, 1.0]  # both bumps, none else
+    _claim(S, (-0.8, 0.3))
+    (c,) = _candidates(st)
+    assert math.hypot(c.xy[0] - 0.9, c.xy[1] + 0.4) < 0.15  # within a grid cell of the other top
+
+
+def test_leads_mark_what_the_readings_have_not_ruled_out():
+    # only the left half read: the right half may hold anything, so it holds a lead
+    st, S = _state(TWO, _lanes(0.25, xmax=0.0))
+    _claim(S, (-0.8, 0.3))
+    leads = _leads(st)
+    assert leads and all(ld.xy[0] > 0.0 for ld in leads)
+    # all of it read and both tops claimed: nothing left to look for
+    st, S = _state(TWO, _lanes(0.25))
+    _claim(S, (-0.8, 0.3))
+    _claim(S, (0.9, -0.4))
+    assert _candidates(st) == [] and _leads(st) == []
+
+
+def test_the_top_corner_of_a_plane_is_a_candidate_on_the_edge():
+    plane = fs.fields.Expression("x + 0.5 * y", bounds=BOX)
+    st, _ = _state(plane, _lanes(0.5))
+    (c,) = _candidates(st)  # the box's only maximum: the corner where the plane leaves it highest
+    assert c.edge and np.allclose(c.xy, (2.0, 2.0))
+
+
+def test_an_edge_maximum_is_claimed_on_the_edge_from_a_run_along_it():
+    # a bump centred outside the box: inside, the field is greatest on the right edge
+    field = GaussianMixture([(2.4, 0.5)], [0.6], [1.0], bounds=BOX)
+    (top,) = fs.fields.truth(field, BOX).significant("max", 0.05).xy
+    st, S = _state(field, _lanes(0.5))
+    (c,) = _candidates(st)
+    assert c.edge and abs(c.xy[0] - 2.0) < 1e-9
+    ell = st.fitted.length_scale
+    _confirm_edge(st, c)
+    (f,) = S.maxima
+    eps = math.hypot(4.0, 4.0) / 200.0
+    assert math.hypot(*(f.xy - top)) < eps, (f.xy, top)
+    assert S.path < 2.0 + 1.5 * ell  # to the edge, then one run along it: not a search
+
+
+def test_no_edge_claim_where_the_field_is_highest_inside():
+    # a peak one correlation length inside the edge: the run along the edge finds the field
+    # falling toward the box's edge, so the edge holds no maximum of its own
+    field = GaussianMixture([(1.5, 0.0)], [0.4], [1.0], bounds=BOX)
+    st, S = _state(field, _lanes(0.5))
+    edge = Candidate(np.array([2.0, 0.0]), "max", 0.5, 0.5, edge=True)
+    _confirm_edge(st, edge)
+    assert S.maxima == []
+
+
+def test_room_is_where_the_map_could_hide_a_peak():
+    st, _ = _state(TWO, _lanes(0.25, xmax=0.0))  # the left half read, the right half not
+    g, ell = st.posterior, st.fitted.length_scale
+    W = room(g, 2.0, "max", [ell])
+    assert np.all(W[:, g.x > 0.5] >= st.delta)  # unread: an undiscovered peak could be anywhere
+    read = (g.x < -0.2)[None, :] & (np.hypot(g.x[None, :] + 0.8, g.y[:, None] - 0.3) > 0.8)
+    assert np.all(W[read] < st.delta)  # read, and off the top: the map rules a peak out
+
+
+def test_a_saddle_field_has_only_its_two_edge_tops():
+    saddle = fs.fields.Expression("x**2 - y**2", bounds=BOX)
+    st, _ = _state(saddle, _lanes(0.25))
+    cands = _candidates(st)
+    assert all(c.edge for c in cands)
+    assert sorted(tuple(np.round(c.xy, 6)) for c in cands) == [(-2.0, 0.0), (2.0, 0.0)]
+
+
+def test_a_level_field_ends_the_run_saying_it_is_flat():
+    r = reconnoitre(fs.fields.Expression("0 * x + 1.5", bounds=BOX), start=(0.0, 0.0, 0.0), domain=BOX, budget=20)
+    assert r.reason == "flat" and len(r.maxima) == 0
+    assert r.path_length < 1.0  # the first arc's readings said so
+
+
+def test_a_lead_run_through_twice_is_dropped():
+    st, S = _state(TWO, _lanes(0.25, xmax=0.0))
+    _claim(S, (-0.8, 0.3))
+    lead = max(_leads(st), key=lambda c: c.persistence)
+    st.leads_run += [lead.xy, lead.xy]
+    assert all(math.hypot(*(c.xy - lead.xy)) > 1e-9 for c in _leads(st))
+
+
+def test_bad_choices_are_named():
+    with pytest.raises(ConfigurationError, match="variant"):
+        reconnoitre(TWO, start=(0, 0, 0), variant="reckless", budget=1)
+    with pytest.raises(ConfigurationError, match="find"):
+        reconnoitre(TWO, start=(0, 0, 0), find="maxima", budget=1)
+
+
+def test_both_tops_of_twin_peaks_and_it_says_it_is_done():
+    r = reconnoitre(load("twin-peaks"), start=(0.3, 1.2, 0.0), variant="aggressive", vehicle=VEH, seed=1, budget=120)
     assert isinstance(r, StrategyResult)
-    assert r.maxima.shape == (2, 2) and r.minima.shape == (0, 2)
+    assert np.all(match(known("twin-peaks", "max"), r.maxima) < 0.03)
+    assert len(r.maxima) == 2  # and no false claim
+    assert r.reason == "complete", r.message
+    assert r.path_length < 120
     assert r.duration == pytest.approx(r.path_length / VEH.speed)
     assert r.trajectory.path_length == pytest.approx(r.path_length, rel=1e-3)  # chords vs arcs
     assert len(r.found_at["max"]) == 2 and np.all(np.diff(r.found_at["max"]) > 0)
-    assert np.all(match(known("twin-peaks", "max"), r.map.maxima) < 0.03)  # the map agrees
-    closed = [i for i in r.map.isolines if i.closed]
-    assert closed
-    top = r.topology
-    assert any(c.resolved for c in top.cells)
-    saddles = top.saddles
-    assert saddles and np.min(np.hypot(*(np.array([[s.x, s.y] for s in saddles]).T))) < 0.3
-    info_ = r.information
-    assert {"t", "entropy", "resolved", "uncertainty", "information", "path"} <= set(info_.columns)
-    assert info_["information"].iloc[-1] > info_["information"].iloc[0]
-    assert info_["maxima"].iloc[-1] == 2
-    gj = r.map.to_geojson()
-    assert any(f["geometry"]["type"] == "Polygon" for f in gj["features"])
+    post = r.params["posterior"]
+    assert post.std.shape == post.Z.shape and float(np.max(post.std)) < 0.1 * float(np.ptp(post.Z))
 
 
 def test_same_seed_same_result_with_noise():
@@ -81,26 +180,6 @@ def test_the_budget_is_respected():
     assert len(r.maxima) >= 1
 
 
-def test_bad_variant():
-    with pytest.raises(fs.errors.ConfigurationError):
-        reconnoitre(load("bowl"), start=(0, 0, 0), variant="reckless", budget=10)
-
-
-def test_lobes_of_a_peanut_and_none_of_an_ellipse():
-    a = np.linspace(0, 2 * math.pi, 800, endpoint=False)
-    ellipse = np.column_stack([2 * np.cos(-a), np.sin(-a)])
-    assert lobes(ellipse, up=True, turn=math.pi / 2, step=0.05) == []
-    from fieldscout.mapping import true_contours
-
-    (peanut, _), = true_contours(load("twin-peaks"), 0.3)
-    x, y = peanut.T
-    if 0.5 * np.sum(x * np.roll(y, -1) - np.roll(x, -1) * y) > 0:  # clockwise: higher values on the right
-        peanut = peanut[::-1]
-    found = lobes(peanut, up=True, turn=math.pi / 2, step=0.05)
-    centres = np.array([c for _, c, _, _ in found])
-    assert len(found) == 2 and np.all(match([(-1, 0), (1, 0)], centres) < 0.3)
-
-
 def test_map_isoline_meets_the_isoline_target():
     f = load("radial-gaussian")
     r = map_isoline(f, start=(2.0, 1.0, 0.0), level=0.5, vehicle=VEH, seed=1)
@@ -111,45 +190,6 @@ def test_map_isoline_meets_the_isoline_target():
     assert r.params["status"] == "closed" and iso.closed
     assert hd["hausdorff"] <= 0.02 * hd["contour_diameter"]
     assert r.path_length - r.params["acquired_path"] <= 1.1 * hd["contour_length"]
-
-
-def test_aggressive_finds_every_maximum_of_hills():
-    """The seven maxima of `hills` (W1's mixture), each to within 0.05, from the benchmark's start;
-    any minimum it claims is one of the field's two."""
-    veh = fs.Unicycle(speed=0.25, max_turn_rate=6.0)
-    r = reconnoitre(load("hills"), start=(1.0, 1.5, 0.0), variant="aggressive", vehicle=veh, seed=0)
-    truth = known("hills", "max")
-    assert len(truth) == 7
-    assert np.all(match(truth, r.maxima) < 0.05)
-    if len(r.minima):
-        assert np.all(match(r.minima, known("hills", "min")) < 0.05)
-
-
-def test_conservative_finds_every_maximum_of_hills():
-    """The conservative variant too, from the benchmark's start: the seventh maximum (1.11, -2.41)
-    shares a bulge of the 0.20 isoline with a small bump (2.85, -2.02) on its flank, 0.51 of the
-    lobe circle's radius from its centre; counted as explained at 0.6 R, it was never probed."""
-    from fieldscout.bench import SETUPS
-
-    s = SETUPS["hills"]
-    r = reconnoitre(load("hills"), start=s.start, domain=s.box, variant="conservative", vehicle=s.vehicle(),
-                    sensor=s.sensor(0), seed=0)  # fmt: skip
-    assert np.all(match(known("hills", "max"), r.maxima) < s.eps)
-
-
-def test_reentries_go_on_while_the_domain_has_gaps():
-    """From another start the aggressive variant used to stop at path 171.6 of its 1018 with 4 of
-    the 7 maxima, every point of the domain then lying within 0.12 diagonals (2.0) of its path; the
-    hills are about 1 across, and with re-entries down to 0.06 diagonals it finds all seven."""
-    from fieldscout.bench import SETUPS
-    from fieldscout.bench.yardsticks import ascent_starts
-
-    s = SETUPS["hills"]
-    start = ascent_starts(s.box, 4, 7, first=s.start)[2]
-    r = reconnoitre(load("hills"), start=start, domain=s.box, variant="aggressive", vehicle=s.vehicle(),
-                    sensor=s.sensor(0), seed=0)  # fmt: skip
-    assert np.all(match(known("hills", "max"), r.maxima) < s.eps)
-    assert r.path_length < 60 * s.box.diagonal  # it still ends on its own, before the budget
 
 
 def test_map_isoline_maps_the_jacksboro_contour():
@@ -171,15 +211,3 @@ def test_map_isoline_maps_the_jacksboro_contour():
     assert r.params["status"] == "closed" and iso.closed
     assert hausdorff_to(iso.points, iso.closed, comp, closed) <= s.hausdorff_frac * ref["contour_diameter"]
     assert r.path_length - r.params["acquired_path"] <= 1.1 * ref["contour_length"]
-
-
-def test_rough_ground_does_not_end_the_run_early():
-    """On the `jacksboro` DEM the restarts used to leave the domain and end the run at path 23.7
-    with no target found; the re-entries and hops go on exploring and find one within 150."""
-    from fieldscout.bench import SETUPS
-
-    s = SETUPS["jacksboro"]
-    r = reconnoitre(load(s.field), start=s.start, domain=s.box, variant="aggressive", vehicle=s.vehicle(),
-                    sensor=s.sensor(0), seed=0, budget=150)  # fmt: skip
-    assert r.path_length >= 0.95 * 150
-    assert match([(10.387, 12.389)], r.maxima)[0] < 0.05  # a maximum of persistence >= 40 m

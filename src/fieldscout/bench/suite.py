@@ -9,7 +9,7 @@ every method.
 
 Methods (``METHODS``) and what their ``path`` is:
 
-``reconnoitre-conservative``, ``reconnoitre-aggressive``, ``survey-conservative``, ``survey-aggressive``
+``reconnoitre-conservative``, ``reconnoitre-aggressive``
     the path at which the last significant maximum was first claimed within ε (inf: not all were);
 ``lawnmower-rbf``
     `strategies.raster` at its best spacing: the coarsest of ``LAWNMOWER_SPACINGS`` (in domain
@@ -43,8 +43,8 @@ from .yardsticks import near_extremum, raster_samples_found_at, shortest_tour
 __all__ = ["recon_suite", "suite_fields", "METHODS", "SUITES", "LAWNMOWER_SPACINGS"]
 
 SUITES = ("catalogue", "random", "random-tune")
-METHODS = ("reconnoitre-conservative", "reconnoitre-aggressive", "survey-conservative", "survey-aggressive",
-           "lawnmower-rbf", "lawnmower-samples", "gp-adaptive", "oracle")  # fmt: skip
+METHODS = ("reconnoitre-conservative", "reconnoitre-aggressive", "lawnmower-rbf", "lawnmower-samples",
+           "gp-adaptive", "oracle")  # fmt: skip
 #: lane spacings tried, coarse to fine, in domain diagonals
 LAWNMOWER_SPACINGS = (1 / 8, 1 / 11, 1 / 16, 1 / 22, 1 / 32, 1 / 45, 1 / 64)
 EPS_DIAGONALS = 1.0 / 200.0  # ε
@@ -177,11 +177,6 @@ def _run_one(name: str, method: str, start_seed: int, seed: int, gp_params) -> d
 
         variant = method.split("-", 1)[1]
         return {**base, **_strategy_row(reconnoitre(fld, variant=variant, **kw), fld, t, sig, eps)}
-    if method.startswith("survey"):
-        from ..strategies import survey
-
-        variant = method.split("-", 1)[1]
-        return {**base, **_strategy_row(survey(fld, variant=variant, **kw), fld, t, sig, eps)}
     if method == "gp-adaptive":
         from ..strategies import gp_adaptive
 
@@ -290,7 +285,7 @@ def recon_suite(suite: str = "catalogue", *, fields=None, limit: int | None = No
 
 
 QUICK_FIRST = ("oracle", "lawnmower-rbf", "gp-adaptive", "lawnmower-samples", "reconnoitre-aggressive",
-               "reconnoitre-conservative", "survey-aggressive", "survey-conservative")
+               "reconnoitre-conservative")
 
 
 def _ratios(df):

@@ -9,9 +9,7 @@ For each field (a `Setup`: domain, start, vehicle, sensor, targets) and each tas
     reconstruction places each of them within ``eps`` (`raster_found_at`), averaged over three
     lane offsets, for the cheapest of the spacings tried (every raster figure is such a mean).
     Optimum: the shortest open tour from the start through the maxima (a lower bound for any
-    method). `reconnoitre` runs with each climb rule: its default (heading-adaptive, the
-    ascent rows' climb) and the half-lap one (``climb_rule="lap"``). A second raster
-    judges the scan by its samples alone (`raster_samples_found_at`:
+    method). A second raster judges the scan by its samples alone (`raster_samples_found_at`:
     the best reading near each maximum must lie within ``eps`` of it, which needs lanes about
     ``2 eps`` apart), the way a point sensor with no model of the field finds a maximum;
     ``ratio_raster_samples`` is the path over that raster's. `reconnoitre`'s note counts its
@@ -47,7 +45,6 @@ raster's path for the same task), ``ratio_optimum`` and ``quality`` (the error a
 
 from __future__ import annotations
 
-import itertools
 import math
 from dataclasses import replace
 
@@ -99,22 +96,21 @@ def task_maxima(setup: Setup, seed: int, variants) -> list[dict]:
                      optimum=opt, quality=sq, found=f"{len(true)}/{len(true)}" if math.isfinite(spath) else "",
                      note=f"the best reading near each maximum within eps, no model of the field; full scan "
                           f"{sfull:.4g}; tried " + ", ".join(f"{a:g}: {b:.4g}" for a, b, _, _ in stried)))  # fmt: skip
-    for variant, rule in itertools.product(variants, ("heading", "lap")):
+    for variant in variants:
         r = reconnoitre(fld, start=setup.start, domain=box, variant=variant, vehicle=setup.vehicle(),
-                        sensor=setup.sensor(seed), seed=seed, rho=setup.rho, budget=setup.budget,
-                        climb_rule=rule)  # fmt: skip
+                        sensor=setup.sensor(seed), seed=seed, rho=setup.rho, budget=setup.budget)  # fmt: skip
         fa = first_within(true, r.maxima, r.found_at["max"], setup.eps)
         n_ok = int(np.isfinite(fa).sum())
         path = float(fa.max()) if len(fa) else 0.0
         err = _errors(true, r.maxima)
-        name = f"reconnoitre ({variant})" if rule == "heading" else f"reconnoitre ({variant}, half-lap climbs)"
+        name = f"reconnoitre ({variant})"
         genuine = {k: int(near_extremum(fld, c, k, setup.eps).sum()) for k, c in (("max", r.maxima), ("min", r.minima))}
         rows.append(_row(setup, "maxima", name, path, setup.speed, raster=rpath, optimum=opt,
                          quality=float(np.max(err[np.isfinite(fa)])) if n_ok else math.nan,
                          found=f"{n_ok}/{len(true)}",
                          note=f"total path {r.path_length:.4g}; {len(r.maxima)} maxima ({genuine['max']} within "
                               f"eps of one of the field's), {len(r.minima)} minima ({genuine['min']}) claimed; "
-                              f"{len(r.map.isolines)} isolines"))  # fmt: skip
+                              f"stopped: {r.reason}"))  # fmt: skip
     rows.append(_row(setup, "maxima", "optimum (tour through the maxima)", opt, setup.speed, raster=rpath,
                      optimum=opt, found=f"{len(true)}"))  # fmt: skip
     for r_ in rows:

@@ -16,13 +16,11 @@ from .raster import raster
 from .recon import reconnoitre
 from .result import StrategyResult
 from .seek import seek_extremum
-from .survey import survey
 
 __all__ = [
     "reconnoitre",
     "map_isoline",
     "seek_extremum",
-    "survey",
     "raster",
     "gp_adaptive",
     "GPSamplerParams",

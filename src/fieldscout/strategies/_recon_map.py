@@ -1,4 +1,4 @@
-"""What `survey`'s map says: the extrema it is sure of, and where it still allows one.
+"""What `reconnoitre`'s map says: the extrema it is sure of, and where it still allows one.
 
 `read_map` fits the posterior of every reading so far (`fieldscout.mapping.Posterior`);
 `candidates` are the extrema of its mean that no claim explains; `leads` the places where its
@@ -13,6 +13,7 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 from scipy.ndimage import maximum_filter
+from scipy.optimize import minimize
 
 from ..mapping.metrics import persistence
 from ..mapping.posterior import Posterior
@@ -20,18 +21,25 @@ from ..mapping.reconstruct import GridMap, Samples
 
 if TYPE_CHECKING:
     from ._moves import Scout
-    from .survey import ReconState
+    from .recon import ReconState
 
 __all__ = ["Candidate", "read_map", "candidates", "leads", "room", "explained", "length_scale", "RUNS_PER_LEAD",
-           "LEAD_RADII"]
+           "LEAD_RADII", "best_of_map", "CLAIM_SD"]
 
 #: runs through one lead after which it is dropped (a lead the runs do not resolve lies where
 #: the robot cannot read: past the domain's margin, in a no-data hole)
 RUNS_PER_LEAD = 2
+#: confirmations tried from near one place before what is left there counts as explained (a
+#: climb that ended elsewhere, a map that was not yet sure enough to place it)
+TRIES_PER_CANDIDATE = 2
 #: radii, in correlation lengths of the map, of the circles on which an undiscovered peak must
 #: fall away (`room`): a field that varies over a correlation length falls off a peak within
 #: about one; half and twice bracket it
 LEAD_RADII = (0.5, 1.0, 2.0)
+#: [least persistences sought] the most standard deviation the map may have where it places an
+#: extremum itself (`best_of_map`): it must know the value there far better than the least
+#: persistence it tells apart
+CLAIM_SD = 0.1
 
 
 @dataclass
@@ -79,12 +87,13 @@ def _on_rim(g: GridMap, j: int, i: int) -> bool:
 
 
 def explained(st: ReconState, xy, kind: str) -> bool:
-    """Is ``xy`` within reach of a claimed extremum of its kind, or of a point a confirming climb
-    already left from?"""
+    """Is ``xy`` within reach of a claimed extremum of its kind, or of `TRIES_PER_CANDIDATE`
+    candidates already confirmed from (a second try comes later, with more readings)?"""
     S, cfg = st.scout, st.settings
     r = max(cfg.explained_within * length_scale(st), 4.0 * S.rho)
-    pts = [f.xy for f in S.known(kind)] + [t for t, k in st.tried if k == kind]
-    return any(math.hypot(*(p - xy)) < r for p in pts)
+    if any(math.hypot(*(f.xy - xy)) < r for f in S.known(kind)):
+        return True
+    return sum(math.hypot(*(t - xy)) < r for t, k in st.tried if k == kind) >= TRIES_PER_CANDIDATE
 
 
 def candidates(st: ReconState) -> list[Candidate]:
@@ -145,3 +154,31 @@ def leads(st: ReconState) -> list[Candidate]:
             if not explained(st, xy, kind):
                 out.append(Candidate(xy, kind, float(g.Z[j, i]), float(W[j, i])))
     return out
+
+
+def best_of_map(st: ReconState, xy, kind: str, half: float):
+    """The extremum of the map's mean beside ``xy``, for a place no climb can end at (on the
+    domain's edge, or so near it that the ring would leave the box): a bounded ascent (descent)
+    of the mean, L-BFGS-B, in the part of the domain within ``half`` of ``xy``.
+
+    Returns ``(xy, value, sd, on_edge)``, or None when the search ends on a side of its window
+    inside the domain (the mean rises on beyond: no extremum here) or where the map's standard
+    deviation exceeds `CLAIM_SD` least persistences."""
+    b, fitted = st.box, st.fitted
+    sgn = 1.0 if kind == "max" else -1.0
+    lo = np.array([max(b.xmin, xy[0] - half), max(b.ymin, xy[1] - half)])
+    hi = np.array([min(b.xmax, xy[0] + half), min(b.ymax, xy[1] + half)])
+    x0 = np.clip(np.asarray(xy, dtype=float), lo, hi)
+    res = minimize(lambda p: -sgn * float(fitted.predict(p[None, :])[0][0]), x0, method="L-BFGS-B",
+                   bounds=list(zip(lo, hi, strict=True)), options={"maxiter": 100})  # fmt: skip
+    p = res.x
+    tol = 1e-3 * half
+    box_lo, box_hi = np.array([b.xmin, b.ymin]), np.array([b.xmax, b.ymax])
+    on_box = (np.abs(p - box_lo) < tol) | (np.abs(p - box_hi) < tol)
+    on_window = ((np.abs(p - lo) < tol) | (np.abs(p - hi) < tol)) & ~on_box
+    if on_window.any():
+        return None
+    mean, sd = fitted.predict(p[None, :])
+    if not float(sd[0]) <= CLAIM_SD * st.delta:
+        return None
+    return p, float(mean[0]), float(sd[0]), bool(on_box.any())
