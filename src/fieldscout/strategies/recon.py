@@ -158,7 +158,7 @@ def reconnoitre(field, *, start, domain=None, budget: float | None = None, varia
                                  f"{did_you_mean(str(variant), VARIANTS)}")
     cfg = settings if settings is not None else VARIANTS[variant]
     box, robot, S = new_scout(field, start=start, domain=domain, budget=budget, diagonals=60.0, vehicle=vehicle,
-                              sensor=sensor, seed=seed, rho=rho, estimator=estimator, catch_falls=True)
+                              sensor=sensor, seed=seed, rho=rho, estimator=estimator)
     if find not in FIND:
         raise ConfigurationError(f"find must be one of {', '.join(map(repr, FIND))}, got {find!r}"
                                  f"{did_you_mean(str(find), FIND)}")
@@ -204,18 +204,22 @@ def reconnoitre(field, *, start, domain=None, budget: float | None = None, varia
 
 
 def _begin(st: ReconState) -> None:
-    """Which way is up, on a short arc; then the first climb."""
+    """Which way is up, on a short arc; then the first climb (its claim left to the map, as in
+    `_confirm`, when the climb ends without one)."""
     S = st.scout
     up = st.kinds[0] == "max"
     S.acquire(up)
     if not S.done:
         status, _ = S.climb(up, max_path=st.settings.climb_path * st.box.diagonal, note="first climb")
         st.moves.append({"move": "climb", "status": status, "path": S.path})
+        if status in ("edge", "budget") and not S.done:  # as in `_confirm`: the map places it
+            _claim_from_map(st, Candidate(np.array(S.r.pose[:2]), st.kinds[0], math.nan, math.nan))
 
 
 def _confirm(st: ReconState, c: Candidate) -> None:
     """Run at a candidate, then climb (descend) from there to the extremum it stands for; a
-    climb that leaves the domain (an extremum so near the edge that its ring would cross it)
+    climb that leaves the domain (an extremum so near the edge that its ring would cross it) or
+    that spends its path without a verdict (a ring the sensor's noise keeps from settling)
     leaves the claim to the map (`_claim_from_map`)."""
     S = st.scout
     st.tried.append((c.xy, c.kind))
@@ -228,7 +232,7 @@ def _confirm(st: ReconState, c: Candidate) -> None:
     status, f = S.climb(up, max_path=st.settings.climb_path * st.box.diagonal, note=f"confirm {c.kind}")
     st.moves.append({"move": "climb", "kind": c.kind, "status": status, "path": S.path,
                      "candidate": c.xy.tolist()})  # fmt: skip
-    if status == "edge" and not S.done:
+    if status in ("edge", "budget") and not S.done:
         _claim_from_map(st, c)
 
 
