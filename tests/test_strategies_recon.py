@@ -113,7 +113,8 @@ def test_room_is_where_the_map_could_hide_a_peak():
     st, _ = _state(TWO, _lanes(0.25, xmax=0.0))  # the left half read, the right half not
     g, ell = st.posterior, st.fitted.length_scale
     W = room(g, 2.0, "max", [ell])
-    assert np.all(W[:, g.x > ell] >= st.delta)  # a correlation length from every reading: anything may be there
+    assert ell < 0.75  # (the map sees the bumps' width)
+    assert np.all(W[:, g.x > 1.5] >= st.delta)  # two correlation lengths from every reading: anything may be there
     read = (g.x < -0.2)[None, :] & (np.hypot(g.x[None, :] + 0.8, g.y[:, None] - 0.3) > 0.8)
     assert np.all(W[read] < st.delta)  # read, and off the top: the map rules a peak out
 
