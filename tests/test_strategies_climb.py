@@ -15,8 +15,8 @@ import pytest
 import fieldscout as fs
 from fieldscout.bench.yardsticks import ascent_starts, length_until_within, steepest_ascent
 from fieldscout.fields.expression import Expression
-from fieldscout.strategies._driver import Robot
-from fieldscout.strategies._moves import Scout
+from fieldscout.strategies.robot import Robot
+from fieldscout.strategies.scout import Scout
 
 VEHICLE = fs.Unicycle(speed=0.25, max_turn_rate=6.0)
 
@@ -79,7 +79,7 @@ def test_with_a_noisy_sensor_the_climb_still_arrives_and_localises():
     """Readings with noise 0.002 (the slope over a 1/8-lap atom reads about 0.02 per step):
     the fit runs over 3 rho and through a median of three; the climb from the benchmark's start
     on radial-gaussian reaches the top within 1.5 x the line and rings within 0.05 of it."""
-    from fieldscout.strategies._moves import noise_tolerant
+    from fieldscout.strategies.scout import noise_tolerant
 
     F = fs.fields.load("radial-gaussian")
     sensor = fs.PointSensor(rate=50, noise_std=0.002, seed=0)

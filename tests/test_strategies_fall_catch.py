@@ -19,8 +19,8 @@ import fieldscout as fs
 from fieldscout.fields.expression import Expression
 from fieldscout.strategies import seek_extremum
 from fieldscout.strategies._climb_gains import RECOVER
-from fieldscout.strategies._driver import Robot
-from fieldscout.strategies._moves import Scout
+from fieldscout.strategies.robot import Robot
+from fieldscout.strategies.scout import Scout
 
 VEHICLE = fs.Unicycle(speed=0.25, max_turn_rate=6.0)
 M_BAR = 0.5

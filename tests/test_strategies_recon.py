@@ -15,11 +15,11 @@ from fieldscout.fields.mixture import GaussianMixture
 from fieldscout.mapping import Extremum, Samples, match
 from fieldscout.mapping.posterior import Posterior
 from fieldscout.strategies import StrategyResult, map_isoline, reconnoitre
-from fieldscout.strategies._moves import Found, new_scout
 from fieldscout.strategies._recon_map import Candidate, room
 from fieldscout.strategies._recon_map import candidates as _candidates
 from fieldscout.strategies._recon_map import leads as _leads
 from fieldscout.strategies.recon import VARIANTS, ReconState, _confirm_edge
+from fieldscout.strategies.scout import Found, new_scout
 
 VEH = fs.Unicycle(speed=0.25, max_turn_rate=6.0)
 

@@ -57,8 +57,8 @@ def test_a_clockwise_turn_is_the_isoline_law_toward_a_level_far_above():
     """Neither gradient law turns clockwise at a steady rate; `Scout.turn` with a negative angle
     runs the isoline law with a negligible K2 toward a level far above the reading, which turns
     clockwise at the rate asked, on a plane as steep as this one."""
-    from fieldscout.strategies._driver import Robot
-    from fieldscout.strategies._moves import Scout
+    from fieldscout.strategies.robot import Robot
+    from fieldscout.strategies.scout import Scout
 
     F = Expression("3*x - 2*y + 5", bounds=(-4, 4, -4, 4))
     robot = Robot(F, (0.0, 0.0, 0.3), vehicle=VEHICLE, domain=F.bounds, seed=0, budget=10)

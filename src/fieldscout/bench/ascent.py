@@ -75,7 +75,7 @@ def _reach(traj, point, r: float, speed: float, after: float = 0.0) -> float:
 
 def _rho(setup: Setup, box: Box) -> float:
     """The ring radius the strategies run with for this setup."""
-    from ..strategies._moves import ring_radius
+    from ..strategies.scout import ring_radius
 
     return ring_radius(setup.rho if setup.rho is not None else box.diagonal / 150.0, setup.vehicle())
 

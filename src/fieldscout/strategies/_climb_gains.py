@@ -15,7 +15,7 @@ With ``catch_falls`` (the scout's flag: on in `seek_extremum`, off in `reconnoit
 rule also catches the slope falling away under the law before a fit can see it
 (`ClimbGains._slope_falls_away`).
 
-`ClimbGains` is a mixin of `Scout` (`_moves.py`): it reads the scout's robot, ring radius,
+`ClimbGains` is a mixin of `Scout` (`scout.py`): it reads the scout's robot, ring radius,
 slope estimates and the extrema it knows."""
 
 from __future__ import annotations

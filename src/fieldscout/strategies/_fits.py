@@ -1,7 +1,7 @@
 """Fits of the readings a robot took along its path: the gradient from a plane or quadratic
 fit of readings on positions (`gradient_fit`) or from their increments (`increments_fit`), the
 last seconds of a run of parts (`recent`), and whether the readings around a ring curve like a
-saddle's (`saddle_like`). Pure functions of samples; the moves (`_moves.py`) decide with them."""
+saddle's (`saddle_like`). Pure functions of samples; the moves (`scout.py`) decide with them."""
 
 from __future__ import annotations
 

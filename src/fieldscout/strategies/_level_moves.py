@@ -1,9 +1,9 @@
 """The moves to and along a level: ``cross`` (climb or descend until the reading crosses it),
 ``trace`` (follow its isoline until the loop closes) and ``follow_to`` (follow it to a point).
 
-`LevelMoves` is a mixin of `Scout` (`_moves.py`): it uses the scout's robot, gains and slope
+`LevelMoves` is a mixin of `Scout` (`scout.py`): it uses the scout's robot, gains and slope
 estimates, and its climbs' retuning (`ClimbGains._adapt`). The isoline gains come from the law's
-lateral dynamics near its isoline (`gains_iso`, the module doc of `_moves.py`)."""
+lateral dynamics near its isoline (`gains_iso`, the module doc of `scout.py`)."""
 
 from __future__ import annotations
 

@@ -20,8 +20,8 @@ from ..mapping.posterior import Posterior
 from ..mapping.reconstruct import GridMap, Samples
 
 if TYPE_CHECKING:
-    from ._moves import Scout
     from .recon import ReconState
+    from .scout import Scout
 
 __all__ = ["Candidate", "read_map", "candidates", "leads", "room", "explained", "length_scale", "RUNS_PER_LEAD",
            "LEAD_RADII", "best_of_map", "CLAIM_SD"]

@@ -28,8 +28,8 @@ import numpy as np
 from ..estimators import BackwardDifference
 from ..fields import Box
 from ..mapping import build_map, fit_circle
-from ._driver import Controller, Robot
 from .result import StrategyResult
+from .robot import Controller, Robot
 
 __all__ = ["chemotaxis", "extremum_seeking", "sliding_mode_isoline"]
 

@@ -51,8 +51,8 @@ import numpy as np
 from ..errors import ConfigurationError
 from ..fields import Box
 from ..mapping import build_map, edge_extrema, grid_extrema
-from ._driver import Controller, Robot
 from .result import StrategyResult
+from .robot import Controller, Robot
 
 __all__ = ["gp_adaptive", "GPSamplerParams"]
 

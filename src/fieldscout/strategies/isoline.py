@@ -14,8 +14,8 @@ from __future__ import annotations
 import numpy as np
 
 from ..mapping import build_map
-from ._moves import new_scout
 from .result import StrategyResult
+from .scout import new_scout
 
 __all__ = ["map_isoline"]
 

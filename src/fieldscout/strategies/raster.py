@@ -33,8 +33,8 @@ import numpy as np
 from ..errors import ConfigurationError
 from ..fields import Box
 from ..mapping import build_map, edge_extrema, grid_extrema
-from ._driver import Robot
 from .result import StrategyResult
+from .robot import Robot
 
 __all__ = ["raster", "raster_schedule"]
 

@@ -48,9 +48,9 @@ from ..mapping.extrema import Extremum
 from ..mapping.posterior import Posterior
 from ..mapping.reconstruct import GridMap
 from ._boundary import arc_of, inside_at
-from ._moves import Found, Scout, new_scout
 from ._recon_map import Candidate, best_of_map, candidates, leads, length_scale, read_map
 from .result import StrategyResult
+from .scout import Found, Scout, new_scout
 
 __all__ = ["reconnoitre", "Settings", "VARIANTS"]
 

@@ -25,8 +25,8 @@ import numpy as np
 
 from ..errors import ConfigurationError, did_you_mean
 from ..mapping import build_map
-from ._moves import new_scout
 from .result import StrategyResult
+from .scout import new_scout
 
 __all__ = ["seek_extremum"]
 

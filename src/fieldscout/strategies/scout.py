@@ -39,11 +39,11 @@ from ..fields import Box
 from ..mapping.extrema import Extremum, fit_circle
 from ..mapping.isolines import MappedIsoline
 from ._climb_gains import CLIMB_RULES, DITHER, SEGMENT, ClimbGains, angle_from, gain_ratio
-from ._driver import Robot
 from ._fits import gradient_fit, increments_fit, recent
 from ._level_moves import LevelMoves
 from ._mission_text import _g, near_any
 from ._ring import judge_ring
+from .robot import Robot
 
 __all__ = ["Scout", "Found", "new_scout"]
 
