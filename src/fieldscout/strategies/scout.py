@@ -218,15 +218,17 @@ class Scout(ClimbGains, LevelMoves):
         to within ``|Y - Y0| / D``; timed as the other way."""
         rate = self.K1a if rate is None else rate
         T = abs(angle) / rate
-        if T <= 2 * self.r.dt:
+        if T > 2 * self.r.dt:
+            self._turn_atom(angle > 0, rate, T, note)
+
+    def _turn_atom(self, ccw: bool, rate: float, T: float, note: str) -> None:
+        """One atom turning at ``rate`` for ``T`` seconds (`turn` says how, either way)."""
+        if ccw:
+            self.r.run(f"ascend(K1={_g(rate)}, K2=1e-9) within {_g(T)}", within=T + 2 * self.r.dt, note=note)
             return
-        if angle > 0:
-            self.r.run(f"ascend(K1={_g(rate)}, K2=1e-9) within {_g(T)}",
-                       within=T + 2 * self.r.dt, note=note)  # fmt: skip
-        else:
-            D = TURN_LEVEL * (1.0 + abs(self.y_hi - self.y_lo if self.y_hi > self.y_lo else 0.0))
-            self.r.run(f"follow(level=Y + {_g(D)}, K1={_g(rate * self.v / D)}, K2=1e-9) within {_g(T)}",
-                       within=T + 2 * self.r.dt, note=note)  # fmt: skip
+        D = TURN_LEVEL * (1.0 + abs(self.y_hi - self.y_lo if self.y_hi > self.y_lo else 0.0))
+        self.r.run(f"follow(level=Y + {_g(D)}, K1={_g(rate * self.v / D)}, K2=1e-9) within {_g(T)}",
+                   within=T + 2 * self.r.dt, note=note)  # fmt: skip
 
     def face(self, angle: float, *, note: str = "turn") -> None:
         """Turn by ``angle`` (counter-clockwise positive) in a whole number of sensor periods, at
@@ -235,15 +237,8 @@ class Scout(ClimbGains, LevelMoves):
         n = math.ceil(abs(angle) / (self.K1a * self.r.dt) - 1e-9)
         if n < 1 or abs(angle) < 1e-6:
             return
-        rate = abs(angle) / (n * self.r.dt)
         # timed half a period short of n periods: the atom's clock then stops after the n-th
-        T = (n - 0.5) * self.r.dt
-        if angle > 0:
-            self.r.run(f"ascend(K1={_g(rate)}, K2=1e-9) within {_g(T)}", within=T + 2 * self.r.dt, note=note)
-        else:
-            D = TURN_LEVEL * (1.0 + abs(self.y_hi - self.y_lo if self.y_hi > self.y_lo else 0.0))
-            self.r.run(f"follow(level=Y + {_g(D)}, K1={_g(rate * self.v / D)}, K2=1e-9) within {_g(T)}",
-                       within=T + 2 * self.r.dt, note=note)  # fmt: skip
+        self._turn_atom(angle > 0, abs(angle) / (n * self.r.dt), (n - 0.5) * self.r.dt, note)
 
     def head_to(self, point, *, max_path: float, note: str = "head to", short_way: bool = False) -> str:
         """Turn (on the ascent circle) to face ``point``, then run straight at it: an ascent with
