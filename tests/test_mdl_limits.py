@@ -11,8 +11,8 @@ from cli_helpers import run
 from fieldscout import mdl
 from fieldscout.errors import MissionError, MissionSyntaxError
 from fieldscout.fields import load
+from fieldscout.mdl.compiler import compile_plan
 from fieldscout.mdl.parser import MAX_NESTING
-from fieldscout.mdl.program import compile_plan
 
 HILLS = load("hills")
 START = (0.3, 0.2, 0.0)

@@ -30,8 +30,9 @@ from ..trajectory.events import EVENT_KINDS, LAW_FORMS, Event
 from . import _state as st
 from . import runtime as rt
 from ._tables import K_ATOM, N_FORM, N_KIND, N_PRIM
+from .compiler import compile_plan
 from .mission import as_plan
-from .program import Program, compile_plan
+from .program import Program
 
 __all__ = ["Executive", "Event", "END_REASONS", "STOP_REASONS", "describe_error"]
 

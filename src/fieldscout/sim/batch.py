@@ -25,9 +25,9 @@ from ..estimators import BackwardDifference, Estimator
 from ..fields import Box, Field
 from ..fields._kernels import numpy_kernel
 from ..mdl import _state as st
+from ..mdl.compiler import compile_plan
 from ..mdl.executive import _ERRORS
 from ..mdl.mission import as_plan
-from ..mdl.program import compile_plan
 from ..sensor import PointSensor
 from ..trajectory.batch import (
     NOT_RUN,
