@@ -73,6 +73,9 @@ class Settings:
     """[nodes per side] the decision grid of the map: finer than a correlation length"""
     climb_path: float = 1.0
     """[domain diagonals] the most path one climb may take"""
+    edge_margin: float = 1.0
+    """[rho] how far inside the domain's edge a run along it keeps: a ring radius, clear of the
+    edge, so that the straight run stays inside it"""
 
 
 VARIANTS = {
@@ -80,11 +83,6 @@ VARIANTS = {
     "aggressive": Settings(z_miss=2.0),
 }
 
-
-
-#: [rho] how far inside the domain's edge a run along it keeps: clear of the edge by a ring
-#: radius, so that the straight run stays inside it
-EDGE_MARGIN = 1.0
 
 FIND = {"max": ("max",), "min": ("min",), "both": ("max", "min")}
 
@@ -102,7 +100,7 @@ class ReconState:
     delta: float = math.inf
     """the least persistence sought, in the field's units"""
     tried: list[tuple[np.ndarray, str]] = field(default_factory=list)
-    """points (and kinds) from which a confirmation climb already left (each is not tried again)"""
+    """candidates (and kinds) confirmed from so far (`TRIES_PER_CANDIDATE` near one place at most)"""
     moves: list[dict] = field(default_factory=list)
     leads_run: list[np.ndarray] = field(default_factory=list)
     reason: str = "budget"
@@ -242,7 +240,7 @@ def _confirm_edge(st: ReconState, c: Candidate) -> None:
     ascent law runs on out of the box."""
     S, b = st.scout, st.box
     st.tried.append((c.xy, c.kind))
-    s0, margin, half = arc_of(b, c.xy), EDGE_MARGIN * S.rho, 0.5 * length_scale(st)
+    s0, margin, half = arc_of(b, c.xy), st.settings.edge_margin * S.rho, 0.5 * length_scale(st)
     ends = [inside_at(b, s0 - half, margin), inside_at(b, s0 + half, margin)]
     if _distance(S, ends[1]) < _distance(S, ends[0]):
         ends.reverse()  # start from the nearer end
