@@ -164,16 +164,15 @@ def reconnoitre(field, *, start, domain=None, budget: float | None = None, varia
     _begin(st)
     while not S.done:
         read_map(st)
-        if st.posterior is None:
-            if not S.done:
-                st.reason, st.message = "flat", "the readings do not vary: no slope to follow, no extremum to find"
+        if st.posterior is None:  # (the robot has not moved since the loop's test: it still can)
+            st.reason, st.message = "flat", "the readings do not vary: no slope to follow, no extremum to find"
             break
         cands = candidates(st)
         open_leads = leads(st)
         if not cands and not open_leads:
             st.reason = "complete"
             st.message = (f"no undiscovered extremum of persistence {cfg.min_persistence:.0%} of the range read "
-                          f"remains: no peak of the map's {cfg.z_miss:g}-sigma bounds is left unexplained")
+                          f"remains: the map's {cfg.z_miss:g}-sigma bounds leave no room for one")
             break
         target = max(cands + open_leads, key=lambda c: c.persistence / (_cost(S, c.xy) + S.rho))
         if any(target is c for c in cands):
