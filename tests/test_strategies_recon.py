@@ -33,7 +33,7 @@ TWO = GaussianMixture([(-0.8, 0.3), (0.9, -0.4)], [0.35, 0.4], [1.0, 0.8], bound
 
 
 def _state(field, points, *, kinds=("max",)):
-    """A survey state whose map is the posterior of exact readings at ``points``."""
+    """A reconnaissance state whose map is the posterior of exact readings at ``points``."""
     box, robot, S = new_scout(field, start=(0.0, 0.0, 0.0), domain=BOX, budget=None, diagonals=10.0, vehicle=None,
                               sensor=None, seed=0, rho=None, estimator=None)  # fmt: skip
     st = ReconState(S, VARIANTS["conservative"], box, kinds=kinds)

@@ -86,11 +86,16 @@ def _on_rim(g: GridMap, j: int, i: int) -> bool:
     return not (0 < i < len(g.x) - 1 and 0 < j < len(g.y) - 1)
 
 
+def reach(st: ReconState) -> float:
+    """How near a claim (or a tried candidate, or a lead already run through) a place must lie to
+    count as that one: `Settings.explained_within` correlation lengths, at least 4 rho."""
+    return max(st.settings.explained_within * length_scale(st), 4.0 * st.scout.rho)
+
+
 def explained(st: ReconState, xy, kind: str) -> bool:
     """Is ``xy`` within reach of a claimed extremum of its kind, or of `TRIES_PER_CANDIDATE`
     candidates already confirmed from (a second try comes later, with more readings)?"""
-    S, cfg = st.scout, st.settings
-    r = max(cfg.explained_within * length_scale(st), 4.0 * S.rho)
+    S, r = st.scout, reach(st)
     if any(math.hypot(*(f.xy - xy)) < r for f in S.known(kind)):
         return True
     return sum(math.hypot(*(t - xy)) < r for t, k in st.tried if k == kind) >= TRIES_PER_CANDIDATE
@@ -141,8 +146,7 @@ def leads(st: ReconState) -> list[Candidate]:
     persistence sought, that no claim explains and that have not been run through
     `RUNS_PER_LEAD` times."""
     g, cfg = st.posterior, st.settings
-    ell = length_scale(st)
-    r = max(cfg.explained_within * ell, 4.0 * st.scout.rho)
+    ell, r = length_scale(st), reach(st)
     out = []
     for kind in st.kinds:
         W = room(g, cfg.z_miss, kind, [f * ell for f in LEAD_RADII])
