@@ -1,13 +1,13 @@
 #!/usr/bin/env python
 """Workload W1 against its C references, measured in the same run, printed as ratios.
 
-    python benchmarks/w1.py [--agents 10000] [--steps 1000] [--repeats 3] [--ref-dir ../shared/bench]
+    python benchmarks/w1.py [--agents 10000] [--steps 1000] [--repeats 3] [--ref-dir benchmarks]
 
 Builds and runs ``w1_ref.c`` (scalar C, -O3) and ``w1_simd.c`` (vectorised C, -O3 -ffast-math)
-with the flags of ``run_ref.sh``, then ``fieldscout bench w1`` with 1 and 2 threads, each
+with the flags of ``w1_ref.sh`` (all three beside this file), then ``fieldscout bench w1`` with 1 and 2 threads, each
 ``--repeats`` times, interleaved; reports the best rate of each (the machine's noise only ever
 slows a run down) and checks our final states against the scalar C reference.
-Targets (DESIGN.md / the batch-engine issue): one thread >= 0.5x the vectorised C;
+Targets (docs/design.md, "Workloads"): one thread >= 0.5x the vectorised C;
 two threads >= 1.7x one thread.
 """
 
@@ -16,6 +16,7 @@ from __future__ import annotations
 import argparse
 import json
 import os
+import shutil
 import subprocess
 import sys
 import tempfile
@@ -43,10 +44,13 @@ def main() -> int:
     ap.add_argument("--agents", type=int, default=10_000)
     ap.add_argument("--steps", type=int, default=1000)
     ap.add_argument("--repeats", type=int, default=3)
-    ap.add_argument("--ref-dir", type=Path, default=HERE.parents[1] / "shared" / "bench")
+    ap.add_argument("--ref-dir", type=Path, default=HERE)
     a = ap.parse_args()
     if not (a.ref_dir / "w1_ref.c").exists():
         print(f"C references not found in {a.ref_dir} (use --ref-dir)", file=sys.stderr)
+        return 2
+    if shutil.which("gcc") is None:
+        print("gcc not found: the C references cannot be built", file=sys.stderr)
         return 2
     tmp = Path(tempfile.mkdtemp())
     ref, simd = tmp / "ref", tmp / "simd"

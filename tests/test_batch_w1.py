@@ -1,4 +1,4 @@
-"""Workload W1 equals its C reference (DESIGN.md: final states to 1e-6)."""
+"""Workload W1 equals its C reference (docs/design.md, "Workloads": final states to 1e-6)."""
 
 from __future__ import annotations
 
@@ -12,7 +12,7 @@ import pytest
 from fieldscout.bench import run_w1, w1_starts
 
 DATA = Path(__file__).parent / "data" / "w1_ref_256x1000.txt"
-REF_C = Path(__file__).resolve().parents[2] / "shared" / "bench" / "w1_ref.c"
+REF_C = Path(__file__).resolve().parents[1] / "benchmarks" / "w1_ref.c"
 
 
 def test_w1_final_states_equal_the_c_reference(tmp_path):
@@ -26,7 +26,7 @@ def test_w1_final_states_equal_the_c_reference(tmp_path):
     assert info["reasons"] == {"duration": 256}
 
 
-@pytest.mark.skipif(not (REF_C.exists() and shutil.which("gcc")), reason="C reference source or gcc not available")
+@pytest.mark.skipif(shutil.which("gcc") is None, reason="gcc not available")
 def test_w1_against_a_fresh_build_of_the_c_reference(tmp_path):
     exe = tmp_path / "w1_ref"
     subprocess.run(["gcc", "-O2", "-o", str(exe), str(REF_C), "-lm"], check=True)

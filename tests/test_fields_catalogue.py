@@ -50,7 +50,7 @@ def test_unknown_name_suggests_close_spelling():
 
 
 def test_hills_is_w1_mixture():
-    # constants copied from bench/w1_ref.c
+    # constants copied from benchmarks/w1_ref.c
     CX = [0.0, 2.5, -2.0, 1.0, -1.5, 3.0, -3.0, 0.5]
     CY = [0.0, 1.0, 1.5, -2.5, -1.0, -2.0, -2.5, 3.0]
     SW = [1.0, 0.8, 0.9, 0.7, 0.6, 1.1, 0.8, 0.9]

@@ -1,4 +1,4 @@
-"""The paper's results on the discrete engine (`simulate`, DESIGN.md's sampled loop) at 1 kHz,
+"""The paper's results on the discrete engine (`simulate`, docs/design.md's sampled loop) at 1 kHz,
 and its agreement with the continuous reference.
 
 With the backward difference, a circle traversed at constant turn rate reads a constant value,

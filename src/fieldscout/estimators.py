@@ -3,7 +3,7 @@
 The rate forms of both laws need ``Y'``; the robot has only samples of ``Y``. Two filters:
 
 - `BackwardDifference`: ``(Y_k - Y_{k-1}) / (t_k - t_{k-1})``, 0 on the first sample
-  (DESIGN.md's definition, the one ``w1_ref.c`` uses).
+  (docs/design.md's definition, the one ``benchmarks/w1_ref.c`` uses).
 - `LeastSquaresSlope(window=n)`: the slope of the least-squares line through the last ``n``
   samples; with independent noise of deviation ``s`` its error deviation is
   ``s * sqrt(12 / (n (n^2 - 1))) / dt`` instead of ``s * sqrt(2) / dt``, at the price of a lag of

@@ -17,7 +17,7 @@ from .errors import ConfigurationError
 
 __all__ = ["Unicycle", "arc_step", "turn_rate_for_heading"]
 
-#: Below this ``|omega dt|`` the arc is replaced by its chord (w1_ref.c uses the same threshold).
+#: Below this ``|omega dt|`` the arc is replaced by its chord (benchmarks/w1_ref.c uses the same threshold).
 STRAIGHT_EPS = 1e-9
 
 

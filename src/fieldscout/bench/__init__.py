@@ -3,7 +3,7 @@
 Modules
 -------
 ``w1``
-    workload W1 (DESIGN.md, "Performance workloads"): `run_w1`, `w1_starts`, `w1_mission`.
+    workload W1 (docs/design.md, "Workloads"): `run_w1`, `w1_starts`, `w1_mission`.
 ``setups``
     the catalogue fields the reconnaissance table runs on (`Setup`, `SETUPS`).
 ``tasks``, ``ascent``

@@ -1,8 +1,8 @@
-"""Performance workloads (DESIGN.md, "Performance workloads").
+"""Performance workloads (docs/design.md, "Workloads").
 
 W1: the 8-bump mixture ``hills``, N unicycles started on a ring of radius 1.2 heading along
 it, the isoline law (rate form, ``fd = 0.5``, ``K1 = K2 = 2``, ``v = 1``), backward-difference
-``Y'``, exact arcs, ``dt = 0.02``. ``../shared/bench/w1_ref.c`` is its exact definition.
+``Y'``, exact arcs, ``dt = 0.02``. ``benchmarks/w1_ref.c`` is its exact definition.
 """
 
 from __future__ import annotations
@@ -34,7 +34,7 @@ def run_w1(agents: int = 10_000, steps: int = 1000, threads: int = 1, *, final_s
     """Run W1 and time it after compilation; returns ``agent_steps_per_s`` and friends.
 
     ``final_states``: a path to write each robot's final ``x y theta`` to, one robot a line
-    (as ``w1_ref.c`` does).
+    (as ``benchmarks/w1_ref.c`` does).
     """
     from ..fields import load
     from ..sensor import PointSensor

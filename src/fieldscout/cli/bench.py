@@ -1,4 +1,4 @@
-"""``fieldscout bench``: the performance workloads (DESIGN.md), measured after compilation."""
+"""``fieldscout bench``: the performance workloads (docs/design.md), measured after compilation."""
 
 from __future__ import annotations
 
@@ -27,7 +27,7 @@ def w1(
     ] = None,
     as_json: Annotated[bool, typer.Option("--json", help="Print one JSON object instead of text.")] = False,
 ) -> None:
-    """Workload W1: N robots following the isoline 0.5 of `hills` (the exact definition is w1_ref.c).
+    """Workload W1: N robots following the isoline 0.5 of `hills` (the exact definition is benchmarks/w1_ref.c).
 
     Prints `agent_steps_per_s <number>`, measured after compilation (compile or cache-load time is
     reported separately).

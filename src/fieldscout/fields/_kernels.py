@@ -33,7 +33,7 @@ class BlockKernel:
     def exp_stage(self):
         """For fields ``sum_i a_i exp(q_i(p))`` with quadratic ``q_i``: ``(kind, cx, cy, p0, p1,
         p2, amp)`` (kind 1: ``q = |p - c|^2 p0``, ``p0 = -1 / (2 w^2)``, a product rather than
-        w1_ref.c's quotient: a vector division costs more than the whole exponential; kind 2:
+        benchmarks/w1_ref.c's quotient: a vector division costs more than the whole exponential; kind 2:
         ``q = -(p0 dx^2 + 2 p1 dx dy + p2 dy^2) / 2``), so that the batch kernel evaluates the
         field in its own loops (`gauss_values`); None otherwise."""
         return None

@@ -66,7 +66,7 @@ class _Entry:
 
 # --- builders -------------------------------------------------------------------------------
 
-# Workload W1's mixture, exactly as in bench/w1_ref.c: f = sum AM exp(-d^2 / (2 SW^2)).
+# Workload W1's mixture, exactly as in benchmarks/w1_ref.c: f = sum AM exp(-d^2 / (2 SW^2)).
 HILLS_CENTERS = ((0.0, 0.0), (2.5, 1.0), (-2.0, 1.5), (1.0, -2.5),
                  (-1.5, -1.0), (3.0, -2.0), (-3.0, -2.5), (0.5, 3.0))
 HILLS_WIDTHS = (1.0, 0.8, 0.9, 0.7, 0.6, 1.1, 0.8, 0.9)
@@ -179,7 +179,7 @@ _ROOT3 = float(np.sqrt(3.0))
 _CATALOGUE: dict[str, _Entry] = {
     "hills": _Entry(
         _hills,
-        "8-bump isotropic Gaussian mixture of workload W1 (bench/w1_ref.c)",
+        "8-bump isotropic Gaussian mixture of workload W1 (benchmarks/w1_ref.c)",
         critical_points=_HILLS_CRITICAL,
         notes="critical points located numerically (Newton, |grad f| < 1e-13); note the "
         "shallow min/saddle pair near (2.3, -0.68), 3e-5 apart in value",

@@ -1,6 +1,6 @@
 """The curvilinear frame of the paper (eqs. 3-14): ``M, alpha, kappa_f, kappa_g``.
 
-Conventions (DESIGN.md): ``grad f = M (sin alpha, -cos alpha)``, so the isoline tangent
+Conventions (docs/design.md): ``grad f = M (sin alpha, -cos alpha)``, so the isoline tangent
 ``(cos alpha, sin alpha)`` has higher values on its right; ``phi = theta - alpha``.
 """
 

@@ -2,7 +2,7 @@
 
 ``h(z) = sum_k c_k z^k + sum_i q_i log(z - z_i)``, ``z = x + i y``; the field is ``f = Re h`` and
 its harmonic conjugate ``g = Im h``. Cauchy-Riemann gives ``grad g = (-f_y, f_x)``, the
-convention of DESIGN.md, and every derivative comes from the complex ones:
+convention of docs/design.md, and every derivative comes from the complex ones:
 ``h' = f_x - i f_y`` and ``h'' = f_xx - i f_xy`` (with ``f_yy = -f_xx``).
 """
 

@@ -1,7 +1,7 @@
 """The compiled runtime of a mission: one robot, one control period at a time.
 
-`robot_step` is the whole meaning of the language at run time (DESIGN.md, "Time and
-sampling"): it takes this period's sample, updates the derivative filter and the interrupt
+`robot_step` is the whole meaning of the language at run time (docs/design.md, "Time
+and sampling"): it takes this period's sample, updates the derivative filter and the interrupt
 monitors, ends whatever frames' interrupts or timers fired (outermost first), starts what comes
 next, and returns the running atom's command. The `Executive` calls it for one robot; the batch
 engine calls it for each of N robots inside compiled loops. Both pass the same tables

@@ -3,7 +3,7 @@
 ```python
 from fieldscout import scenario
 
-sc = scenario.load("examples/hills_ring.toml")   # ScenarioError names the key and its line
+sc = scenario.load("examples/hills_peaks.toml")   # ScenarioError names the key and its line
 result = sc.run()                                 # a Trajectory (one robot) or a BatchResult
 ```
 

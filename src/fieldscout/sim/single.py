@@ -1,4 +1,4 @@
-"""`simulate`: one robot, any field, any mission, in the discrete time of DESIGN.md.
+"""`simulate`: one robot, any field, any mission, in the discrete time of docs/design.md.
 
 Each control period: the sensor reads the field at the pose; the `Executive` turns the reading
 into a command; the unicycle holds the resulting turn rate for one period along the exact arc.

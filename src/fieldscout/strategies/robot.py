@@ -6,7 +6,7 @@
   two primitives run exactly as everywhere else);
 - ``drive(controller, ...)``: a controller of our own (the baselines: extremum seeking,
   run-and-tumble, sliding mode, the raster's turn schedule) in the same discrete time as
-  `simulate` (DESIGN.md): each period the sensor reads the field at the pose, the controller
+  `simulate` (docs/design.md): each period the sensor reads the field at the pose, the controller
   turns the reading into a turn rate, the vehicle holds it (clipped to its limit) along the
   exact arc.
 

@@ -2,7 +2,7 @@
 
 Angle conventions. The paper measures ``phi`` in ``[0, 2 pi)``: the ascent manifold is
 ``phi = 3 pi/2`` (eq. 17), descent ``phi = pi/2`` (eq. 16). fieldscout wraps ``phi`` to
-``(-pi, pi]`` (DESIGN.md), where the ascent manifold is ``-pi/2``. Conversions here use
+``(-pi, pi]`` (docs/design.md), where the ascent manifold is ``-pi/2``. Conversions here use
 ``phi_paper = phi mod 2 pi``. Theorem 3 admits starts with ``phi_paper not in (3 pi/2, 2 pi)``,
 i.e. ``phi not in (-pi/2, 0)`` in fieldscout's convention.
 

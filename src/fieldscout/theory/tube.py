@@ -1,6 +1,6 @@
 """Isoline following, eq. (20): Theorem 2 (the tube) and the matrix P of its proof.
 
-Notation is the paper's (and DESIGN.md's): ``x1 = (Y - fd)/v``, ``x2 = phi``; with the law (20)
+Notation is the paper's (and docs/design.md's): ``x1 = (Y - fd)/v``, ``x2 = phi``; with the law (20)
 the error system is
 
     x1' = -M sin x2

@@ -24,7 +24,7 @@ def _check(traj):
 def paper_phi(phi) -> np.ndarray:
     """The paper's ``phi`` in ``[0, 2 pi)`` from fieldscout's ``(-pi, pi]``: ``phi mod 2 pi``.
 
-    fieldscout (DESIGN.md) wraps ``phi = theta - alpha`` to ``(-pi, pi]``; the paper measures it in
+    fieldscout (docs/design.md) wraps ``phi = theta - alpha`` to ``(-pi, pi]``; the paper measures it in
     ``[0, 2 pi)``. Non-negative angles are unchanged, negative ones gain ``2 pi``: our ascent
     manifold ``-pi/2`` is the paper's ``3 pi/2``, the terminal orbit of Corollary 3 (``phi = pi``)
     is ``pi`` in both. This is `fieldscout.theory.to_paper_angle`.
