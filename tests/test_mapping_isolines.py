@@ -99,3 +99,14 @@ def test_true_contours_lie_on_the_level():
     p = comps[0][0]
     assert np.max(np.abs(F.value(p) - 0.5)) < 1e-10
     assert np.allclose(np.hypot(*p.T), radius_of(0.5), atol=1e-9)
+
+
+def test_geojson_is_strict_json_whatever_the_map_meta_holds(tmp_path):
+    """NaN, numpy values and objects in ``meta`` become null, numbers and text (JSON has no NaN)."""
+    m = build_map(synthetic(circle(radius_of(0.5), turns=1.02), level=0.5))
+    m.meta.update(noise=float("nan"), levels=np.array([0.5, np.inf]), count=np.int64(3), box=fs.Box(0, 1, 0, 2))
+    props = m.to_geojson()["properties"]
+    assert props["noise"] is None and props["levels"] == [0.5, None] and props["count"] == 3
+    assert isinstance(props["count"], int) and props["box"] == str(fs.Box(0, 1, 0, 2))
+    text = m.write_geojson(tmp_path / "map.geojson").read_text()
+    assert "NaN" not in text and json.loads(text)["properties"] == props

@@ -16,6 +16,7 @@ from pathlib import Path
 
 import numpy as np
 
+from .._jsonable import jsonable
 from ..errors import ConfigurationError
 
 __all__ = ["to_geojson", "write_gpkg", "write_html"]
@@ -81,10 +82,10 @@ def _to_wgs84(crs):
 
 def to_geojson(m, *, simplify: float = 0.0, paths: bool = True) -> dict:
     """The map as a GeoJSON ``FeatureCollection`` (see the module docstring)."""
-    from .map import _jsonable
-
     feats = _local_features(m, simplify, paths)
-    props = {"domain": list(m.domain.as_tuple()), **_jsonable(m.meta)}
+    for f in feats:  # a property may be NaN (an extremum's unknown spread), which JSON cannot hold
+        f["properties"] = jsonable(f["properties"], default=str)
+    props = {"domain": list(m.domain.as_tuple()), **jsonable(m.meta, default=str)}
     if m.crs is not None:
         fn = _to_wgs84(m.crs)
         for f in feats:

@@ -105,7 +105,7 @@ class Map:
         """Write `to_geojson` to ``path`` (through a temporary file); returns the path."""
         path = Path(path)
         tmp = path.with_name(path.name + ".part")
-        tmp.write_text(json.dumps(self.to_geojson(**kw)))
+        tmp.write_text(json.dumps(self.to_geojson(**kw), allow_nan=False))  # strict JSON (RFC 8259)
         tmp.replace(path)
         return path
 
@@ -124,17 +124,6 @@ class Map:
     def __repr__(self) -> str:
         return (f"Map({len(self.isolines)} isolines ({sum(i.closed for i in self.isolines)} closed), "
                 f"{len(self.maxima)} maxima, {len(self.minima)} minima, {len(self.samples)} samples)")  # fmt: skip
-
-
-def _jsonable(d: dict) -> dict:
-    out = {}
-    for k, v in d.items():
-        try:
-            json.dumps(v)
-            out[k] = v
-        except TypeError:
-            out[k] = str(v)
-    return out
 
 
 def _merge_climbs(acts):

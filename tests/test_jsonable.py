@@ -1,0 +1,35 @@
+"""`fieldscout._jsonable.jsonable`: the one conversion of results to plain JSON data."""
+
+from __future__ import annotations
+
+import json
+import math
+
+import numpy as np
+
+from fieldscout._jsonable import jsonable
+
+
+class Thing:
+    def __str__(self) -> str:
+        return "a thing"
+
+
+def test_numpy_values_tuples_and_keys_become_plain_json():
+    out = jsonable({1: (np.float64(0.5), np.int32(2)), "a": np.array([[1, 2], [3, 4]]), "b": np.bool_(True)})
+    assert out == {"1": [0.5, 2], "a": [[1, 2], [3, 4]], "b": True}
+    assert type(out["1"][1]) is int and type(out["b"]) is bool
+    json.dumps(out, allow_nan=False)
+
+
+def test_non_finite_numbers_become_null_at_any_depth():
+    out = jsonable({"x": [math.nan, {"y": np.float32("inf")}], "z": np.array([1.0, -np.inf])})
+    assert out == {"x": [None, {"y": None}], "z": [1.0, None]}
+
+
+def test_other_objects_are_kept_or_given_to_default():
+    t = Thing()
+    assert jsonable({"t": t})["t"] is t
+    assert jsonable({"t": [t]}, default=str) == {"t": ["a thing"]}
+    described = jsonable({"t": t}, default=lambda o: {"name": str(o), "nan": math.nan})
+    assert described == {"t": {"name": "a thing", "nan": None}}
