@@ -34,6 +34,12 @@ def apply_sensor_model(f, bias, noise_std, z, quantum):
     return y
 
 
+@nb.njit(cache=True, nogil=True)
+def _apply_sensor_model_many(f, bias, noise_std, z, quantum, out):
+    for i in range(f.size):
+        out[i] = apply_sensor_model(f[i], bias, noise_std, z[i], quantum)
+
+
 def _seed_sequence(seed) -> np.random.SeedSequence:
     if isinstance(seed, np.random.SeedSequence):
         return seed
@@ -122,6 +128,17 @@ class SensorStream:
         if dropped:
             return None
         return apply_sensor_model(float(f), s.bias, s.noise_std, z, s.quantum)
+
+    def read_many(self, f) -> tuple[np.ndarray, np.ndarray]:
+        """The next ``len(f)`` readings from the true values ``f``, as ``read`` gives them one by
+        one: ``(Y, received)``, ``Y`` NaN where no reading arrived (``received`` False)."""
+        f = np.ascontiguousarray(f, dtype=float).ravel()
+        s = self.sensor
+        z, u = self.draws(len(f))
+        Y = np.empty_like(f)
+        _apply_sensor_model_many(f, s.bias, s.noise_std, np.zeros_like(f) if z is None else z, s.quantum, Y)
+        received = np.ones(len(f), dtype=bool) if u is None else ~(u < s.dropout)
+        return np.where(received, Y, np.nan), received
 
     def draws(self, n: int) -> tuple[np.ndarray | None, np.ndarray | None]:
         """The next ``n`` samples' (normal, uniform) draws as arrays (for the batch engine)."""

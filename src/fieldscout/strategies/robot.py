@@ -254,15 +254,7 @@ class Robot:
         _integrate(pose, w, v, dt)
         with np.errstate(invalid="ignore"):
             f = np.asarray(self.field.value(pose[:, :2]), dtype=float)
-        z, u = self._sensor().stream().draws(n + 1)
-        s = self.sensor
-        Y = f + s.bias
-        if z is not None:
-            Y = Y + s.noise_std * z
-        if s.quantum > 0:
-            Y = s.quantum * np.floor(Y / s.quantum + 0.5)
-        got = np.ones(n + 1, dtype=bool) if u is None else ~(u < s.dropout)
-        Y = np.where(got, Y, np.nan)
+        Y, got = self._sensor().stream().read_many(f)
         with np.errstate(invalid="ignore", divide="ignore"):
             phi = heading_angle(self.field, pose[:, :2], pose[:, 2])
         t = np.arange(n + 1) * dt
