@@ -16,7 +16,8 @@ BOX = Box(-3, 3, -3, 3)
 def ring(r, centre=(0.0, 0.0), level=0.5, n=400, t1=1.0):
     a = -np.linspace(0, 2 * math.pi, n, endpoint=False)  # clockwise: higher values inside
     p = np.column_stack([centre[0] + r * np.cos(a), centre[1] + r * np.sin(a)])
-    return MappedIsoline(p, level, level, 0.0, True, 0.0, t1, values=np.full(n, level))
+    return MappedIsoline(p, level=level, level_read=level, level_std=0.0, closed=True, t0=0.0, t1=t1,
+                         values=np.full(n, level))
 
 
 def peak(x, y, value=1.0, t=1.0):
@@ -87,7 +88,8 @@ def test_an_empty_disc_is_unresolved_and_information_grows_with_the_map():
 
 def test_open_isolines_cut_the_domain():
     y = np.linspace(-3.0, 3.0, 200)
-    cut = MappedIsoline(np.column_stack([np.zeros_like(y), y]), 0.0, 0.0, 0.0, False, 0.0, 1.0, values=np.zeros(200))
+    cut = MappedIsoline(np.column_stack([np.zeros_like(y), y]), level=0.0, level_read=0.0, level_std=0.0,
+                        closed=False, t0=0.0, t1=1.0, values=np.zeros(200))
     top = build_topology([cut], [], BOX, observed_range=1.0)
     assert len(top.cells) == 2
     assert sorted(c.area for c in top.cells) == pytest.approx([18.0, 18.0], rel=1e-6)

@@ -8,6 +8,7 @@ lateral dynamics near its isoline (`gains_iso`, the module doc of `scout.py`).""
 from __future__ import annotations
 
 import math
+from dataclasses import replace
 
 import numpy as np
 
@@ -105,8 +106,7 @@ class LevelMoves:
         iso = isoline_from_activation(part, acts[-1], close_tol=tol) if acts else None
         if iso is not None:
             t0 = self.r.t - part.duration
-            iso = MappedIsoline(iso.points, iso.level, iso.level_read, iso.level_std, iso.closed, iso.t0 + t0,
-                                iso.t1 + t0, 0, iso.samples, iso.acquired_at, iso.laps, note, iso.values)  # fmt: skip
+            iso = replace(iso, t0=iso.t0 + t0, t1=iso.t1 + t0, run=0, label=note)  # times on the run's clock
             self.isolines.append(iso)
         x, y, _ = part.final
         if not self.r.domain.contains_xy(x, y):
