@@ -89,3 +89,17 @@ def test_swath_coverage_of_lanes():
     assert swath_coverage(P, box, swath=0.5) == pytest.approx(0.5, abs=0.04)  # (+ the joins at the edges)
     assert swath_coverage(P[: len(P) // 2], box, swath=1.0) == pytest.approx(0.5, abs=0.03)
     assert math.isclose(swath_coverage(np.zeros((0, 2)), box, 1.0), 0.0)
+
+
+def test_swath_coverage_is_the_area_of_the_band_inside_the_box():
+    box = Box(0, 10, 0, 10)
+    disc = math.pi * 0.5**2
+    # a segment: a 6 x 1 rectangle and two half discs
+    assert swath_coverage([(2, 5), (8, 5)], box, 1.0) == pytest.approx((6 + disc) / 100, rel=2e-4)
+    assert swath_coverage([(5, 5)], box, 1.0) == pytest.approx(disc / 100, rel=2e-4)
+    # a NaN row breaks the path: two dots, not a segment
+    assert swath_coverage([(2, 5), (np.nan, np.nan), (8, 5)], box, 1.0) == pytest.approx(2 * disc / 100, rel=2e-4)
+    # only the part inside the box counts: a lane along the edge covers half its band
+    assert swath_coverage([(0, 0), (10, 0)], box, 1.0) == pytest.approx(0.5 * 10 / 100, rel=1e-9)
+    # overlaps count once
+    assert swath_coverage([(2, 5), (8, 5), (2, 5)], box, 1.0) == pytest.approx((6 + disc) / 100, rel=2e-4)

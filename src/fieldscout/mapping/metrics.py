@@ -12,7 +12,7 @@
 - `match`: distance from each true point to the nearest found one.
 - `swath_coverage`: fraction of the box within ``swath / 2`` of the path (the *sensor swath*:
   a point sensor sees nothing beside its track, so the swath is a modelling choice — we use the
-  raster spacing), measured on a grid.
+  raster spacing), the area of the path's buffer (shapely) inside the box.
 """
 
 from __future__ import annotations
@@ -184,17 +184,47 @@ def match(true_pts, found_pts) -> np.ndarray:
     return d.min(axis=1)
 
 
-def swath_coverage(points, box, swath: float, n: int = 400) -> float:
-    """Fraction of ``box`` within ``swath / 2`` of the path through ``points`` (grid of n x n)."""
-    from scipy.spatial import cKDTree
+def swath_coverage(points, box, swath: float) -> float:
+    """Fraction of the area of ``box`` within ``swath / 2`` of the path through ``points``.
+
+    Parameters
+    ----------
+    points
+        ``(n, 2)`` positions along the path, in order; a row with NaN breaks the path there.
+    box
+        The region, a `fieldscout.fields.Box` or ``(xmin, xmax, ymin, ymax)``.
+    swath
+        The width of the band the sensor is taken to see around its track.
+
+    Returns
+    -------
+    float
+        The area of the band inside ``box`` over the area of ``box`` (shapely's buffer of the
+        path, its round caps and joins drawn with 256 segments a circle).
+
+    Examples
+    --------
+    >>> from fieldscout.mapping import swath_coverage
+    >>> round(swath_coverage([(2.0, 5.0), (8.0, 5.0)], (0, 10, 0, 10), swath=1.0), 4)  # (6 + pi/4) / 100
+    0.0679
+    """
+    from shapely import box as shapely_box
+    from shapely.geometry import MultiLineString, MultiPoint
 
     box = Box.of(box)
-    p = np.asarray(points, dtype=float)
-    if len(p) == 0:
+    p = np.asarray(points, dtype=float).reshape(-1, 2)
+    finite = np.isfinite(p).all(axis=1)
+    # the runs of consecutive finite rows: each is one piece of the path
+    edges = np.flatnonzero(np.diff(np.r_[0, finite.astype(np.int8), 0]))
+    pieces = [p[a:b] for a, b in zip(edges[::2], edges[1::2], strict=True)]
+    lines = [q for q in pieces if len(q) > 1]
+    dots = [q[0] for q in pieces if len(q) == 1]
+    if not lines and not dots:
         return 0.0
-    p = _densify(p, False, swath / 4.0) if len(p) > 1 else p
-    xs = np.linspace(box.xmin, box.xmax, n)
-    ys = np.linspace(box.ymin, box.ymax, n)
-    Q = np.stack(np.meshgrid(xs, ys), -1).reshape(-1, 2)
-    d = cKDTree(p).query(Q, distance_upper_bound=swath / 2.0)[0]
-    return float(np.mean(np.isfinite(d)))
+    r = 0.5 * float(swath)
+    band = MultiLineString(lines).buffer(r, quad_segs=64) if lines else None
+    if dots:
+        spots = MultiPoint(dots).buffer(r, quad_segs=64)
+        band = spots if band is None else band.union(spots)
+    region = shapely_box(box.xmin, box.ymin, box.xmax, box.ymax)
+    return float(band.intersection(region).area / region.area)
