@@ -1,22 +1,30 @@
 #!/usr/bin/env python
 """A sweep on 2 Dask worker processes against one `simulate_batch` on the same robots, same run.
 
-    python benchmarks/sweep.py [--points 20] [--robots 1000] [--steps 1000] [--workers 2]
-    python benchmarks/sweep.py --points 200        # the issue's full size (a few minutes)
+    python benchmarks/sweep.py [--points 20] [--robots 1000] [--steps 1000] [--workers 2] [--rounds 2]
+    python benchmarks/sweep.py --points 200 --rounds 4 --markdown benchmarks/results/sweep.md
 
 The sweep: the isoline law on `hills` (8 Gaussian bumps, as W1), ``--robots`` robots on a ring
 of radius 1.2 per point, one point per value of K1 (1.5 .. 2.5), ``--steps`` periods, one task
-per point. References, each run here: one `simulate_batch` call over all the sweep's robots
-(K1 per robot) with 1 thread (one process) and with ``--workers`` threads. The sweep runs on a
-LocalCluster started and warmed before the clock starts (its start-up is printed apart).
-Prints agent-steps per second, the ratios (targets: >= 0.9x the threaded batch, >= 1.7x one
-process), each worker's peak resident memory, and checks the sweep's final states equal the
-batch's bit for bit.
+per point. References: one `simulate_batch` call over the same robots (K1 per robot) with
+``--workers`` threads, and with 1 thread (one process).
+
+On a shared machine the load changes from minute to minute, so the three are interleaved: the
+points are cut into ``--rounds`` consecutive slices, and each round runs its slice as a sweep,
+as a threaded batch and as a one-thread batch, in an order that rotates from round to round.
+The totals add up the rounds (the whole sweep's work, each robot once per method); each round's
+ratios are printed too. Besides wall time it counts CPU seconds (the workers' and this
+process's): the sweep's CPU per agent-step against the batch's is Dask's overhead whatever the
+machine's load. The LocalCluster has the settings `fieldscout.sweep` gives the one it starts
+(``--dask-defaults``: Dask's own, to see what they cost); it is started and warmed before the
+clock starts (its start-up is printed apart). Prints each worker's peak resident memory and
+checks the sweep's final states equal the batch's bit for bit.
 """
 
 from __future__ import annotations
 
 import argparse
+import os
 import resource
 import sys
 import tempfile
@@ -30,8 +38,7 @@ import fieldscout as fs
 MISSION = "let K1 = 2\nfollow(level=0.5, K1=K1, K2=2)"
 
 
-def sweep_text(points: int, robots: int, steps: int) -> str:
-    k1 = np.linspace(1.5, 2.5, points).round(6).tolist()
+def sweep_text(k1: list[float], robots: int, steps: int) -> str:
     return f'''title = "benchmark"
 [field]
 name = "hills"
@@ -55,14 +62,26 @@ def batch(sw, threads: int):
     n = sc.n_robots
     starts = np.concatenate([sc.starts] * len(sw.points))
     k1 = np.repeat([p["K1"] for p in sw.points], n)
-    t0 = time.perf_counter()
-    res = fs.simulate_batch(sc.field, sc.program.plan, starts=starts, params={"K1": k1}, sensor=sc.sensor,
-                            duration=sc.spec.run.duration, domain=sc.domain, threads=threads)  # fmt: skip
-    return res, time.perf_counter() - t0
+    return fs.simulate_batch(sc.field, sc.program.plan, starts=starts, params={"K1": k1}, sensor=sc.sensor,
+                             duration=sc.spec.run.duration, domain=sc.domain, threads=threads)  # fmt: skip
 
 
 def peak_rss_mib() -> float:
     return resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024
+
+
+def _measure(run, client=None):
+    """Wall seconds and CPU seconds (this process, plus every worker's when ``client``)."""
+    cpu0 = time.process_time() + (sum(client.run(time.process_time).values()) if client else 0.0)
+    t0 = time.perf_counter()
+    value = run()
+    wall = time.perf_counter() - t0
+    cpu1 = time.process_time() + (sum(client.run(time.process_time).values()) if client else 0.0)
+    return value, wall, cpu1 - cpu0
+
+
+def _load() -> str:
+    return " ".join(f"{x:.2f}" for x in os.getloadavg())
 
 
 def main() -> int:
@@ -71,49 +90,97 @@ def main() -> int:
     ap.add_argument("--robots", type=int, default=1000)
     ap.add_argument("--steps", type=int, default=1000)
     ap.add_argument("--workers", type=int, default=2)
+    ap.add_argument("--rounds", type=int, default=2, help="interleaved rounds (slices of the points)")
+    ap.add_argument("--markdown", type=Path, help="also write the results to this Markdown file")
+    ap.add_argument("--dask-defaults", action="store_true",
+                    help="run the cluster with Dask's default settings, not fieldscout.sweep's")  # fmt: skip
     a = ap.parse_args()
+    if not 1 <= a.rounds <= a.points:
+        ap.error("--rounds is between 1 and --points")
+    import dask
     from distributed import Client, LocalCluster
 
+    from fieldscout.sweeps.runner import LOCAL_CLUSTER_CONFIG
+
+    lines: list[str] = []
+
+    def say(s: str = "") -> None:
+        print(s, flush=True)
+        lines.append(s)
+
+    k1 = np.linspace(1.5, 2.5, a.points).round(6).tolist()
+    slices = np.array_split(np.arange(a.points), a.rounds)
+    agent_steps = a.points * a.robots * a.steps
+    say(f"sweep: {a.points} points x {a.robots} robots x {a.steps} steps = {agent_steps:,} agent-steps, "
+        f"{a.workers} workers, {a.rounds} interleaved rounds, "
+        f"{'Dask defaults' if a.dask_defaults else 'the Dask settings of fieldscout.sweep'}")  # fmt: skip
+    say(f"command: python benchmarks/sweep.py {' '.join(sys.argv[1:])}")
+    say(f"load average (1, 5, 15 min) at the start: {_load()}")
+    names = ("sweep", f"batch{a.workers}", "batch1")
+    wall = dict.fromkeys(names, 0.0)
+    cpu = dict.fromkeys(names, 0.0)
+    same = True
     with tempfile.TemporaryDirectory() as tmp:
         tmp = Path(tmp)
-        (tmp / "bench.toml").write_text(sweep_text(a.points, a.robots, a.steps))
-        sw = fs.sweeps.load(tmp / "bench.toml")
-        agent_steps = a.points * a.robots * a.steps
-        print(f"sweep: {a.points} points x {a.robots} robots x {a.steps} steps = {agent_steps:,} agent-steps")
-        small = fs.sweeps.loads(sweep_text(2, 4, 10), base=tmp)
+        small = fs.sweeps.loads(sweep_text([1.5, 2.5], 4, 10), base=tmp)
         batch(small, 1)  # compile / load the engine in this process
         t0 = time.perf_counter()
-        with LocalCluster(n_workers=a.workers, threads_per_worker=1, processes=True, dashboard_address=None) as lc, \
+        with dask.config.set({} if a.dask_defaults else LOCAL_CLUSTER_CONFIG), \
+                LocalCluster(n_workers=a.workers, threads_per_worker=1, processes=True, dashboard_address=None) as lc, \
                 Client(lc) as client:  # fmt: skip
             fs.sweep(small, out=tmp / "warm", client=client)  # workers import fieldscout and warm up
-            start_up = time.perf_counter() - t0
-            t0 = time.perf_counter()
-            report = fs.sweep(sw, out=tmp / "out", client=client)
-            t_sweep = time.perf_counter() - t0
+            say(f"cluster start-up and warm-up (not timed below): {time.perf_counter() - t0:.1f} s")
+            say()
+            say("| round | points | order | sweep s | batch 2 threads s | batch 1 thread s | vs threaded | "
+                "vs one process | load (1 min) |")  # fmt: skip
+            say("|---:|---:|---|---:|---:|---:|---:|---:|---:|")
+            for r, idx in enumerate(slices):
+                sw = fs.sweeps.loads(sweep_text([k1[i] for i in idx], a.robots, a.steps), base=tmp)
+                runs = {
+                    "sweep": lambda sw=sw, r=r: fs.sweep(sw, out=tmp / f"out{r}", client=client),
+                    names[1]: lambda sw=sw: batch(sw, a.workers),
+                    "batch1": lambda sw=sw: batch(sw, 1),
+                }
+                order = names[r % 3:] + names[:r % 3]
+                got, w = {}, {}
+                load = os.getloadavg()[0]
+                for name in order:
+                    got[name], w[name], c = _measure(runs[name], client if name == "sweep" else None)
+                    wall[name] += w[name]
+                    cpu[name] += c
+                if not got["sweep"].complete:
+                    print(f"the sweep did not complete: {got['sweep'].failed}", file=sys.stderr)
+                    return 1
+                robots = fs.load_sweep(tmp / f"out{r}").robots
+                same &= np.array_equal(robots[["x", "y", "theta"]].to_numpy(), got["batch1"].final)
+                same &= np.array_equal(got["batch1"].final, got[names[1]].final)
+                say(f"| {r + 1} | {len(idx)} | {', '.join(order)} | {w['sweep']:.2f} | {w[names[1]]:.2f} | "
+                    f"{w['batch1']:.2f} | {w[names[1]] / w['sweep']:.2f}x | {w['batch1'] / w['sweep']:.2f}x | "
+                    f"{load:.2f} |")  # fmt: skip
             rss = client.run(peak_rss_mib)
-        if not report.complete:
-            print(f"the sweep did not complete: {report.failed}", file=sys.stderr)
-            return 1
-        res2, t_b2 = batch(sw, a.workers)
-        res1, t_b1 = batch(sw, 1)
-        data = fs.load_sweep(tmp / "out")
-        robots = data.robots
-        in_tasks = sum(t["seconds"] for t in data.info["tasks"].values())
-        same = np.array_equal(robots[["x", "y", "theta"]].to_numpy(), res1.final) and np.array_equal(
-            res1.final, res2.final
-        )
-    rate = {k: agent_steps / t for k, t in (("sweep", t_sweep), ("batch2", t_b2), ("batch1", t_b1))}
-    print(f"cluster start-up and warm-up (not timed below): {start_up:.1f} s")
-    print(f"sweep on {a.workers} worker processes: {t_sweep:7.2f} s  {rate['sweep']:12,.0f} agent-steps/s")
-    print(f"simulate_batch, {a.workers} threads:      {t_b2:7.2f} s  {rate['batch2']:12,.0f} agent-steps/s")
-    print(f"simulate_batch, 1 thread:         {t_b1:7.2f} s  {rate['batch1']:12,.0f} agent-steps/s")
-    print(f"  of which inside tasks (summed over workers): {in_tasks:.2f} s; first result after "
-          f"{t_sweep - report.compute_seconds:.2f} s (loading, warm-up, submission)")
-    print(f"sweep / threaded batch: {rate['sweep'] / rate['batch2']:.2f}x (target >= 0.9)")
-    print(f"sweep / one process:    {rate['sweep'] / rate['batch1']:.2f}x (target >= 1.7)")
+    say()
+    say(f"load average at the end: {_load()}")
+    say()
+    say("| | seconds | agent-steps/s | CPU s | CPU s per 10^6 agent-steps |")
+    say("|---|---:|---:|---:|---:|")
+    for name, label in zip(names, (f"sweep, {a.workers} worker processes", f"simulate_batch, {a.workers} threads",
+                                   "simulate_batch, 1 thread"), strict=True):  # fmt: skip
+        say(f"| {label} | {wall[name]:.2f} | {agent_steps / wall[name]:,.0f} | {cpu[name]:.2f} | "
+            f"{cpu[name] / agent_steps * 1e6:.3f} |")  # fmt: skip
+    say()
+    say(f"sweep / threaded batch: {wall[names[1]] / wall['sweep']:.2f}x (target >= 0.9)")
+    say(f"sweep / one process:    {wall['batch1'] / wall['sweep']:.2f}x (target >= 1.7)")
+    say(f"threaded batch / one process: {wall['batch1'] / wall[names[1]]:.2f}x (what {a.workers} threads gained "
+        "on this machine at this load: the ceiling of the line above)")  # fmt: skip
+    say(f"sweep's CPU per agent-step / threaded batch's: {cpu['sweep'] / cpu[names[1]]:.3f}, / one-thread "
+        f"batch's: {cpu['sweep'] / cpu['batch1']:.3f} (Dask's and the tasks' overhead, whatever the load)")  # fmt: skip
     for w, mib in sorted(rss.items()):
-        print(f"peak memory of worker {w}: {mib:.0f} MiB")
-    print(f"final states equal to the batch's bit for bit: {same}")
+        say(f"peak memory of worker {w}: {mib:.0f} MiB")
+    say(f"final states equal to the batch's bit for bit: {same}")
+    if a.markdown is not None:
+        tmp_md = a.markdown.with_name(f".{a.markdown.name}.tmp")
+        tmp_md.write_text("\n".join(lines) + "\n")
+        tmp_md.replace(a.markdown)  # a killed run leaves the last complete file
     return 0 if same else 1
 
 

@@ -156,7 +156,7 @@ def test_killed_worker_still_gives_complete_duplicate_free_dataset(client, tmp_p
     assert len(robots) == 2 * 1500 and not robots.duplicated(["point", "robot"]).any()
     info = json.loads((tmp_path / "out" / "sweep.json").read_text())
     # a task that was on the killed worker ran to the end elsewhere
-    names = {k.split(f"{sw.spec_hash}-", 1)[1] for k in box["keys"]}
+    names = {k.split(f"{sw.spec_hash}-", 1)[1].rsplit("+", 1)[0] for k in box["keys"]}  # a group's first task
     assert any(info["tasks"][n]["pid"] != box["killed"] for n in names)
     rows = robots[robots["point"] == 1]
     assert_point_equals(rows, reference({"seed": 1, "K1": 2.0, "sensor.noise_std": 0.02}, n=1500, duration=40.0))

@@ -10,11 +10,12 @@ import json
 import os
 import socket
 import time
+import traceback
 from pathlib import Path
 
 import numpy as np
 
-__all__ = ["run_task", "batch_args", "sensor_seed"]
+__all__ = ["run_task", "run_tasks", "batch_args", "sensor_seed", "robots_table"]
 
 #: fields built in this process, by their table (a raster is read, a formula compiled, once)
 _FIELDS: dict[str, object] = {}
@@ -55,19 +56,31 @@ def batch_args(task, *, steps: int | None = None) -> dict:
     )  # fmt: skip
 
 
-def robots_frame(res, task):
-    """One row per robot: the point's axis values, the robot id, its start, end and outcome."""
-    df = res.to_pandas()
-    df["robot"] = np.arange(task.lo, task.hi, dtype=np.int64)
-    df["reason"] = df["reason"].astype(str)
-    if "message" not in df:
-        df["message"] = ""
-    df["seed"] = np.int64(task.point_seed)
-    for name, value in task.columns.items():
-        if name not in df:
-            df[name] = value
-    front = ["robot", *[c for c in task.columns if c != "seed"], "seed"]
-    return df[front + [c for c in df.columns if c not in front]]
+def robots_table(res, task):
+    """One row per robot (an Arrow table): the robot id, the point's axis values, its start, end
+    and outcome, the mission's ``let`` values. Built from the result's arrays directly: through
+    pandas it cost as much as Dask's own handling of the task."""
+    import pyarrow as pa
+
+    n = res.n
+    reason = res.reason
+    own = {
+        "x0": res.starts[:, 0], "y0": res.starts[:, 1], "theta0": res.starts[:, 2],
+        "x": res.final[:, 0], "y": res.final[:, 1], "theta": res.final[:, 2],
+        "reason": pa.array(reason.tolist(), pa.large_string()),
+        "t_end": res.duration, "path_length": res.path_length, "Y_end": res.last_reading, "f_end": res.last_f,
+        "speed": res.speeds, **{name: res.params[:, j] for j, name in enumerate(res.param_names)},
+    }  # fmt: skip
+    messages = [""] * n
+    for i in np.flatnonzero(reason == "error"):
+        messages[i] = res.message(int(i))
+    own["message"] = pa.array(messages, pa.large_string())
+    cols = {"robot": np.arange(task.lo, task.hi, dtype=np.int64)}
+    for name, value in task.columns.items():  # a let axis' values are the robots' own (per robot)
+        if name != "seed":
+            cols[name] = own.pop(name) if name in own else pa.array([value] * n)
+    cols["seed"] = np.full(n, task.point_seed, dtype=np.int64)
+    return pa.table({**cols, **own})
 
 
 def samples_frame(res, task):
@@ -84,15 +97,16 @@ def samples_frame(res, task):
     return pd.concat(parts, ignore_index=True) if parts else None
 
 
-def run_task(task) -> dict:
-    """Run one task; returns its tables and where and how long it ran."""
+def run_task(task, *, steps: int | None = None) -> dict:
+    """Run one task (``steps``: only that many periods, to warm a worker); returns its tables
+    and where and how long it ran."""
     import pyarrow as pa
 
     from ..sim import simulate_batch
 
     t0 = time.perf_counter()
-    res = simulate_batch(**batch_args(task))
-    robots = pa.Table.from_pandas(robots_frame(res, task), preserve_index=False)
+    res = simulate_batch(**batch_args(task, steps=steps))
+    robots = robots_table(res, task)
     samples = None
     if task.samples:
         s = samples_frame(res, task)
@@ -100,6 +114,19 @@ def run_task(task) -> dict:
     return {"name": task.name, "robots": robots, "samples": samples, "host": socket.gethostname(),
             "pid": os.getpid(), "worker": _worker_address(), "seconds": time.perf_counter() - t0,
             "agent_steps": int(res.meta["timing"]["agent_steps"])}  # fmt: skip
+
+
+def run_tasks(tasks) -> list[dict]:
+    """Run a Dask task's tasks one after the other: each one's result, or for one that raised
+    ``{"name", "error", "traceback"}`` (its neighbours still run)."""
+    out = []
+    for task in tasks:
+        try:
+            out.append(run_task(task))
+        except Exception as exc:
+            out.append({"name": task.name, "error": f"{type(exc).__name__}: {exc}",
+                        "traceback": "".join(traceback.format_exception(exc))[-4000:]})  # fmt: skip
+    return out
 
 
 def _worker_address() -> str | None:

@@ -3,20 +3,21 @@
 from __future__ import annotations
 
 import contextlib
+import dataclasses
 import time
 
-import numpy as np
 from distributed.diagnostics.plugin import WorkerPlugin
 
-from ._task import batch_args
+from ._task import run_task
 
 __all__ = ["WarmUp"]
 
 
 class WarmUp(WorkerPlugin):
-    """A Dask worker plugin: each worker (a restarted one too) runs a few periods of a task per
-    field and kind of sensor when it starts, so the numba engine is compiled or loaded from its cache once,
-    before real tasks arrive."""
+    """A Dask worker plugin: each worker (a restarted one too) runs one robot for a few periods
+    of a task per field and kind of sensor when it starts, tables included, so the numba engine
+    is compiled or loaded from its cache, and pandas and pyarrow imported (~1 s), once, before
+    real tasks arrive."""
 
     name = "fieldscout-warm-up"
 
@@ -31,9 +32,4 @@ class WarmUp(WorkerPlugin):
         self.seconds = time.perf_counter() - t0
 
     def _warm(self, task):
-        from ..sim import simulate_batch
-
-        args = batch_args(task, steps=2)
-        args["starts"], args["ids"] = args["starts"][:1], args["ids"][:1]
-        args["params"] = {k: (v[:1] if isinstance(v, np.ndarray) else v) for k, v in args["params"].items()}
-        simulate_batch(**args)
+        run_task(dataclasses.replace(task, hi=task.lo + 1), steps=2)

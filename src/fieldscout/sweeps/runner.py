@@ -19,11 +19,11 @@ from pathlib import Path
 
 from ..errors import ConfigurationError
 from . import dataset as dsio
-from ._task import run_task
+from ._task import run_tasks
 from .spec import Sweep
 from .spec import load as load_spec
 
-__all__ = ["sweep", "SweepReport"]
+__all__ = ["sweep", "SweepReport", "LOCAL_CLUSTER_CONFIG", "pack"]
 
 
 @dataclass
@@ -44,6 +44,19 @@ class SweepReport:
     @property
     def complete(self) -> bool:
         return not self.failed and not self.interrupted and self.ran + self.skipped == self.total
+
+
+#: Dask settings for the LocalCluster `sweep` starts. Left at their defaults, the workers'
+#: statistical profiler (a stack sample every 10 ms), the 20 ms event-loop tick and the system and
+#: memory monitors cost ~0.18 CPU-s per second on a 2-worker cluster at rest, in the workers and
+#: the scheduler alike: on a machine whose cores are shared, CPU taken from the tasks (with these,
+#: ~0.03). They only feed the dashboard's profile and system pages, which stay available, coarser.
+LOCAL_CLUSTER_CONFIG = {
+    "distributed.worker.profile.enabled": False,
+    "distributed.admin.tick.interval": "500ms",
+    "distributed.admin.system-monitor.interval": "5s",
+    "distributed.worker.memory.monitor-interval": "1s",
+}
 
 
 def _versions() -> dict:
@@ -79,8 +92,11 @@ def _client(client, scheduler, workers):
     n = workers or _cores()
     import importlib.util
 
+    import dask
+
     dash = ":0" if importlib.util.find_spec("bokeh") is not None else None
-    with LocalCluster(n_workers=n, threads_per_worker=1, processes=True, dashboard_address=dash) as cluster, \
+    with dask.config.set(LOCAL_CLUSTER_CONFIG), \
+            LocalCluster(n_workers=n, threads_per_worker=1, processes=True, dashboard_address=dash) as cluster, \
             Client(cluster) as c:  # fmt: skip
         yield c
 
@@ -159,6 +175,21 @@ def _dashboard(c) -> str | None:
         return None
 
 
+def pack(tasks, min_steps: int, workers: int) -> list[list]:
+    """Consecutive tasks, packed into groups of at least ``min_steps`` agent-steps, one Dask task
+    each; the groups are kept small enough that every worker gets four or more of them."""
+    total = sum(t.agent_steps for t in tasks)
+    target = min(min_steps, total / (4 * max(workers, 1)))
+    groups, steps = [], target
+    for t in tasks:
+        if steps >= target:
+            groups.append([])
+            steps = 0
+        groups[-1].append(t)
+        steps += t.agent_steps
+    return groups
+
+
 def _run(c, sw: Sweep, todo, out: Path, info: dict, report: SweepReport, progress: bool, on_task):
     from distributed import as_completed
 
@@ -168,40 +199,52 @@ def _run(c, sw: Sweep, todo, out: Path, info: dict, report: SweepReport, progres
     t_warm = time.perf_counter()
     c.register_plugin(WarmUp(_warm_tasks(sw, todo)), name=WarmUp.name)
     info["runs"][-1]["warm_up_seconds"] = time.perf_counter() - t_warm
-    keys = [f"fieldscout-sweep-{sw.spec_hash}-{t.name}" for t in todo]
-    futures = c.map(run_task, todo, key=keys, retries=0)
-    by_key = {f.key: t for f, t in zip(futures, todo, strict=True)}
+    groups = pack(todo, sw.table.min_task_steps, len(c.scheduler_info()["workers"]))
+    info["runs"][-1]["dask_tasks"] = len(groups)
+    keys = [f"fieldscout-sweep-{sw.spec_hash}-{g[0].name}+{len(g)}" for g in groups]
+    futures = c.map(run_tasks, groups, key=keys, retries=0)
+    by_key = {f.key: g for f, g in zip(futures, groups, strict=True)}
     robots = sum(t.hi - t.lo for t in todo)
     t_submit = last_write = time.perf_counter()
     with SweepProgress(len(todo), robots, report.dashboard, enabled=progress) as bar:
         try:
             for fut in as_completed(futures):
-                task = by_key[fut.key]
-                if fut.status == "error":
+                group = by_key[fut.key]
+                if fut.status == "error":  # the worker could not run the group at all
                     exc = fut.exception()
                     why = {"error": f"{type(exc).__name__}: {exc}",
                            "traceback": "".join(traceback.format_exception(exc))[-4000:]}  # fmt: skip
-                    dsio.write_failure(out, task.name, why)
-                    report.failed[task.name] = why["error"]
-                    info["tasks"][task.name] = {"status": "failed", **why}
-                    bar.advance(task.hi - task.lo, failed=True)
-                    continue
-                result = fut.result()
-                dsio.write_task(out, result)
+                    results = [{"name": t.name, **why} for t in group]
+                else:
+                    results = fut.result()
                 fut.release()
-                report.ran += 1
-                report.robots += task.hi - task.lo
-                info["tasks"][task.name] = {k: result[k] for k in ("host", "pid", "worker", "seconds",
-                                                                   "agent_steps")} | {"status": "done"}  # fmt: skip
-                bar.advance(task.hi - task.lo)
+                for task, result in zip(group, results, strict=True):
+                    _record(task, result, out, info, report, bar)
+                    if on_task is not None and "error" not in result:
+                        on_task(task.name)
                 report.compute_seconds = time.perf_counter() - t_submit
-                if on_task is not None:
-                    on_task(task.name)
                 if time.perf_counter() - last_write > 2.0:  # what ran where, kept current for a kill
                     dsio.write_json(out / dsio.INFO, info)
                     last_write = time.perf_counter()
         finally:
             c.cancel([f for f in futures if not f.done()])
+
+
+def _record(task, result: dict, out: Path, info: dict, report: SweepReport, bar) -> None:
+    """Write one task's partition (or why it failed) and count it."""
+    if "error" in result:
+        why = {"error": result["error"], "traceback": result["traceback"]}
+        dsio.write_failure(out, task.name, why)
+        report.failed[task.name] = why["error"]
+        info["tasks"][task.name] = {"status": "failed", **why}
+        bar.advance(task.hi - task.lo, failed=True)
+        return
+    dsio.write_task(out, result)
+    report.ran += 1
+    report.robots += task.hi - task.lo
+    keep = ("host", "pid", "worker", "seconds", "agent_steps")
+    info["tasks"][task.name] = {k: result[k] for k in keep} | {"status": "done"}
+    bar.advance(task.hi - task.lo)
 
 
 def _warm_tasks(sw: Sweep, todo) -> list:

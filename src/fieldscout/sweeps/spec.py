@@ -42,6 +42,9 @@ AXIS_KEYS = (
 )  # fmt: skip
 #: robots of one point in one task unless ``robots_per_task`` says otherwise
 DEFAULT_TASK_ROBOTS = 4096
+#: tasks smaller than this (robots x periods; ~1 s of one core) travel together in one Dask task:
+#: Dask's handling of a task costs ~20 ms of CPU in the client and the worker
+DEFAULT_MIN_TASK_STEPS = 4_000_000
 
 
 class SweepTable(_Strict):
@@ -51,6 +54,7 @@ class SweepTable(_Strict):
     grid: dict[str, Any] | None = None
     points: list[dict[str, Any]] | None = None
     robots_per_task: Annotated[int, Field(ge=1)] = DEFAULT_TASK_ROBOTS
+    min_task_steps: Annotated[int, Field(ge=0)] = DEFAULT_MIN_TASK_STEPS
     samples: Annotated[int, Field(ge=0)] = 0
     metric: str = "path_length"
 
@@ -90,6 +94,7 @@ class Task:
     point_seed: int = 0  # the point's value of the ``seed`` axis
     samples: int = 0
     columns: dict = field(default_factory=dict)  # the point's axis values, as columns
+    agent_steps: int = 0  # robots x periods: the work it is
 
     @property
     def name(self) -> str:
@@ -170,12 +175,14 @@ class Sweep:
         out = []
         per = self.table.robots_per_task
         for i in range(len(self.points)):
-            n = self.scenario(i).n_robots
+            sc = self.scenario(i)
+            n, periods = sc.n_robots, sc.n_steps
             seed = int(self.points[i].get("seed", 0))
             for part, lo in enumerate(range(0, n, per)):
-                out.append(Task(point=i, part=part, lo=lo, hi=min(n, lo + per), data=self.point_data(i),
-                                base=str(self.base), file=self.file, seed=self.table.seed, point_seed=seed,
-                                samples=self.table.samples, columns=self.columns(i)))  # fmt: skip
+                hi = min(n, lo + per)
+                out.append(Task(point=i, part=part, lo=lo, hi=hi, data=self.point_data(i), base=str(self.base),
+                                file=self.file, seed=self.table.seed, point_seed=seed, samples=self.table.samples,
+                                columns=self.columns(i), agent_steps=(hi - lo) * periods))  # fmt: skip
         return out
 
 
