@@ -51,6 +51,7 @@ from ._batch_io import (
     write_table_atomic,
 )
 from ._batch_record import MemoryBudget, SampleBuffer
+from .single import _frame_meta
 
 __all__ = ["simulate_batch", "RECORD_MODES"]
 
@@ -152,7 +153,7 @@ def simulate_batch(
         seqs=seqs, sensor=sensor, dt=sensor.dt, n_steps=n_steps, every=every, keep_events=keep_events,
         box=np.array(box.as_tuple()), stop_rules=np.array([on_exit == "stop", on_no_data == "stop", bk.S_DURATION]),
         wmax=vehicle.turn_limit, block_size=int(block_size), out=Path(out) if out is not None else None,
-        seed_list=seed_list, ids=ids, defaults=robot.meta(),
+        seed_list=seed_list, ids=ids, defaults=robot.meta(), vehicle=vehicle,
     )  # fmt: skip
     return job.run(threads, progress)
 
@@ -357,9 +358,14 @@ class _Job:
         return res
 
     def _meta(self) -> dict:
+        # what `simulate` records of a run, so a reader of a batch (or its folder's run.json)
+        # knows the vehicle and the sensor; per-robot speeds are in the final table
+        s, v = self.sensor, self.vehicle
         return {"field": getattr(self.field, "name", type(self.field).__name__), "mission": self.program.plan.source,
                 "n_steps": self.n_steps, "dt": self.dt, "record_every": self.every,
-                "defaults": self.defaults}  # fmt: skip
+                "speed": v.speed, "max_turn_rate": v.max_turn_rate, "rate": s.rate, "noise_std": s.noise_std,
+                "bias": s.bias, "quantum": s.quantum, "dropout": s.dropout, "domain": self.box.tolist(),
+                **_frame_meta(self.field), "defaults": self.defaults}  # fmt: skip
 
     # --- streaming ------------------------------------------------------------------------------
     def _tag(self, a: int) -> str:

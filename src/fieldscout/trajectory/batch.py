@@ -198,7 +198,8 @@ class BatchResult:
             t=t, x=keep["x"], y=keep["y"], theta=keep["theta"], Y=keep["Y"], received=keep["received"].astype(bool),
             f=keep["f"], phi=phi, ydot=keep["ydot"], omega=keep["omega"], atom=keep["atom"].astype(np.int64),
             reason=str(self.reason[i]), message=self.message(i), events=events, labels=list(self.labels),
-            meta={"robot": i, "every": self.every, **{k: v for k, v in self.meta.items() if k != "timing"}},
+            meta={"robot": i, "every": self.every, **{k: v for k, v in self.meta.items() if k != "timing"},
+                  "speed": float(self.speeds[i])},
         )  # fmt: skip
 
     def __repr__(self) -> str:
