@@ -53,7 +53,18 @@ class Estimator:
 
 @dataclass(frozen=True)
 class BackwardDifference(Estimator):
-    """``(Y_k - Y_{k-1}) / (t_k - t_{k-1})``; 0 until there are two samples."""
+    """``(Y_k - Y_{k-1}) / (t_k - t_{k-1})``; 0 until there are two samples.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from fieldscout import BackwardDifference
+    >>> t = np.arange(5) * 0.1
+    >>> BackwardDifference().derivative(t, 3.0 * t).round(12)
+    array([0., 3., 3., 3., 3.])
+    >>> round(BackwardDifference().noise_gain(dt=0.1), 4)   # sqrt(2) / dt per unit of reading noise
+    14.1421
+    """
 
     @property
     def window(self) -> int:  # type: ignore[override]
@@ -65,7 +76,24 @@ class BackwardDifference(Estimator):
 
 @dataclass(frozen=True)
 class LeastSquaresSlope(Estimator):
-    """Slope of the least-squares line through the last ``window`` samples (noise tolerant)."""
+    """Slope of the least-squares line through the last ``window`` samples (noise tolerant).
+
+    Parameters
+    ----------
+    window : int
+        Samples in the fit, 2 to `MAX_WINDOW` (2 is the backward difference).
+
+    Raises
+    ------
+    fieldscout.errors.ConfigurationError
+        A window that is not an integer in that range.
+
+    Examples
+    --------
+    >>> from fieldscout import LeastSquaresSlope
+    >>> round(LeastSquaresSlope(window=5).noise_gain(dt=0.1), 4)   # against 14.1421 for window 2
+    3.1623
+    """
 
     window: int = 5
 

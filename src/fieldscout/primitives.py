@@ -125,7 +125,28 @@ class Primitive:
 
 @dataclass(frozen=True)
 class FollowIsoline(Primitive):
-    """Follow the isoline ``f = level`` (eq. 20/21). ``level=None``: the reading at the start."""
+    """Follow the isoline ``f = level`` (eq. 20/21). ``level=None``: the reading at the start.
+
+    Parameters
+    ----------
+    level : float, optional
+        The level ``fd`` to follow.
+    K1, K2 : float
+        Positive gains of ``omega = (K1/v)(Y - fd) + (K2/v) Y'``.
+    form : {"rate", "heading"}
+        The turn-rate law (20) or the integrated heading law (21).
+
+    Raises
+    ------
+    fieldscout.errors.ConfigurationError
+        A gain that is not positive and finite, a level that is not finite, an unknown form.
+
+    Examples
+    --------
+    >>> from fieldscout import FollowIsoline
+    >>> FollowIsoline(level=0.5, K1=2)
+    FollowIsoline(level=0.5, K1=2.0, K2=2.0, form='rate')
+    """
 
     level: float | None = None
     K1: float = 1.0
@@ -147,7 +168,31 @@ class FollowIsoline(Primitive):
 
 @dataclass(frozen=True)
 class Ascend(Primitive):
-    """Climb the field (eq. 27): ``omega = K1 (1 - K2 Y')``."""
+    """Climb the field (eq. 27): ``omega = K1 (1 - K2 Y')``.
+
+    Parameters
+    ----------
+    K1, K2 : float
+        Positive gains; the robot rings a maximum on a circle of radius ``v / K1``
+        (Corollary 3).
+    form : {"rate", "heading"}
+        The turn-rate law or its heading form ``theta = theta0 + K1 t - K1 K2 (Y - Y0)``.
+
+    Raises
+    ------
+    fieldscout.errors.ConfigurationError
+        A gain that is not positive and finite, or an unknown form.
+
+    Examples
+    --------
+    >>> from fieldscout import Ascend
+    >>> Ascend(K1=1.5, K2=0.2).params()
+    {'K1': 1.5, 'K2': 0.2, 'form': 'rate'}
+    >>> Ascend(K1=0)
+    Traceback (most recent call last):
+    ...
+    fieldscout.errors.ConfigurationError: Ascend gain K1 must be positive and finite, got 0
+    """
 
     K1: float = 1.0
     K2: float = 1.0
@@ -160,7 +205,14 @@ class Ascend(Primitive):
 
 @dataclass(frozen=True)
 class Descend(Primitive):
-    """Go down the field: ``omega = K1 (1 + K2 Y')``."""
+    """Go down the field: ``omega = K1 (1 + K2 Y')`` (the parameters of `Ascend`).
+
+    Examples
+    --------
+    >>> from fieldscout import Descend
+    >>> Descend(K2=0.5, form="heading")
+    Descend(K1=1.0, K2=0.5, form='heading')
+    """
 
     K1: float = 1.0
     K2: float = 1.0

@@ -56,7 +56,40 @@ def _seed_sequence(seed) -> np.random.SeedSequence:
 
 @dataclass(frozen=True)
 class PointSensor:
-    """A sensor reading the field at the robot's position ``rate`` times a second."""
+    """A sensor reading the field at the robot's position ``rate`` times a second.
+
+    Parameters
+    ----------
+    rate : float
+        Samples per second; the control period is ``1 / rate``.
+    noise_std : float
+        Standard deviation of the additive Gaussian noise.
+    bias : float
+        A constant added to every reading.
+    dropout : float
+        Probability in ``[0, 1)`` that a sample brings no reading.
+    quantum : float
+        Readings are rounded to multiples of it (0: no rounding).
+    seed : int, sequence of int, numpy.random.SeedSequence or None
+        Seeds the noise and dropout streams (None: fresh entropy, drawn once).
+
+    Raises
+    ------
+    fieldscout.errors.ConfigurationError
+        A value out of its range (named in the message).
+
+    Examples
+    --------
+    The same seed gives the same readings:
+
+    >>> from fieldscout import PointSensor
+    >>> s = PointSensor(rate=10, noise_std=0.01, seed=3)
+    >>> first, again = s.stream(), s.stream()
+    >>> [round(first.read(1.0), 4) for _ in range(3)] == [round(again.read(1.0), 4) for _ in range(3)]
+    True
+    >>> s.dt, PointSensor(quantum=0.5).stream().read(1.3)
+    (0.1, 1.5)
+    """
 
     rate: float = 50.0
     noise_std: float = 0.0

@@ -101,6 +101,27 @@ class Unicycle:
 
     ``max_turn_rate=None`` means no limit; otherwise the minimum turn radius is
     ``speed / max_turn_rate``.
+
+    Parameters
+    ----------
+    speed : float
+        The constant forward speed ``v > 0`` (length units per second).
+    max_turn_rate : float, optional
+        The largest ``|omega|`` (rad/s); commands beyond it are clipped.
+
+    Raises
+    ------
+    fieldscout.errors.ConfigurationError
+        A speed or turn limit that is not a positive finite number.
+
+    Examples
+    --------
+    One second at a commanded 5 rad/s, clipped to 1 rad/s: an arc of radius 0.5.
+
+    >>> from fieldscout import Unicycle
+    >>> car = Unicycle(speed=0.5, max_turn_rate=1.0)
+    >>> car.min_turn_radius, [round(v, 6) for v in car.step((0.0, 0.0, 0.0), omega=5.0, dt=1.0)]
+    (0.5, [0.420735, 0.229849, 1.0])
     """
 
     speed: float = 1.0

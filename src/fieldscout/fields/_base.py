@@ -19,7 +19,27 @@ __all__ = ["Box", "Field", "as_points"]
 
 @dataclass(frozen=True)
 class Box:
-    """An axis-aligned rectangle ``xmin <= x <= xmax, ymin <= y <= ymax``."""
+    """An axis-aligned rectangle ``xmin <= x <= xmax, ymin <= y <= ymax``.
+
+    Parameters
+    ----------
+    xmin, xmax, ymin, ymax : float
+        Finite bounds with ``xmin < xmax`` and ``ymin < ymax``.
+
+    Raises
+    ------
+    fieldscout.errors.ConfigurationError
+        Bounds that are not finite numbers, or an empty box.
+
+    Examples
+    --------
+    >>> from fieldscout.fields import Box
+    >>> b = Box(-1, 1, 0, 4)
+    >>> b.width, b.height, round(b.diagonal, 4), b.contains_xy(0.5, 2.0)
+    (2.0, 4.0, 4.4721, True)
+    >>> Box.of((0, 1, 0, 1)) == Box(0, 1, 0, 1)   # a tuple works wherever a Box does
+    True
+    """
 
     xmin: float
     xmax: float
@@ -108,6 +128,17 @@ class Field(ABC):
     (``[[fxx, fxy], [fxy, fyy]]``). ``bounds`` is the box the field is defined on (or, for an
     analytic field, the region of interest): a robot that leaves it has left the domain.
     Points where the field has no data read as NaN.
+
+    Subclasses implement ``bounds``, ``value``, ``gradient`` and ``hessian``; the simulators
+    read a field through ``value_at`` (one robot) and ``value`` (a block of robots).
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from fieldscout.fields import load
+    >>> f = load("bowl")
+    >>> f.value(np.zeros((3, 4, 2))).shape, f.gradient([1.0, 0.0]).shape, f.hessian([1.0, 0.0]).shape
+    ((3, 4), (2,), (2, 2))
     """
 
     #: Short human name (catalogue name where there is one).

@@ -253,6 +253,33 @@ def load(name: str) -> Field:
 
     Besides the catalogue's names, ``"random-mixture-<seed>"`` and ``"random-gp-<seed>"`` give
     `random_field` of that seed and kind with the default domain and options.
+
+    Parameters
+    ----------
+    name : str
+        A name of `names` (``"hills"``, ``"radial-gaussian"``, ``"jacksboro"``...) or a seeded
+        random field's name.
+
+    Returns
+    -------
+    Field
+        The field; `info` says what it is and where its critical points are.
+
+    Raises
+    ------
+    fieldscout.errors.FieldNotFoundError
+        An unknown name (the message suggests the nearest one and lists the catalogue).
+
+    Examples
+    --------
+    >>> from fieldscout.fields import load
+    >>> f = load("twin-peaks")
+    >>> f.bounds.as_tuple(), round(f.value_at(1.0, 0.0), 6)
+    ((-2.5, 2.5, -2.0, 2.0), 1.0)
+    >>> load("hils")
+    Traceback (most recent call last):
+    ...
+    fieldscout.errors.FieldNotFoundError: no field named 'hils' in the catalogue (did you mean 'hills'?); ...
     """
     if parse_random_name(name) is None:
         _entry(name)

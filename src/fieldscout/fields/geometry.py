@@ -32,6 +32,28 @@ def geometry(field: Field, points) -> Geometry:
     """``M, alpha, kappa_f, kappa_g`` of ``field`` at ``points`` (shape ``(..., 2)``).
 
     At critical points (``M = 0``) ``alpha`` is undefined and the curvatures are ``inf``/NaN.
+
+    Parameters
+    ----------
+    field : Field
+        Any field (its exact gradient and Hessian are used).
+    points : array_like
+        One point ``(x, y)`` or an array of them, shape ``(..., 2)``.
+
+    Returns
+    -------
+    Geometry
+        ``M``, ``alpha``, ``kappa_f``, ``kappa_g``, each of the points' shape.
+
+    Examples
+    --------
+    On a radial maximum the isoline through a point at radius ``r`` curves by ``-1/r`` and the
+    gradient lines are straight:
+
+    >>> from fieldscout.fields import Gaussian, Radial, geometry
+    >>> g = geometry(Radial(Gaussian()), [0.5, 0.0])
+    >>> round(float(g.kappa_f), 12), float(g.kappa_g), round(float(g.alpha), 6)  # tangent points -y
+    (-2.0, 0.0, -1.570796)
     """
     p = as_points(points)
     return frame(field.gradient(p), field.hessian(p))

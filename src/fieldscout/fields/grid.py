@@ -97,6 +97,25 @@ class GridField(Field):
     of ``(x, y)``; with one, `to_lonlat` and `from_lonlat` convert to and from WGS 84.
     ``source`` records where the values came from (file, variable, resampling...), as
     `fieldscout.fields.open` fills it.
+
+    Raises
+    ------
+    fieldscout.errors.FieldError
+        Values that are not a 2-D array of at least 4 x 4 nodes, axes of the wrong length or
+        not strictly monotonic, or no valid node at all.
+
+    Examples
+    --------
+    ``f = y + x^2`` on a grid: the spline is exact for it, and outside the grid is no data.
+
+    >>> import numpy as np
+    >>> from fieldscout.fields import GridField
+    >>> x, y = np.linspace(0, 2, 21), np.linspace(0, 1, 11)
+    >>> g = GridField(np.add.outer(y, x**2), x, y)
+    >>> round(float(g.value([1.0, 0.5])), 12), g.gradient([1.0, 0.5]).round(12), g.bounds.as_tuple()
+    (1.5, array([2., 1.]), (0.0, 2.0, 0.0, 1.0))
+    >>> float(g.value([5.0, 0.5]))
+    nan
     """
 
     def __init__(

@@ -16,6 +16,36 @@ class GaussianMixture(Field):
     Isotropic bumps take ``widths`` (``S_i = w_i^2 I``); anisotropic ones take ``covariances``
     of shape ``(K, 2, 2)`` (symmetric positive definite) instead. Amplitudes may be negative
     (pits).
+
+    Parameters
+    ----------
+    centers : array_like
+        ``(K, 2)`` bump centres.
+    widths : array_like, optional
+        ``(K,)`` standard deviations of isotropic bumps.
+    amplitudes : array_like, optional
+        ``(K,)`` heights (default 1 each).
+    covariances : array_like, optional
+        ``(K, 2, 2)`` covariance matrices of anisotropic bumps (instead of ``widths``).
+    bounds : Box or tuple, optional
+        The region of interest (by default the centres' box with three widths around it).
+    name : str
+        A short name for reports.
+
+    Raises
+    ------
+    fieldscout.errors.FieldError
+        Shapes that do not match, both or neither of ``widths`` and ``covariances``, widths
+        that are not positive, covariances that are not symmetric positive definite.
+
+    Examples
+    --------
+    A hill and a pit:
+
+    >>> from fieldscout.fields import GaussianMixture
+    >>> f = GaussianMixture([(0, 0), (2, 0)], widths=[1.0, 0.5], amplitudes=[1.0, -0.5], bounds=(-3, 4, -3, 3))
+    >>> f.value([[0, 0], [2, 0]]).round(6)
+    array([ 0.999832, -0.364665])
     """
 
     def __init__(

@@ -202,6 +202,33 @@ class Radial(Field):
 
     Isoline curvature ``kappa_f = -1/r`` where F decreases (a maximum at the centre), ``+1/r``
     where it increases; gradient-line curvature ``kappa_g = 0``.
+
+    Parameters
+    ----------
+    profile : Profile or str
+        ``Gaussian(amplitude, width)``, ``InverseQuadratic``, ``Quadratic``, or a formula in
+        ``r`` (sympy syntax, e.g. ``"exp(-r**2)"``).
+    center : (float, float)
+        The centre.
+    bounds : Box or tuple, optional
+        The region of interest (by default a box a few profile scales around the centre).
+    name : str
+        A short name for reports.
+
+    Raises
+    ------
+    fieldscout.errors.FieldError
+        A profile that is neither a `Profile` nor a formula, or a centre that is not two
+        finite numbers.
+
+    Examples
+    --------
+    >>> from fieldscout.fields import Gaussian, Radial
+    >>> f = Radial(Gaussian(amplitude=2.0, width=0.5), center=(1.0, 0.0), bounds=(-2, 4, -3, 3))
+    >>> float(f.value([1.0, 0.0])), f.value([[1.5, 0.0], [1.0, 0.5]]).round(6)
+    (2.0, array([1.213061, 1.213061]))
+    >>> f.gradient([1.5, 0.0]).round(6)
+    array([-2.426123, -0.      ])
     """
 
     def __init__(

@@ -98,7 +98,45 @@ def events_from_array(program: Program, ev: np.ndarray) -> list[Event]:
 
 
 class Executive:
-    """The runtime of one mission for one robot (see the module docstring)."""
+    """The runtime of one mission for one robot (see the module docstring).
+
+    Parameters
+    ----------
+    mission
+        Mission text, a ``.mdl`` path, a plan, a primitive or a compiled `Program`.
+    speed : float
+        The vehicle's speed (the isoline law divides by it).
+    period : float
+        The control period in seconds (heading forms integrate over it).
+    estimator : Estimator, optional
+        The derivative filter for ``Y'`` (default `BackwardDifference`).
+    domain : Box or tuple, optional
+        The box ``left_domain`` tests (None: never left).
+    params : dict, optional
+        Values of the mission's ``let`` constants.
+
+    Raises
+    ------
+    fieldscout.errors.ConfigurationError
+        A speed or period that is not positive, or unknown ``params``.
+    fieldscout.errors.MissionError
+        Mission text that does not parse or check.
+
+    Examples
+    --------
+    Each `step` takes this period's reading and pose and returns the command for the coming
+    period; the mission ends when its timer runs out:
+
+    >>> from fieldscout import Executive
+    >>> exe = Executive("follow(level=0.5, K1=2, K2=2) within 1", speed=1.0, period=0.1)
+    >>> round(exe.step(0.0, 0.4, (0.0, 0.0, 0.0)).omega, 6)   # (K1/v)(Y - fd), no Y' yet
+    -0.2
+    >>> exe.status, exe.atom
+    ('running', 'follow (line 1)')
+    >>> cmds = [exe.step(0.1 * k, 0.5, (0.1 * k, 0.0, 0.0)) for k in range(1, 12)]
+    >>> cmds[-1].done, exe.status
+    (True, 'done')
+    """
 
     def __init__(
         self,

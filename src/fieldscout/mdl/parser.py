@@ -326,7 +326,43 @@ def _run(text: str, file: str | None, start: str):
 
 
 def parse(text: str, *, file: str | None = None) -> A.Plan:
-    """Parse mission text into a `Plan` (``plan.source`` keeps the text for error messages)."""
+    """Parse mission text into a `Plan` (``plan.source`` keeps the text for error messages).
+
+    Parameters
+    ----------
+    text : str
+        The mission, in the language of docs/language.md.
+    file : str, optional
+        The file name error messages give.
+
+    Returns
+    -------
+    fieldscout.mdl.ast.Plan
+        The syntax tree (`fieldscout.mdl.format` writes it back as canonical text).
+
+    Raises
+    ------
+    fieldscout.errors.MissionSyntaxError
+        Text that is not a mission: the message gives file:line:column, the line with a caret,
+        and what was expected there.
+
+    Examples
+    --------
+    >>> from fieldscout import mdl
+    >>> plan = mdl.parse("ascend(K1=2, K2=0.5) until stalled\\nfollow(level=Y - 0.1)")
+    >>> [a.primitive for a in plan.body]
+    ['ascend', 'follow']
+    >>> print(mdl.format(plan))
+    ascend(K1=2, K2=0.5) until stalled
+    follow(level=Y - 0.1)
+    >>> mdl.parse("follow(level=0.5 until closed", file="m.mdl")
+    Traceback (most recent call last):
+    ...
+    fieldscout.errors.MissionSyntaxError: m.mdl:1:18: syntax error: unexpected keyword 'until'
+        follow(level=0.5 until closed
+                         ^
+        expected: ')', ','
+    """
     body = _run(text, file, "start")
     return A.Plan(body, source=text, file=file)
 

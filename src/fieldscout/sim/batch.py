@@ -124,6 +124,32 @@ def simulate_batch(
         One outcome per robot. Ctrl-C raises `fieldscout.errors.RunInterrupted` instead, within
         about a second, its ``result`` holding what was measured: running robots end with reason
         ``interrupted`` where they were, robots not started are ``not_run``.
+
+    Raises
+    ------
+    fieldscout.errors.ConfigurationError
+        A bad argument (``starts`` not of shape ``(N, 3)``, per-robot arrays of another length,
+        a ``record`` that is not one of the modes...), named with what was wrong.
+    fieldscout.errors.MissionError
+        Mission text that does not parse or check (with its line and column).
+
+    Examples
+    --------
+    Three robots follow the 0.5 isoline of a radial Gaussian, each with its own ``K1`` (a
+    primitive given as the mission has the lets ``level``, ``K1`` and ``K2``):
+
+    >>> import numpy as np
+    >>> import fieldscout as fs
+    >>> F = fs.fields.load("radial-gaussian")
+    >>> starts = np.array([[1.2, 0.0, 1.5708], [0.0, 1.2, 3.1416], [-1.2, 0.0, -1.5708]])
+    >>> res = fs.simulate_batch(F, fs.FollowIsoline(level=0.5, K1=4, K2=2), starts=starts, duration=20,
+    ...                         params={"K1": np.array([2.0, 4.0, 8.0])}, threads=1)
+    >>> res.counts()
+    {'duration': 3}
+    >>> np.hypot(res.final[:, 0], res.final[:, 1]).round(2)  # higher K1, closer to the isoline (r = 1.18)
+    array([1.75, 1.49, 1.34])
+    >>> [round(fs.theory.isoline_bias(F, 0.5, K1=k, K2=2, speed=1).r_star, 2) for k in (2, 4, 8)]  # Corollary 1
+    [1.75, 1.49, 1.34]
     """
     box, robot = resolve_robot(field, domain, vehicle, sensor)
     vehicle, sensor = robot.vehicle, robot.sensor

@@ -89,6 +89,29 @@ def simulate(
         Signals sampled once per period and ``reason``: ``done``, ``duration``,
         ``left_domain``, ``no_data`` or ``error``; ``meta["defaults"]`` names the values taken
         by default (``speed``, ``rate``) and the rule that chose them.
+
+    Raises
+    ------
+    fieldscout.errors.ConfigurationError
+        A bad argument (a start that is not three finite numbers, a duration shorter than one
+        period, an unknown ``on_exit``...), named with what was wrong.
+    fieldscout.errors.MissionError
+        Mission text that does not parse or check (with its line and column).
+    fieldscout.errors.RunInterrupted
+        Ctrl-C; its ``result`` is the `Trajectory` measured until then.
+
+    Examples
+    --------
+    Follow the 0.5 isoline of a radial Gaussian with the isoline law: the robot settles where
+    Corollary 1 says, on a circle inside the isoline, reading less than 0.5.
+
+    >>> import fieldscout as fs
+    >>> F = fs.fields.load("radial-gaussian")
+    >>> tr = fs.simulate(F, "follow(level=0.5, K1=4, K2=2) within 30", start=(1.2, 0.0, 1.5708), duration=30)
+    >>> tr.reason, len(tr), round(tr.duration, 6)
+    ('done', 1501, 30.0)
+    >>> round(float(tr.Y[-200:].mean()), 4), round(fs.theory.isoline_bias(F, 0.5, K1=4, K2=2, speed=1).settled_value, 4)
+    (0.3317, 0.3317)
     """
     box, robot = resolve_robot(field, domain, vehicle, sensor)
     vehicle, sensor = robot.vehicle, robot.sensor

@@ -1,0 +1,54 @@
+"""The Examples sections of the public API's docstrings run, and print what they say.
+
+Selected modules only: each example takes well under a second once the compiled kernels are
+cached (no strategy runs or large batches here).
+"""
+
+from __future__ import annotations
+
+import doctest
+import importlib
+
+import pytest
+
+MODULES = [
+    "fieldscout.defaults",
+    "fieldscout.estimators",
+    "fieldscout.primitives",
+    "fieldscout.sensor",
+    "fieldscout.vehicle",
+    "fieldscout.fields._base",
+    "fieldscout.fields.catalogue",
+    "fieldscout.fields.critical",
+    "fieldscout.fields.fourier",
+    "fieldscout.fields.geometry",
+    "fieldscout.fields.grid",
+    "fieldscout.fields.mixture",
+    "fieldscout.fields.radial",
+    "fieldscout.fields.random",
+    "fieldscout.fields.readers",
+    "fieldscout.mapping.atom_runs",
+    "fieldscout.mapping.extrema",
+    "fieldscout.mapping.grid_extrema",
+    "fieldscout.mapping.metrics",
+    "fieldscout.mdl.executive",
+    "fieldscout.mdl.parser",
+    "fieldscout.sim.batch",
+    "fieldscout.sim.single",
+    "fieldscout.trajectory.events",
+]
+
+FLAGS = doctest.ELLIPSIS | doctest.NORMALIZE_WHITESPACE
+
+
+@pytest.mark.parametrize("name", MODULES)
+def test_docstring_examples_run(name):
+    module = importlib.import_module(name)
+    tests = [t for t in doctest.DocTestFinder().find(module, name) if t.examples]
+    assert tests, f"{name} has no docstring examples"
+    out: list[str] = []
+    runner = doctest.DocTestRunner(optionflags=FLAGS)
+    for test in tests:
+        runner.run(test, out=out.append)
+    result = runner.summarize(verbose=False)
+    assert result.failed == 0, "".join(out)
