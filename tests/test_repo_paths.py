@@ -24,6 +24,8 @@ ROOT_DOC = re.compile(r"(?<![\w/.-])([A-Z][A-Z_]+\.md)\b")
 METAVARIABLES = {"OUT.md", "PREFIX.md"}
 #: a relative Markdown link target
 MD_LINK = re.compile(r"\]\(([^)#\s]+)")
+#: a command-line option right before a path: its value (an output a run writes) may not exist yet
+OPTION_VALUE = re.compile(r"(?:^|[\s`])--[a-z][\w-]*[ =]$")
 #: places outside the repository that a clone does not have
 OUTSIDE = re.compile(r"\.\./shared/|/work/shared")
 
@@ -66,7 +68,7 @@ def missing_citations(path: Path) -> list[str]:
     for n, line in enumerate(text.splitlines(), 1):
         for m in CITED_PATH.finditer(line):
             cited = m.group(1).rstrip(".")
-            if line[: m.start()].endswith("--out "):  # where a command will write
+            if OPTION_VALUE.search(line[: m.start()]):  # ``--out PATH``: where a command will write
                 continue
             if not _exists(cited, path):
                 bad.append(f"{rel}:{n}: {cited}")
@@ -90,10 +92,11 @@ def test_every_cited_repository_path_exists():
 
 def test_the_check_finds_a_missing_citation(tmp_path):
     fake = tmp_path / "cites.md"
-    fake.write_text("Fine: `benchmarks/w1_ref.c`, README.md, [d](cites.md), `--out benchmarks/new`, tests/test_*.py.\n"
+    fake.write_text("Fine: `benchmarks/w1_ref.c`, README.md, [d](cites.md), tests/test_*.py,\n"
+                    "`--out benchmarks/new` and --markdown=docs/new.md (outputs).\n"
                     "See DESIGN.md, `examples/hills_ring.toml`, [x](nowhere.md) and ../shared/bench.\n")
     bad = missing_citations(fake)
-    assert all(b.startswith("cites.md:2: ") for b in bad), bad
+    assert all(b.startswith("cites.md:3: ") for b in bad), bad
     assert [b.split(": ", 1)[1] for b in bad] == [
         "examples/hills_ring.toml",
         "DESIGN.md",
