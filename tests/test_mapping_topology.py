@@ -94,3 +94,18 @@ def test_open_isolines_cut_the_domain():
     assert len(top.cells) == 2
     assert sorted(c.area for c in top.cells) == pytest.approx([18.0, 18.0], rel=1e-6)
     assert top.metrics()["entropy"] == pytest.approx(1.0, rel=1e-6)
+
+
+def test_a_contour_traced_by_many_robots_partitions_the_domain_as_once():
+    # 40 robots around one contour: traces a hair apart (their wobble), one level; the partition,
+    # metrics and tree are those of one trace, not thousands of slivers between the rings
+    rng = np.random.default_rng(0)
+    many = [ring(1.0 + 0.002 * rng.standard_normal(), centre=tuple(0.002 * rng.standard_normal(2)), n=300)
+            for _ in range(40)]  # fmt: skip
+    one = build_topology(many[:1], [peak(0, 0)], BOX, observed_range=1.0)
+    top = build_topology(many, [peak(0, 0)], BOX, observed_range=1.0)
+    assert len(top.cells) == len(one.cells) == 2
+    assert top.metrics() == pytest.approx(one.metrics(), rel=1e-2)
+    assert [n["kind"] for n in top.tree] == ["domain", "isoline", "max"]
+    # another level nearby is another isoline
+    assert len(build_topology([*many, ring(0.7, level=0.8)], [peak(0, 0)], BOX, observed_range=1.0).cells) == 3

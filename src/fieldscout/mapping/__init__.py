@@ -7,7 +7,7 @@ field, the topology of what has been discovered and how much is still unknown.
 from .atom_runs import Activation, activations
 from .extrema import Extremum, distinct, fit_circle
 from .grid_extrema import edge_extrema, grid_extrema
-from .isolines import MappedIsoline
+from .isolines import MappedIsoline, distinct_isolines
 from .map import Map, build_map
 from .metrics import critical_points, isoline_hausdorff, match, persistence, swath_coverage, true_contours
 from .posterior import Posterior
@@ -20,6 +20,7 @@ __all__ = [
     "Activation",
     "Map",
     "MappedIsoline",
+    "distinct_isolines",
     "Extremum",
     "fit_circle",
     "distinct",

@@ -27,7 +27,7 @@ import numpy as np
 
 from .atom_runs import Activation
 
-__all__ = ["MappedIsoline", "isoline_from_activation"]
+__all__ = ["MappedIsoline", "isoline_from_activation", "distinct_isolines"]
 
 
 @dataclass(frozen=True, eq=False)
@@ -210,3 +210,42 @@ def isoline_from_activation(traj, act: Activation, *, acquire_tol: float | None 
         samples=(act.start + a, act.start + a + end), acquired_at=act.start + a, laps=laps, label=act.label,
         values=vals,
     )  # fmt: skip
+
+
+def distinct_isolines(isolines: list[MappedIsoline], tol: float, share: float = 0.9) -> list[int]:
+    """Indices of the isolines that are not a trace of one already kept: many robots following one
+    contour map it many times over, and each repeat adds nothing to the map but slivers between
+    near-coincident rings. An isoline repeats a kept one when its level agrees within three
+    times their readings' spreads and a ``share`` of its points (the rest: where the two traces'
+    wobbles part) lie within ``tol`` of the kept one's points. Closed isolines are kept first,
+    then the longer; the indices are in their order.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> a = np.linspace(0, 2 * np.pi, 200, endpoint=False)
+    >>> ring = lambda r, lev: MappedIsoline(np.column_stack([r * np.cos(a), r * np.sin(a)]), lev, lev, 1e-4,
+    ...                                     True, 0.0, 1.0)
+    >>> distinct_isolines([ring(1.0, 0.5), ring(0.999, 0.5), ring(0.5, 0.8)], tol=0.01)
+    [0, 2]
+    """
+    from scipy.spatial import cKDTree
+
+    order = sorted(range(len(isolines)), key=lambda i: (not isolines[i].closed, -isolines[i].length))
+    kept: list[int] = []
+    trees: dict[int, object] = {}
+    for i in order:
+        iso = isolines[i]
+        pts = iso.points[:: max(1, len(iso.points) // 200)]
+        def repeats(k, iso=iso, pts=pts):
+            other = isolines[k]
+            spread = 3.0 * (abs(iso.level_std) + abs(other.level_std)) + 1e-12 * max(1.0, abs(iso.level_read))
+            if not abs(iso.level_read - other.level_read) <= spread:  # NaN levels never repeat
+                return False
+            if k not in trees:
+                trees[k] = cKDTree(other.points)
+            return bool(np.mean(trees[k].query(pts, distance_upper_bound=tol)[0] <= tol) >= share)
+
+        if len(iso.points) and not any(repeats(k) for k in kept):
+            kept.append(i)
+    return sorted(kept)

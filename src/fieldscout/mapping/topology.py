@@ -4,7 +4,8 @@ implies, the tree of level-set components, and an information metric over the pa
 **Partition.** The domain box is cut by the mapped isolines: closed ones as rings, open ones
 (that end on the domain edge) as cuts, extended straight to the edge when they stop within
 ``edge_tol`` of it; all are first thinned (Douglas-Peucker, 1/5000 of the domain's diagonal).
-The faces of that arrangement (shapely ``polygonize``) are the *cells*.
+The faces of that arrangement (shapely ``polygonize``) are the *cells*. An isoline that traces one
+already in (another robot on the same contour: `distinct_isolines`) enters once.
 
 **Euler count.** A cell whose boundary is made only of mapped isolines (it does not touch the
 domain edge) is a planar region with ``b`` boundary circles, each a level set. For a Morse
@@ -46,6 +47,7 @@ import numpy as np
 
 from ..fields import Box
 from .extrema import Extremum
+from .isolines import distinct_isolines
 
 __all__ = ["Cell", "Topology", "build_topology"]
 
@@ -149,12 +151,17 @@ def build_topology(isolines, extrema, box, *, observed_range: float, edge_tol: f
     dom = sbox(box.xmin, box.ymin, box.xmax, box.ymax)
     tol = edge_tol if edge_tol is not None else 0.01 * box.diagonal
     simp = 2e-4 * box.diagonal  # isolines are thinned to this tolerance: noding dense crossings is slow
+    # a contour traced by many robots enters once: near-coincident rings only add slivers (and
+    # noding thousands of them took minutes)
+    keep = set(distinct_isolines(isolines, tol))
     rings = {i: _simple_ring(iso.ring().simplify(simp)) for i, iso in enumerate(isolines)
-             if iso.closed and len(iso.points) >= 4}
+             if i in keep and iso.closed and len(iso.points) >= 4}
     rings = {i: r for i, r in rings.items() if r is not None}
     lines = [dom.exterior]
     closed_idx = []
     for i, iso in enumerate(isolines):
+        if i not in keep:
+            continue
         if i in rings:
             lines.append(rings[i])
             closed_idx.append(i)
@@ -174,18 +181,21 @@ def build_topology(isolines, extrema, box, *, observed_range: float, edge_tol: f
     ring_area = {i: abs(Polygon(rings[i].coords).area) for i in closed_idx}
     ring_pt = {i: rings[i].interpolate(0.0) for i in closed_idx}
 
-    def same(ring_coords, i):  # is this face ring the mapped isoline i? (same area, through its first point)
+    def matches(ring_coords) -> set[int]:  # the mapped isolines this face ring is (same area, through its first point)
         P = Polygon(ring_coords)
-        return (abs(abs(P.area) - ring_area[i]) <= 1e-6 * ring_area[i] + 1e-12
-                and P.exterior.distance(ring_pt[i]) < 1e-9 * box.diagonal)
+        area = abs(P.area)
+        return {i for i in closed_idx if abs(area - ring_area[i]) <= 1e-6 * ring_area[i] + 1e-12
+                and P.exterior.distance(ring_pt[i]) < 1e-9 * box.diagonal}  # fmt: skip
 
     for f in faces:
         touches = bool(f.exterior.intersects(edge_band))
         inner, outer = [], None
+        as_outer = matches(f.exterior.coords) if not touches else set()
+        as_hole = set().union(*(matches(h.coords) for h in f.interiors))
         for i in closed_idx:
-            if not touches and outer is None and same(f.exterior.coords, i):
+            if outer is None and i in as_outer:
                 outer = i
-            elif any(same(h.coords, i) for h in f.interiors):
+            elif i in as_hole:
                 inner.append(i)
         in_cell = list(np.flatnonzero(contains_xy(f, ext_xy[:, 0], ext_xy[:, 1]))) if len(ext_xy) else []
         levels = [isolines[i].level_read for i in inner] + ([isolines[outer].level_read] if outer is not None else [])
@@ -193,7 +203,7 @@ def build_topology(isolines, extrema, box, *, observed_range: float, edge_tol: f
                           outer))  # fmt: skip
     for c in cells:
         _resolve(c, isolines, extrema)
-    tree = _tree(cells, isolines, extrema)
+    tree = _tree(cells, isolines, extrema, keep)
     return Topology(cells, float(dom.area), float(observed_range), tree)
 
 
@@ -245,8 +255,8 @@ def _resolve(c: Cell, isolines, extrema) -> None:
         c.saddle_edges.append((i, j))
 
 
-def _tree(cells: list[Cell], isolines, extrema) -> list[dict]:
-    """Nodes of the discovered merge tree (see the module doc); union-find per cell."""
+def _tree(cells: list[Cell], isolines, extrema, keep: set[int]) -> list[dict]:
+    """Nodes of the discovered merge tree (see the module doc; the isolines in ``keep``); union-find per cell."""
     nodes: list[dict] = [{"id": 0, "kind": "domain", "parent": -1, "x": math.nan, "y": math.nan}]
     ids: dict[tuple[str, int], int] = {}
 
@@ -255,7 +265,7 @@ def _tree(cells: list[Cell], isolines, extrema) -> list[dict]:
         return len(nodes) - 1
 
     for i, iso in enumerate(isolines):
-        if iso.closed:
+        if iso.closed and i in keep:
             c = iso.points.mean(axis=0)
             ids[("isoline", i)] = add("isoline", level=float(iso.level_read), x=float(c[0]), y=float(c[1]))
     for k, e in enumerate(extrema):
