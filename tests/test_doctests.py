@@ -1,7 +1,7 @@
 """The Examples sections of the public API's docstrings run, and print what they say.
 
 Selected modules only: each example takes well under a second once the compiled kernels are
-cached (no strategy runs or large batches here).
+cached (single-robot strategies on a small field, no large batches).
 """
 
 from __future__ import annotations
@@ -35,7 +35,10 @@ MODULES = [
     "fieldscout.mdl.parser",
     "fieldscout.sim.batch",
     "fieldscout.sim.single",
+    "fieldscout.strategies.isoline",
+    "fieldscout.strategies.seek",
     "fieldscout.trajectory.events",
+    "fieldscout.trajectory.single",
 ]
 
 FLAGS = doctest.ELLIPSIS | doctest.NORMALIZE_WHITESPACE

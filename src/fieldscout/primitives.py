@@ -44,6 +44,16 @@ class Command:
     Exactly one of ``omega`` (turn rate, rad/s) or ``heading`` (absolute, unwrapped, rad) is
     set while the mission runs; ``done`` is True once the mission has finished (then neither).
     ``atom`` is the index of the running atom (``-1`` when none).
+
+    Examples
+    --------
+    A heading command becomes the turn rate that reaches it within one period, clipped:
+
+    >>> from fieldscout import Command
+    >>> Command(heading=1.0).turn_rate(theta=0.5, dt=0.1), Command(heading=1.0).turn_rate(0.5, 0.1, max_turn_rate=2.0)
+    (5.0, 2.0)
+    >>> Command(done=True).turn_rate(0.5, 0.1)
+    0.0
     """
 
     omega: float | None = None

@@ -29,6 +29,40 @@ def map_isoline(field, *, start, level: float, domain=None, budget: float | None
     crossing and settling), ``params["status"]`` how the mapping ended (``closed``, ``edge``,
     ``open``, ``stalled``, ``budget`` or the robot's stop); ``reason`` says it as `StrategyResult`
     does (``"complete"`` for a closed loop).
+
+    Parameters
+    ----------
+    field : Field
+        The field, known to the robot only through its sensor.
+    start : (float, float, float)
+        The start pose ``(x, y, theta)``.
+    level : float
+        The level of the isoline to map.
+    domain, budget, vehicle, sensor, seed, rho
+        As for every strategy (`fieldscout.strategies`; docs/mapping.md).
+    isoline_bandwidth, zeta
+        The isoline gains' bandwidth (in ``v / rho``) and damping.
+    correct_bias : bool
+        Aim the mapping atom off by the offset its settling atom read (Corollary 1).
+    estimator : Estimator, optional
+        The derivative filter of the atoms.
+
+    Returns
+    -------
+    StrategyResult
+        ``params["isoline"]`` is the `MappedIsoline`; ``reason`` and ``message`` say how it ended.
+
+    Examples
+    --------
+    >>> import fieldscout as fs
+    >>> from fieldscout.strategies import map_isoline
+    >>> r = map_isoline(fs.fields.load("radial-gaussian"), start=(1.5, 0.0, 1.5708), level=0.5,
+    ...                 vehicle=fs.Unicycle(speed=0.25, max_turn_rate=6.0), seed=0)
+    >>> r.message
+    'mapped the isoline f = 0.5, a closed loop of length 7.405'
+    >>> iso = r.params["isoline"]
+    >>> iso.closed, round(iso.length / (2 * 3.14159265), 3)   # the isoline f = 0.5 is the circle r = 1.177
+    (True, 1.179)
     """
     box, robot, S = new_scout(field, start=start, domain=domain, budget=budget, diagonals=20.0, vehicle=vehicle,
                               sensor=sensor, seed=seed, rho=rho, estimator=estimator,

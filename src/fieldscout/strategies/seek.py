@@ -45,6 +45,41 @@ def seek_extremum(field, *, start, up: bool = True, domain=None, budget: float |
     or ``"budget"``; ``params["acquired_path"]`` is the path of the acquisition,
     ``params["extremum"]`` the claimed `Extremum` (with its ring's uncertainty) or None.
     ``budget`` (default 10 domain diagonals) is the most path it may travel.
+
+    Parameters
+    ----------
+    field : Field
+        The field, known to the robot only through its sensor.
+    start : (float, float, float)
+        The start pose ``(x, y, theta)``.
+    up : bool
+        Climb to a maximum (True) or descend to a minimum.
+    domain, budget, vehicle, sensor, seed, rho
+        As for every strategy (`fieldscout.strategies`; docs/mapping.md).
+    acquisition : {"arc", "lap"}
+        How the robot first finds which way is up.
+    climb_rule, catch_falls, estimator
+        How the climb retunes its gain, whether it catches the slope falling away, and the
+        derivative filter of its atoms.
+
+    Returns
+    -------
+    StrategyResult
+        ``maxima`` (or ``minima``) with the one claimed extremum, ``reason`` and ``message``.
+
+    Raises
+    ------
+    fieldscout.errors.ConfigurationError
+        An unknown ``acquisition`` or ``climb_rule``, or a bad start, budget, vehicle or sensor.
+
+    Examples
+    --------
+    >>> import fieldscout as fs
+    >>> from fieldscout.strategies import seek_extremum
+    >>> r = seek_extremum(fs.fields.load("radial-gaussian"), start=(1.0, 0.5, 0.0),
+    ...                   vehicle=fs.Unicycle(speed=0.25, max_turn_rate=6.0), seed=0)
+    >>> r.reason, r.maxima.round(2), round(r.path_length, 2)   # the top is at (0, 0)
+    ('complete', array([[0., 0.]]), 2.42)
     """
     if acquisition not in ACQUISITIONS:
         raise ConfigurationError(f"acquisition must be one of {', '.join(map(repr, ACQUISITIONS))}, got "

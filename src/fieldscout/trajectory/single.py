@@ -36,6 +36,37 @@ REASONS = ("done", "duration", "left_domain", "no_data", "error")
 
 @dataclass
 class Trajectory:
+    """What one robot did, sample by sample, and how its run ended (see the module docstring).
+
+    `fieldscout.simulate` returns one; ``from_parquet`` reads one back.
+
+    Attributes
+    ----------
+    t, x, y, theta, Y, received, f, phi, ydot, omega, atom : numpy.ndarray
+        The signals, one entry per sample (`SIGNALS`).
+    reason, message : str
+        How the run ended, as a word and a sentence.
+    events : list of Event
+        What the mission did and when (atoms and blocks started and ended, marks).
+    labels : list of str
+        The name of each node of the mission (``atom`` indexes it).
+    meta : dict
+        The field, vehicle, sensor, domain and mission the run used.
+
+    Examples
+    --------
+    >>> import fieldscout as fs
+    >>> F = fs.fields.load("radial-gaussian")
+    >>> tr = fs.simulate(F, "ascend(K1=2, K2=1) within 3\\nfollow(level=Y) within 2", start=(1.5, 0.0, 1.5708),
+    ...                  duration=10)
+    >>> tr.reason, len(tr), round(tr.duration, 6)
+    ('done', 251, 5.0)
+    >>> [(tr.atom_label(int(tr.atom[s.start])), s.start, s.stop) for s in tr.segments()]
+    [('ascend (line 1)', 0, 150), ('follow (line 2)', 150, 250)]
+    >>> tr.to_pandas().shape   # the signals and each sample's atom label
+    (251, 12)
+    """
+
     t: np.ndarray
     x: np.ndarray
     y: np.ndarray
