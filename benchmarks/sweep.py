@@ -119,6 +119,7 @@ def main() -> int:
     names = ("sweep", f"batch{a.workers}", "batch1")
     wall = dict.fromkeys(names, 0.0)
     cpu = dict.fromkeys(names, 0.0)
+    in_tasks = 0.0  # CPU seconds of the worker processes while they ran the sweep's tasks
     same = True
     with tempfile.TemporaryDirectory() as tmp:
         tmp = Path(tmp)
@@ -151,7 +152,9 @@ def main() -> int:
                 if not got["sweep"].complete:
                     print(f"the sweep did not complete: {got['sweep'].failed}", file=sys.stderr)
                     return 1
-                robots = fs.load_sweep(tmp / f"out{r}").robots
+                data = fs.load_sweep(tmp / f"out{r}")
+                robots = data.robots
+                in_tasks += sum(t["cpu_seconds"] for t in data.info["tasks"].values())
                 same &= np.array_equal(robots[["x", "y", "theta"]].to_numpy(), got["batch1"].final)
                 same &= np.array_equal(got["batch1"].final, got[names[1]].final)
                 say(f"| {r + 1} | {len(idx)} | {', '.join(order)} | {w['sweep']:.2f} | {w[names[1]]:.2f} | "
@@ -174,6 +177,8 @@ def main() -> int:
         "on this machine at this load: the ceiling of the line above)")  # fmt: skip
     say(f"sweep's CPU per agent-step / threaded batch's: {cpu['sweep'] / cpu[names[1]]:.3f}, / one-thread "
         f"batch's: {cpu['sweep'] / cpu['batch1']:.3f} (Dask's and the tasks' overhead, whatever the load)")  # fmt: skip
+    say(f"  of the sweep's CPU: {in_tasks:.2f} s in the workers while they ran tasks, "
+        f"{cpu['sweep'] - in_tasks:.2f} s outside them (Dask, the client's writes, idle workers)")  # fmt: skip
     for w, mib in sorted(rss.items()):
         say(f"peak memory of worker {w}: {mib:.0f} MiB")
     say(f"final states equal to the batch's bit for bit: {same}")

@@ -104,7 +104,7 @@ def run_task(task, *, steps: int | None = None) -> dict:
 
     from ..sim import simulate_batch
 
-    t0 = time.perf_counter()
+    t0, cpu0 = time.perf_counter(), time.process_time()
     res = simulate_batch(**batch_args(task, steps=steps))
     robots = robots_table(res, task)
     samples = None
@@ -113,6 +113,7 @@ def run_task(task, *, steps: int | None = None) -> dict:
         samples = pa.Table.from_pandas(s, preserve_index=False) if s is not None else None
     return {"name": task.name, "robots": robots, "samples": samples, "host": socket.gethostname(),
             "pid": os.getpid(), "worker": _worker_address(), "seconds": time.perf_counter() - t0,
+            "cpu_seconds": time.process_time() - cpu0,  # the worker process's, while the task ran
             "agent_steps": int(res.meta["timing"]["agent_steps"])}  # fmt: skip
 
 

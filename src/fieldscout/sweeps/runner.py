@@ -242,7 +242,7 @@ def _record(task, result: dict, out: Path, info: dict, report: SweepReport, bar)
     dsio.write_task(out, result)
     report.ran += 1
     report.robots += task.hi - task.lo
-    keep = ("host", "pid", "worker", "seconds", "agent_steps")
+    keep = ("host", "pid", "worker", "seconds", "cpu_seconds", "agent_steps")
     info["tasks"][task.name] = {k: result[k] for k in keep} | {"status": "done"}
     bar.advance(task.hi - task.lo)
 
