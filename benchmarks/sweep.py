@@ -142,7 +142,7 @@ def main() -> int:
                     names[1]: lambda sw=sw: batch(sw, a.workers),
                     "batch1": lambda sw=sw: batch(sw, 1),
                 }
-                order = names[r % 3:] + names[:r % 3]
+                order = names[r % 3 :] + names[: r % 3]
                 got, w = {}, {}
                 load = os.getloadavg()[0]
                 for name in order:

@@ -8,6 +8,7 @@ import os
 import signal
 import threading
 import time
+from pathlib import Path
 
 import numpy as np
 import pandas as pd
@@ -18,13 +19,15 @@ from fieldscout.errors import ScenarioError
 
 distributed = pytest.importorskip("distributed")
 
+EXAMPLE = Path(__file__).parent.parent / "examples" / "hills_isoline_sweep.toml"
+
 MISSION = """
 let K1 = 2
 follow(level=0.5, K1=K1, K2=2) until left_domain within 20
 """
 
 
-def sweep_text(*, n=20, per_task=7, duration=8.0, k1=(1.0, 3.0), noise=(0.0, 0.02), seeds=(0,)):
+def sweep_text(*, n=20, per_task=7, duration=8.0, k1=(1.0, 3.0), noise=(0.0, 0.02), seeds=(0,), pack=0):
     return f'''
 title = "test sweep"
 [field]
@@ -40,6 +43,7 @@ starts = {{ kind = "ring", n = {n}, radius = 0.8, center = [0, 0] }}
 [sweep]
 seed = 5
 robots_per_task = {per_task}
+min_task_steps = {pack}
 [sweep.grid]
 K1 = {list(k1)}
 sensor.noise_std = {list(noise)}
@@ -82,12 +86,20 @@ def assert_point_equals(robots: pd.DataFrame, ref):
     assert list(robots["reason"]) == list(ref.reason)
 
 
-def test_sweep_equals_one_batch_bit_for_bit(client, tmp_path):
-    sw = load_text(sweep_text(), tmp_path)
+@pytest.fixture(scope="module")
+def grid(client, tmp_path_factory):
+    """A 2 x 2 sweep (K1 x noise), 20 robots a point in tasks of 7, on the 2 worker processes."""
+    tmp = tmp_path_factory.mktemp("grid")
+    sw = load_text(sweep_text(), tmp)
+    report = fs.sweep(sw, out=tmp / "out", client=client)
+    return sw, report, tmp / "out"
+
+
+def test_sweep_equals_one_batch_bit_for_bit(grid):
+    sw, report, out = grid
     assert len(sw.points) == 4 and len(sw.tasks()) == 12  # 20 robots in tasks of 7: 3 a point
-    report = fs.sweep(sw, out=tmp_path / "out", client=client)
     assert report.complete and report.ran == 12
-    data = fs.load_sweep(tmp_path / "out")
+    data = fs.load_sweep(out)
     assert len(data.robots) == 80
     for i, point in enumerate(sw.points):
         rows = data.robots[data.robots["point"] == i]
@@ -96,9 +108,9 @@ def test_sweep_equals_one_batch_bit_for_bit(client, tmp_path):
     a, b = (data.robots[data.robots["sensor.noise_std"] == v] for v in (0.0, 0.02))
     assert not np.array_equal(a["x"].to_numpy(), b["x"].to_numpy())
     # readable without fieldscout: a hive-partitioned Parquet dataset, and sweep.json says where things ran
-    plain = pd.read_parquet(tmp_path / "out" / "robots")
+    plain = pd.read_parquet(out / "robots")
     assert len(plain) == 80 and {"point", "K1", "sensor.noise_std", "robot", "path_length"} <= set(plain.columns)
-    info = json.loads((tmp_path / "out" / "sweep.json").read_text())
+    info = json.loads((out / "sweep.json").read_text())
     pids = {t["pid"] for t in info["tasks"].values()}
     assert len(info["tasks"]) == 12 and info["complete"] and os.getpid() not in pids
 
@@ -195,3 +207,94 @@ def test_failed_task_is_recorded_and_the_sweep_goes_on(client, tmp_path):
     again = fs.sweep(sw, out=tmp_path / "out", client=client)
     assert (again.ran, again.skipped, again.complete) == (1, 1, True)
     assert not fs.load_sweep(tmp_path / "out").failed
+
+
+def test_one_process_and_two_give_the_same_dataset(grid, tmp_path):
+    # the grid's sweep again, on one worker thread in this process, its points whole and several
+    # to a Dask task: how work is cut and where it runs changes no bit
+    sw, _, out2 = grid
+    one = load_text(sweep_text(per_task=10, pack=10**9), tmp_path)
+    assert len(one.tasks()) == 8 and one.spec_hash == sw.spec_hash
+    with distributed.LocalCluster(n_workers=1, threads_per_worker=1, processes=False, dashboard_address=None) as c, \
+            distributed.Client(c) as cl:  # fmt: skip
+        report = fs.sweep(one, out=tmp_path / "out", client=cl)
+    info = json.loads((tmp_path / "out" / "sweep.json").read_text())
+    assert report.complete and info["runs"][-1]["dask_tasks"] == 4  # two tasks in each
+    assert {t["pid"] for t in info["tasks"].values()} == {os.getpid()}
+    a, b = fs.load_sweep(out2).robots, fs.load_sweep(tmp_path / "out").robots
+    pd.testing.assert_frame_equal(a, b, check_exact=True)
+
+
+def test_pack_groups_small_tasks_and_keeps_every_worker_busy(tmp_path):
+    sw = load_text(sweep_text(n=20, per_task=5, duration=1.0), tmp_path)  # 16 tasks of 5 x 20 steps
+    tasks = sw.tasks()
+    assert {t.agent_steps for t in tasks} == {100}
+    groups = fs.sweeps.runner.pack(tasks, 300, workers=1)
+    assert [len(g) for g in groups] == [3, 3, 3, 3, 3, 1]
+    assert [t for g in groups for t in g] == tasks  # in order, each once
+    assert len(fs.sweeps.runner.pack(tasks, 10**6, workers=2)) == 8  # four or more a worker
+    assert len(fs.sweeps.runner.pack(tasks, 0, workers=2)) == 16
+
+
+def test_summary_per_axis_and_picture(grid, tmp_path):
+    _, _, out = grid
+    data = fs.load_sweep(out)
+    r = data.robots
+    summary = fs.sweeps.axis_summary(data, "Y_end")
+    assert set(summary) == {"K1", "sensor.noise_std", "seed"}
+    for axis, table in summary.items():
+        for value, row in table.iterrows():
+            rows = r[r[axis] == value]  # every robot with that value, whatever the other axes
+            assert row["robots"] == len(rows) and row["done"] == (rows["reason"] == "done").mean()
+            assert row["median"] == rows["Y_end"].median()
+            assert row["q25"] <= row["median"] <= row["q75"]
+    assert list(summary["K1"].index) == [1.0, 3.0] and list(summary["K1"]["robots"]) == [40, 40]
+    # two varied axes: a heat map of the median per (K1, noise)
+    fig = fs.sweeps.plot_sweep(data, "Y_end", tmp_path / "grid.png")
+    assert (tmp_path / "grid.png").read_bytes()[:4] == b"\x89PNG"
+    shown = fig.axes[0].images[0].get_array()
+    want = r.pivot_table(index="sensor.noise_std", columns="K1", values="Y_end", aggfunc="median")
+    assert np.array_equal(np.asarray(shown), want.to_numpy())
+    # one varied axis (one noise level kept): a line of the median per K1
+    one = fs.sweeps.SweepData(folder=out, robots=r[r["sensor.noise_std"] == 0.0], info=data.info)
+    line = fs.sweeps.plot_sweep(one, "Y_end").axes[0].lines[0]
+    assert np.array_equal(line.get_ydata(), one.robots.groupby("K1")["Y_end"].median().to_numpy())
+    with pytest.raises(fs.errors.ConfigurationError, match=r"no numeric column 'Y_ed'.*did you mean 'Y_end'"):
+        fs.sweeps.axis_summary(data, "Y_ed")
+
+
+def test_cli_sweep_on_a_running_scheduler(client, tmp_path):
+    from cli_helpers import assert_clean_failure, run
+
+    (tmp_path / "s.toml").write_text(sweep_text(n=6, per_task=6, duration=2.0, noise=(0.0,)))
+    res = run("sweep", tmp_path / "s.toml", "--out", tmp_path / "out", "--scheduler", client.scheduler.address,
+              "--metric", "Y_end", "--json")  # fmt: skip
+    assert res.exit_code == 0, res.output
+    got = json.loads(res.stdout)
+    assert (got["tasks"], got["ran"], got["robots"], got["picture"]) == (2, 2, 12, True)
+    want = fs.sweeps.axis_summary(fs.load_sweep(tmp_path / "out"), "Y_end")["K1"]
+    assert [row["median"] for row in got["summary"]["K1"]] == list(want["median"])
+    assert (tmp_path / "out" / "sweep.png").is_file()
+    again = run("sweep", tmp_path / "s.toml", "--out", tmp_path / "out", "--scheduler", client.scheduler.address)
+    assert again.exit_code == 0 and "0 ran, 2 already done" in again.output
+    bad = run("sweep", tmp_path / "s.toml", "--out", tmp_path / "out", "--metric", "Y_ed")
+    assert_clean_failure(bad, 1, "no numeric column 'Y_ed'", "did you mean 'Y_end'")
+
+
+def test_isoline_bias_follows_corollary_1(client, tmp_path):
+    # docs/sweeps.md's study, smaller: on hills' central bump the isoline law settles below the
+    # level it follows, by ~v^2/(K1 r*) (Corollary 1): the offset shrinks as K1 grows
+    from fieldscout.fields.radial import Gaussian, Radial
+
+    text = (EXAMPLE.read_text().replace("n = 48", "n = 12").replace("K1 = [1, 2, 4, 8, 16]", "K1 = [1, 4, 16]")
+            .replace("sensor.noise_std = [0, 0.005, 0.01]", "sensor.noise_std = [0.005]"))  # fmt: skip
+    sw = load_text(text, tmp_path)
+    assert fs.sweep(sw, out=tmp_path / "out", client=client).complete
+    r = fs.load_sweep(tmp_path / "out").robots
+    offset = (r["f_end"] - 0.85).groupby(r["K1"]).median()
+    bump = Radial(Gaussian())
+    for k1, got in offset.items():
+        rs = fs.theory.isoline_equilibrium_radius(bump, 0.85, k1, 0.25)
+        want = np.exp(-(rs**2) / 2) - 0.85
+        assert got < 0 and abs(got - want) <= 0.3 * abs(want) + 0.002, (k1, got, want)
+    assert offset[1.0] < offset[4.0] < offset[16.0] and offset[1.0] / offset[16.0] > 5
