@@ -14,7 +14,7 @@ SRC = Path(__file__).resolve().parents[1] / "src" / "fieldscout"
 
 #: the layers in order (docs/design.md, "Layers"): each top-level module or package of fieldscout
 LAYERS = [
-    ("base", {"errors", "_values", "_jsonable", "_vmath"}),
+    ("base", {"errors", "_values", "_jsonable", "_vmath", "_optional"}),
     ("fields", {"fields"}),
     ("robot", {"vehicle", "sensor", "estimators", "defaults"}),
     ("primitives", {"primitives"}),
@@ -36,8 +36,6 @@ PRIVATE_REACH_INS = {
     ("sim.batch", "mdl._state"),
     ("sim._batch_kernel", "fields._kernels"),
     ("sim._batch_kernel", "mdl._state"),
-    ("trajectory.labelled", "fields._optional"),
-    ("mapping.export", "fields._optional"),
     ("sweeps.spec", "scenario._errors"),
 }
 

@@ -12,8 +12,8 @@ import functools
 
 import numpy as np
 
+from .._optional import require
 from ..errors import FieldError
-from ._optional import require
 
 __all__ = ["as_crs", "local_frame", "transformer", "resample", "unit_of", "RESAMPLING"]
 

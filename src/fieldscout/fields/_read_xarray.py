@@ -6,8 +6,8 @@ from pathlib import Path
 
 import numpy as np
 
+from .._optional import require
 from ..errors import FieldError, did_you_mean
-from ._optional import require
 from ._rawgrid import RawGrid
 
 __all__ = ["read_netcdf", "raw_from_xarray"]

@@ -120,7 +120,7 @@ def _columns(props: list[dict]) -> tuple[list[str], list[np.ndarray]]:
 def write_gpkg(m, path, *, simplify: float = 0.0) -> Path:
     """Write the map as a GeoPackage: layers ``isolines``, ``extrema`` (with inferred saddles)
     and ``paths``, in the map's CRS (none if it has none). Returns the path."""
-    from ..fields._optional import require
+    from .._optional import require
 
     pyogrio = require("pyogrio", "writing a GeoPackage")
     import shapely
@@ -152,7 +152,7 @@ def write_html(m, path, *, zoom_start: int | None = None, simplify: float | None
     """A web page (folium/Leaflet over OpenStreetMap) with the map's isolines, extrema and
     paths at their place on the world; the map needs a CRS. Lines are thinned to ``simplify``
     (default 1/5000 of the domain's diagonal, below a screen pixel). Returns the path."""
-    from ..fields._optional import require
+    from .._optional import require
 
     folium = require("folium", "writing an HTML world map")
     if m.crs is None:

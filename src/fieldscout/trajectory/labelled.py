@@ -70,7 +70,7 @@ def _add_crs(ds, crs, x, y, dims):
 
 def trajectory_dataset(traj, field=None):
     """An `xarray.Dataset` of one run (dimension ``time``); see `Trajectory.to_xarray`."""
-    from ..fields._optional import require
+    from .._optional import require
 
     xr = require("xarray", "Trajectory.to_xarray")
     units, xy_units, crs = frame_of(traj.meta, field)
@@ -91,8 +91,8 @@ def trajectory_dataset(traj, field=None):
 
 def batch_dataset(res, field=None):
     """An `xarray.Dataset` of a batch (dimensions ``robot`` x ``time``); see `BatchResult.to_xarray`."""
+    from .._optional import require
     from ..errors import ConfigurationError
-    from ..fields._optional import require
 
     xr = require("xarray", "BatchResult.to_xarray")
     if res.samples is None:
