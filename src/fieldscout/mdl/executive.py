@@ -34,12 +34,13 @@ from .compiler import compile_plan
 from .mission import as_plan
 from .program import Program
 
-__all__ = ["Executive", "Event", "END_REASONS", "STOP_REASONS", "describe_error"]
+__all__ = ["Executive", "Event", "END_REASONS", "STOP_REASONS", "ERROR_TEXT", "describe_error"]
 
 END_REASONS = ("", "until", "within", "complete", "cut", "stopped")
 #: how a run ended (codes of ``robot_halt``'s reason)
 STOP_REASONS = ("duration", "left_domain", "no_data", "error", "done", "interrupted")
-_ERRORS = {
+#: the message template of each runtime error code (``{value}``: the value that was wrong)
+ERROR_TEXT = {
     st.ERR_LEVEL: "its level evaluated to {value!r} when it started",
     st.ERR_K1: "its gain K1 evaluated to {value!r} (gains must be positive)",
     st.ERR_K2: "its gain K2 evaluated to {value!r} (gains must be positive)",
@@ -59,7 +60,7 @@ ERROR_NAMES = {
 
 def describe_error(program: Program, code: int, node: int, value: float) -> str:
     """A sentence for a runtime error of ``node`` (as recorded by the runtime)."""
-    what = _ERRORS.get(int(code), f"runtime error {int(code)}").format(value=float(value))
+    what = ERROR_TEXT.get(int(code), f"runtime error {int(code)}").format(value=float(value))
     label = program.labels[int(node)] if 0 <= node < len(program.labels) else "mission"
     return f"{label}: {what}"
 

@@ -26,7 +26,7 @@ from ..fields import Box, Field
 from ..fields._kernels import numpy_kernel
 from ..mdl import _state as st
 from ..mdl.compiler import compile_plan
-from ..mdl.executive import _ERRORS
+from ..mdl.executive import ERROR_TEXT
 from ..mdl.mission import as_plan
 from ..sensor import PointSensor
 from ..trajectory.batch import (
@@ -375,7 +375,7 @@ class _Job:
             stop_sample=np.full(n, -1, dtype=np.int64), last_reading=nan(n), last_f=nan(n),
             last_atom=np.full(n, -1, dtype=np.int64), error=np.zeros((n, 3)), speeds=self.speeds.copy(), dt=self.dt,
             labels=list(self.program.labels), param_names=list(self.program.param_names), params=self.params,
-            every=self.every, error_text=dict(_ERRORS), meta=self._meta(), field_obj=self.field,
+            every=self.every, error_text=dict(ERROR_TEXT), meta=self._meta(), field_obj=self.field,
             seed_base=self.sensor.seed_sequence if self.sensor.is_random else None, seeds=self.seed_list,
             ids=self.ids.copy(),
         )  # fmt: skip
@@ -400,7 +400,7 @@ class _Job:
     def _write_info(self, complete: bool, interrupted: bool = False):
         info = {
             "n": len(self.starts), "dt": self.dt, "every": self.every, "labels": list(self.program.labels),
-            "param_names": list(self.program.param_names), "error_text": {str(k): v for k, v in _ERRORS.items()},
+            "param_names": list(self.program.param_names), "error_text": {str(k): v for k, v in ERROR_TEXT.items()},
             "block_size": self.block_size, "complete": complete, "interrupted": interrupted, "meta": self._meta(),
         }  # fmt: skip
         write_json_atomic(info, self.out / "run.json")
