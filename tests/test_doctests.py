@@ -30,6 +30,7 @@ MODULES = [
     "fieldscout.mapping.atom_runs",
     "fieldscout.mapping.extrema",
     "fieldscout.mapping.grid_extrema",
+    "fieldscout.mapping.isolines",
     "fieldscout.mapping.metrics",
     "fieldscout.mdl.executive",
     "fieldscout.mdl.parser",

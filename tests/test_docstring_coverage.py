@@ -1,0 +1,72 @@
+"""Which public names have a docstring example, and that each example is run by the tests.
+
+A ratchet: a new public name comes with an example (numpydoc ``Examples`` with ``>>>`` lines),
+and `test_doctests` runs it; a name given one leaves `WITHOUT_EXAMPLE` (the test says so).
+"""
+
+from __future__ import annotations
+
+import importlib
+import inspect
+
+from test_doctests import MODULES
+
+PACKAGES = ["fieldscout", "fieldscout.mdl", "fieldscout.fields", "fieldscout.strategies", "fieldscout.mapping",
+            "fieldscout.theory"]  # fmt: skip
+
+#: public names still without an example (to be given one; never to grow)
+WITHOUT_EXAMPLE = {
+    "fieldscout": {"BatchResult"},
+    "fieldscout.mdl": {
+        "parse_file", "parse_expression", "format", "format_expr", "to_json", "from_json", "to_dict", "from_dict",
+        "check", "validate", "follow", "ascend", "descend", "mark", "let", "repeat", "block", "plan", "closed",
+        "stalled", "marked", "ref", "sqrt", "min_", "max_", "Program", "compile_plan", "as_plan",
+    },
+    "fieldscout.fields": {
+        "as_points", "Geometry", "heading_angle", "wrap_angle", "Profile", "Gaussian", "InverseQuadratic",
+        "Quadratic", "ExpressionProfile", "Expression", "parse_formula", "Harmonic", "names", "info", "FieldInfo",
+        "FieldTruth", "CriticalSet", "grid_persistence",
+    },
+    "fieldscout.strategies": {"raster", "GPSamplerParams", "chemotaxis", "extremum_seeking", "sliding_mode_isoline",
+                              "StrategyResult"},
+    "fieldscout.mapping": {
+        "build_map", "Activation", "Map", "MappedIsoline", "Extremum", "fit_circle", "Samples", "GridMap",
+        "reconstruct", "Posterior", "Topology", "Cell", "build_topology", "true_contours", "isoline_hausdorff",
+        "critical_points", "persistence", "match",
+    },
+    "fieldscout.theory": {
+        "AscentGains", "AscentRecommendation", "Bounds", "IsolineBias", "IsolineRecommendation", "IsolineTube",
+        "LevelBand", "ascent_K2", "ascent_gains", "ascent_limit_radius", "bounds", "invariants", "isoline_bias",
+        "isoline_equilibrium_radius", "isoline_stability_K2", "isoline_tube", "p_lambda_min", "p_matrix",
+        "p_positive_definite", "recommend_ascent_gains", "recommend_isoline_gains", "to_paper_angle",
+    },
+}  # fmt: skip
+
+#: examples the suite does not run: minutes of strategy, or files and clusters they would need
+NOT_RUN = {"reconnoitre", "gp_adaptive", "load_batch", "sweep", "load_sweep"}
+
+
+def public_objects():
+    for package in PACKAGES:
+        module = importlib.import_module(package)
+        for name in module.__all__:
+            obj = getattr(module, name)
+            if not inspect.ismodule(obj) and (inspect.isclass(obj) or callable(obj)):
+                yield package, name, obj
+
+
+def has_example(obj) -> bool:
+    return ">>>" in (inspect.getdoc(obj) or "")
+
+
+def test_new_public_names_come_with_an_example():
+    missing = {(p, n) for p, n, obj in public_objects() if not has_example(obj)}
+    recorded = {(p, n) for p, names in WITHOUT_EXAMPLE.items() for n in names}
+    assert missing - recorded == set(), "public names without a docstring example"
+    assert recorded - missing == set(), "these have an example now: remove them from WITHOUT_EXAMPLE"
+
+
+def test_every_example_of_a_public_name_is_run():
+    unrun = {(p, n, obj.__module__) for p, n, obj in public_objects()
+             if has_example(obj) and n not in NOT_RUN and obj.__module__ not in MODULES}  # fmt: skip
+    assert not unrun, "add these modules to tests/test_doctests.py MODULES"
