@@ -34,12 +34,6 @@ WITHOUT_EXAMPLE = {
         "reconstruct", "Posterior", "Topology", "Cell", "build_topology", "true_contours", "isoline_hausdorff",
         "critical_points", "persistence", "match",
     },
-    "fieldscout.theory": {
-        "AscentGains", "AscentRecommendation", "Bounds", "IsolineBias", "IsolineRecommendation", "IsolineTube",
-        "LevelBand", "ascent_K2", "ascent_gains", "ascent_limit_radius", "bounds", "invariants", "isoline_bias",
-        "isoline_equilibrium_radius", "isoline_stability_K2", "isoline_tube", "p_lambda_min", "p_matrix",
-        "p_positive_definite", "recommend_ascent_gains", "recommend_isoline_gains", "to_paper_angle",
-    },
 }  # fmt: skip
 
 #: examples the suite does not run: minutes of strategy, or files and clusters they would need

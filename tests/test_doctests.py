@@ -38,6 +38,11 @@ MODULES = [
     "fieldscout.sim.single",
     "fieldscout.strategies.isoline",
     "fieldscout.strategies.seek",
+    "fieldscout.theory.ascent",
+    "fieldscout.theory.bias",
+    "fieldscout.theory.recommend",
+    "fieldscout.theory.regions",
+    "fieldscout.theory.tube",
     "fieldscout.trajectory.events",
     "fieldscout.trajectory.single",
 ]

@@ -37,6 +37,12 @@ def ascent_limit_radius(K1: float, speed: float) -> float:
 
     The fixed point of eq. (32) is ``(r, phi) = (v/K1, pi)``: the sensor circles the maximum
     turning at ``omega = K1`` with the higher values on its left.
+
+    Examples
+    --------
+    >>> from fieldscout import theory
+    >>> theory.ascent_limit_radius(K1=4.0, speed=1.0)
+    0.25
     """
     return positive("ascent_limit_radius", "speed", speed) / positive(
         "ascent_limit_radius", "K1", K1)
@@ -46,18 +52,40 @@ def ascent_K2(M_bar: float, speed: float) -> float:
     """Corollary 3, eq. (30): ``K2 = 1 / (v M_bar)``.
 
     The corollary needs ``M >= M_bar`` wherever ``|r - r*| >= v/K1`` the trajectory goes.
+
+    Examples
+    --------
+    >>> from fieldscout import theory
+    >>> theory.ascent_K2(M_bar=0.5, speed=2.0)
+    1.0
     """
     return 1.0 / (positive("ascent_K2", "speed", speed) * positive("ascent_K2", "M_bar", M_bar))
 
 
 def to_paper_angle(phi) -> np.ndarray:
-    """fieldscout's ``phi`` (wrapped to ``(-pi, pi]``) as the paper's ``[0, 2 pi)`` angle."""
+    """fieldscout's ``phi`` (wrapped to ``(-pi, pi]``) as the paper's ``[0, 2 pi)`` angle.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from fieldscout import theory
+    >>> (theory.to_paper_angle(np.array([-np.pi / 2, np.pi / 2, 0.0])) / np.pi).round(6)  # ascent, descent, tangent
+    array([1.5, 0.5, 0. ])
+    """
     return np.mod(np.asarray(phi, dtype=float), TWO_PI)
 
 
 @dataclass(frozen=True)
 class AscentGains(Result):
-    """Gains from eq. (29) and what Theorem 3 then promises."""
+    """Gains from eq. (29) and what Theorem 3 then promises.
+
+    Examples
+    --------
+    >>> from fieldscout import theory
+    >>> g = theory.ascent_gains(M_bar=0.2, kappa_f_bar=1.5, kappa_g_bar=0.0, speed=1.0, beta=0.5)
+    >>> type(g).__name__, g.valid, g.to_dict()["K2"]
+    ('AscentGains', True, 5.0)
+    """
 
     M_bar: float
     kappa_f_bar: float
@@ -144,6 +172,16 @@ def ascent_gains(M_bar: float, kappa_f_bar: float, kappa_g_bar: float, speed: fl
     M, at a rate up to ``v beta M_bar |grad M| / (M sqrt(M^2 - beta^2 M_bar^2))``
     ``<= v beta G / (M_bar sqrt(1 - beta^2))`` with ``G = sup |grad M|`` (``gradM_max``,
     see `bounds`). That is subtracted from the margin (and so added to ``K1_min``).
+
+    Examples
+    --------
+    With no gradient-line curvature eq. (29) gives ``K2 = 1 / (v M_bar)``; ``K1`` defaults to twice
+    the smallest the theorem admits:
+
+    >>> from fieldscout import theory
+    >>> g = theory.ascent_gains(M_bar=0.2, kappa_f_bar=1.5, kappa_g_bar=0.0, speed=1.0, beta=0.5)
+    >>> g.K1, g.K2, g.K1_min, g.valid, round(g.rate, 6)
+    (6.0, 5.0, 3.0, True, 0.1)
     """
     owner = "ascent_gains"
     Mb = positive(owner, "M_bar", M_bar)

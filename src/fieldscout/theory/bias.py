@@ -41,6 +41,13 @@ def isoline_equilibrium_radius(field: Radial, level: float, K1: float, speed: fl
     monotone profile: the bias ``v^2 kappa_f / K1`` pulls the sensor to a *less* curved circle.
     Note that ``r*`` exists (for a decreasing profile) even when ``fd`` exceeds the peak.
     ``r_max`` bounds the search (default ``50 * profile.scale``).
+
+    Examples
+    --------
+    >>> from fieldscout import theory
+    >>> from fieldscout.fields import Gaussian, Radial
+    >>> round(theory.isoline_equilibrium_radius(Radial(Gaussian()), level=0.5, K1=4.0, speed=1.0), 6)
+    1.485582
     """
     from scipy.optimize import brentq
 
@@ -85,6 +92,15 @@ def isoline_stability_K2(field: Radial, radius: float, speed: float) -> float:
     """Smallest ``K2`` of Corollary 1's Lyapunov condition ``K2 >= v |kappa_f| / M`` at ``r``.
 
     For a radial field ``|kappa_f| = 1/r`` and ``M = |F'(r)|``, so this is ``v / (r |F'(r)|)``.
+
+    Examples
+    --------
+    On ``exp(-r^2 / 2)`` at ``r = 1``: ``|kappa_f| / M = 1 / (r^2 exp(-1/2))``:
+
+    >>> from fieldscout import theory
+    >>> from fieldscout.fields import Gaussian, Radial
+    >>> round(theory.isoline_stability_K2(Radial(Gaussian()), radius=1.0, speed=1.0), 6)
+    1.648721
     """
     owner = "isoline_stability_K2"
     fld = _radial(owner, field)
@@ -98,7 +114,16 @@ def isoline_stability_K2(field: Radial, radius: float, speed: float) -> float:
 
 @dataclass(frozen=True)
 class IsolineBias(Result):
-    """Corollary 1 for one radial field and one choice of gains."""
+    """Corollary 1 for one radial field and one choice of gains.
+
+    Examples
+    --------
+    >>> from fieldscout import theory
+    >>> from fieldscout.fields import Gaussian, Radial
+    >>> b = theory.isoline_bias(Radial(Gaussian()), level=0.5, K1=4.0, K2=2.0, speed=1.0)
+    >>> sorted(b.to_dict())[:4]
+    ['K1', 'K2', 'K2_min', 'bias']
+    """
 
     level: float = field(metadata={"doc": "fd"})
     K1: float
@@ -132,7 +157,18 @@ class IsolineBias(Result):
 
 
 def isoline_bias(field: Radial, level: float, K1: float, K2: float, speed: float) -> IsolineBias:
-    """Corollary 1 in one object: ``r*``, the value followed, the bias and the K2 condition."""
+    """Corollary 1 in one object: ``r*``, the value followed, the bias and the K2 condition.
+
+    Examples
+    --------
+    The law settles inside the 0.5 isoline of a radial Gaussian, reading ``v^2 kappa_f / K1`` less:
+
+    >>> from fieldscout import theory
+    >>> from fieldscout.fields import Gaussian, Radial
+    >>> b = theory.isoline_bias(Radial(Gaussian()), level=0.5, K1=4.0, K2=2.0, speed=1.0)
+    >>> round(b.r_star, 4), round(b.settled_value, 4), round(b.bias, 4), round(b.K2_min, 4)
+    (1.4856, 0.3317, -0.1683, 1.366)
+    """
     r = isoline_equilibrium_radius(field, level, K1, speed)
     K2 = positive("isoline_bias", "K2", K2)
     prof = field.profile

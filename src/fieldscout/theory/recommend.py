@@ -30,7 +30,16 @@ __all__ = [
 
 @dataclass(frozen=True)
 class IsolineRecommendation(Result):
-    """Isoline gains for ``f = level`` at ``speed``: Theorem 2 (and Corollary 1 if radial)."""
+    """Isoline gains for ``f = level`` at ``speed``: Theorem 2 (and Corollary 1 if radial).
+
+    Examples
+    --------
+    >>> from fieldscout import theory
+    >>> from fieldscout.fields import Gaussian, Radial
+    >>> r = theory.recommend_isoline_gains(Radial(Gaussian()), level=0.5, speed=0.02, n=41)
+    >>> type(r).__name__, r.K2, r.tube.valid
+    ('IsolineRecommendation', 2.0, True)
+    """
 
     level: float
     speed: float
@@ -120,6 +129,16 @@ def recommend_isoline_gains(field: Field, level: float, speed: float, band: floa
     set's component nearest it (so other contours of the same level elsewhere on a raster do
     not weaken the bounds). With ``max_turn_rate`` the notes say when following the tightest
     bend, ``v kappa_f_bar``, needs more than the vehicle can turn.
+
+    Examples
+    --------
+    Gains for the 0.5 contour of a radial Gaussian at 0.02 units/s, certified by Theorem 2:
+
+    >>> from fieldscout import theory
+    >>> from fieldscout.fields import Gaussian, Radial
+    >>> r = theory.recommend_isoline_gains(Radial(Gaussian()), level=0.5, speed=0.02, n=41)
+    >>> round(r.K1, 4), r.K2, round(r.tube.radius, 4)
+    (0.4334, 2.0, 1.0566)
     """
     owner = "recommend_isoline_gains"
     fd = finite(owner, "level", level)
@@ -166,7 +185,16 @@ def recommend_isoline_gains(field: Field, level: float, speed: float, band: floa
 
 @dataclass(frozen=True)
 class AscentRecommendation(Result):
-    """Ascent gains for a region at ``speed``: Theorem 3 with eq. (29) (and Corollary 3)."""
+    """Ascent gains for a region at ``speed``: Theorem 3 with eq. (29) (and Corollary 3).
+
+    Examples
+    --------
+    >>> from fieldscout import theory
+    >>> from fieldscout.fields import Gaussian, Radial
+    >>> a = theory.recommend_ascent_gains(Radial(Gaussian()), theory.LevelBand(0.2, 0.8), speed=1.0, n=41)
+    >>> type(a).__name__, a.gains.valid
+    ('AscentRecommendation', True)
+    """
 
     speed: float
     beta: float
@@ -200,6 +228,17 @@ def recommend_ascent_gains(field: Field, region, speed: float, beta: float = 0.5
     the paper's ``K1_min`` unless given. ``rigorous_gains`` are the same K1/K2 judged with the
     moving-boundary term (see `ascent_gains`). For a `Radial` field with a maximum (ascent) or
     minimum (descent) at its centre, Corollary 3's terminal radius ``v / K1`` is included.
+
+    Examples
+    --------
+    Climbing a radial Gaussian through ``0.2 <= f <= 0.8`` at 1 unit/s; the robot then rings the top
+    on a circle of radius ``v / K1``:
+
+    >>> from fieldscout import theory
+    >>> from fieldscout.fields import Gaussian, Radial
+    >>> a = theory.recommend_ascent_gains(Radial(Gaussian()), theory.LevelBand(0.2, 0.8), speed=1.0, n=41)
+    >>> round(a.K1, 3), round(a.K2, 3), round(a.limit_radius, 3)
+    (5.988, 2.787, 0.167)
     """
     owner = "recommend_ascent_gains"
     v = positive(owner, "speed", speed)

@@ -40,6 +40,12 @@ class LevelBand:
 
     Around a maximum this is an annulus; in general it may have several components (the bounds
     are then taken over all of them, which is conservative).
+
+    Examples
+    --------
+    >>> from fieldscout import theory
+    >>> theory.LevelBand(0.2, 0.8)
+    LevelBand(low=0.2, high=0.8, box=None)
     """
 
     low: float
@@ -76,7 +82,16 @@ class LevelBand:
 
 @dataclass(frozen=True)
 class Bounds(Result):
-    """Geometric bounds of a field over a region (inputs of Theorems 2 and 3)."""
+    """Geometric bounds of a field over a region (inputs of Theorems 2 and 3).
+
+    Examples
+    --------
+    >>> from fieldscout import theory
+    >>> from fieldscout.fields import Gaussian, Radial
+    >>> b = theory.bounds(Radial(Gaussian()), theory.LevelBand(0.2, 0.8), n=41)
+    >>> type(b).__name__, b.critical_free
+    ('Bounds', True)
+    """
 
     M_bar: float = field(metadata={"doc": "inf |grad f| (the theorems' M_bar)"})
     M_max: float = field(metadata={"doc": "sup |grad f|"})
@@ -100,7 +115,15 @@ class Bounds(Result):
 
 
 def invariants(field: Field, points) -> tuple[np.ndarray, ...]:
-    """``(f, M, |kappa_f|, |kappa_g|, |grad M|)`` at ``points``; curvatures are inf where M = 0."""
+    """``(f, M, |kappa_f|, |kappa_g|, |grad M|)`` at ``points``; curvatures are inf where M = 0.
+
+    Examples
+    --------
+    >>> from fieldscout import theory
+    >>> from fieldscout.fields import Gaussian, Radial
+    >>> [v.round(6).tolist() for v in theory.invariants(Radial(Gaussian()), [[1.0, 0.0]])]
+    [[0.606531], [0.606531], [1.0], [0.0], [0.0]]
+    """
     p = as_points(points)
     v = field.value(p)
     g = field.gradient(p)
@@ -228,6 +251,17 @@ def bounds(field: Field, region=None, *, n: int = 401, refine: bool = True,
     (the paper writes them ``M_bar``, ``kappa_f_bar``, ``kappa_g_bar``; Corollary 2's proof builds
     them on an annulus). Raises `ConfigurationError` when the region holds no point of the field
     (e.g. a level band whose levels the field does not reach in the box).
+
+    Examples
+    --------
+    The band ``0.2 <= f <= 0.8`` of ``exp(-r^2 / 2)`` is the annulus ``0.668 <= r <= 1.794``; the
+    extremes of ``M = r exp(-r^2 / 2)`` and ``|kappa_f| = 1 / r`` are on its circles:
+
+    >>> from fieldscout import theory
+    >>> from fieldscout.fields import Gaussian, Radial
+    >>> b = theory.bounds(Radial(Gaussian()), theory.LevelBand(0.2, 0.8), n=41)
+    >>> round(b.M_bar, 4), round(b.M_max, 4), round(b.kappa_f_bar, 4), b.kappa_g_bar < 1e-12
+    (0.3588, 0.6065, 1.4969, True)
     """
     if not (isinstance(n, int | np.integer) and n >= 3):
         raise ConfigurationError(f"bounds: n must be an integer >= 3, got {n!r}")

@@ -60,7 +60,15 @@ def _sinc(x2):
 
 
 def p_matrix(x2, M: float, K1: float, K2: float = 2.0) -> np.ndarray:
-    """The matrix ``P(x2)`` of Theorem 2's proof (shape ``(..., 2, 2)``)."""
+    """The matrix ``P(x2)`` of Theorem 2's proof (shape ``(..., 2, 2)``).
+
+    Examples
+    --------
+    >>> from fieldscout import theory
+    >>> theory.p_matrix(0.0, M=0.5, K1=1.0)
+    array([[ 1. , -1. ],
+           [-1. ,  1.5]])
+    """
     s = _sinc(x2)
     off = -s * (M * (0.5 * K2 - 1.0) + K1)
     p22 = M * (2.0 * K2 - 1.0 / s) * s * s
@@ -88,6 +96,12 @@ def p_lambda_min(M: float, K1: float, K2: float = 2.0, *, M_max: float | None = 
     lower bound for every ``M >= M_bar``. With ``K2 != 2`` that is not so; ``lambda_min`` is
     concave in ``M`` (P is affine in M) so its minimum over ``[M_bar, M_max]`` is at an end:
     pass ``M_max`` and both ends are used.
+
+    Examples
+    --------
+    >>> from fieldscout import theory
+    >>> round(theory.p_lambda_min(M=0.5, K1=1.0), 6)
+    0.060758
     """
     from scipy.optimize import minimize_scalar
 
@@ -106,7 +120,15 @@ def p_lambda_min(M: float, K1: float, K2: float = 2.0, *, M_max: float | None = 
 
 
 def p_positive_definite(x2, M: float, K1: float) -> np.ndarray:
-    """The proof's closed-form criterion with ``K2 = 2``: ``0 < K1 < M (4 - x2 / sin x2)``."""
+    """The proof's closed-form criterion with ``K2 = 2``: ``0 < K1 < M (4 - x2 / sin x2)``.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from fieldscout import theory
+    >>> theory.p_positive_definite(np.array([0.0, 1.5]), M=0.5, K1=1.3)   # 1.3 < 0.5 (4 - x2 / sin x2)?
+    array([ True, False])
+    """
     return (K1 > 0) & (M * (4.0 - 1.0 / _sinc(x2)) > K1)
 
 
@@ -133,6 +155,13 @@ class IsolineTube(Result):
 
     The guaranteed tube is on ``sqrt((Y - fd)^2 + phi^2)``. ``constant="paper"`` reproduces the
     paper's formulas; ``"rigorous"`` uses what the proof actually supports (see `isoline_tube`).
+
+    Examples
+    --------
+    >>> from fieldscout import theory
+    >>> t = theory.isoline_tube(M_bar=0.4, kappa_f_bar=1.2, kappa_g_bar=0.0, speed=0.02)
+    >>> type(t).__name__, t.valid, t.positive_definite
+    ('IsolineTube', True, True)
     """
 
     M_bar: float
@@ -232,6 +261,15 @@ def isoline_tube(M_bar: float, kappa_f_bar: float, kappa_g_bar: float, speed: fl
     needs ``sqrt(5 ...)``; ``V' <= -lambda |x|^2 + v sqrt(5 (kf^2+kg^2)) |x|`` is negative for
     ``|x| > nu = v b`` (not ``sqrt(v b)``); Theorem 1 then needs ``nu < sqrt(c1/c2) pi/2``
     (eq. 22 with ``beta = pi/2``), and the tube is ``max(v, 1) sqrt(c2/c1) v b``.
+
+    Examples
+    --------
+    With ``K2 = 2`` the proof needs ``K1 < M_bar (4 - pi/2)``:
+
+    >>> from fieldscout import theory
+    >>> t = theory.isoline_tube(M_bar=0.4, kappa_f_bar=1.2, kappa_g_bar=0.0, speed=0.02)
+    >>> round(t.K1, 6), round(t.K1_max, 6), t.valid, round(t.radius, 4)
+    (0.300486, 0.971681, True, 1.4741)
     """
     owner = "isoline_tube"
     Mb = positive(owner, "M_bar", M_bar)
