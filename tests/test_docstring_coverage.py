@@ -17,11 +17,6 @@ PACKAGES = ["fieldscout", "fieldscout.mdl", "fieldscout.fields", "fieldscout.str
 #: public names still without an example (to be given one; never to grow)
 WITHOUT_EXAMPLE = {
     "fieldscout": {"BatchResult"},
-    "fieldscout.mdl": {
-        "parse_file", "parse_expression", "format", "format_expr", "to_json", "from_json", "to_dict", "from_dict",
-        "check", "validate", "follow", "ascend", "descend", "mark", "let", "repeat", "block", "plan", "closed",
-        "stalled", "marked", "ref", "sqrt", "min_", "max_", "Program", "compile_plan", "as_plan",
-    },
     "fieldscout.fields": {
         "as_points", "Geometry", "heading_angle", "wrap_angle", "Profile", "Gaussian", "InverseQuadratic",
         "Quadratic", "ExpressionProfile", "Expression", "parse_formula", "Harmonic", "names", "info", "FieldInfo",

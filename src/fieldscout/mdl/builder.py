@@ -37,7 +37,15 @@ Y, t, x, y, theta, elapsed, distance = (A.Name(n) for n in A.VARIABLES)
 
 
 def ref(name: str) -> A.Name:
-    """A let constant (or any name) in an expression: ``ref("drop")``."""
+    """A let constant (or any name) in an expression: ``ref("drop")``.
+
+    Examples
+    --------
+    >>> from fieldscout import mdl
+    >>> from fieldscout.mdl import ref
+    >>> mdl.format_expr(2 * ref("drop"))
+    '2 * drop'
+    """
     return A.Name(name)
 
 
@@ -65,12 +73,30 @@ start = _Frame("start")
 
 
 def marked(name: str) -> _Frame:
-    """The values recorded by ``mark name``: ``marked("peak").Y``."""
+    """The values recorded by ``mark name``: ``marked("peak").Y``.
+
+    Examples
+    --------
+    >>> from fieldscout import mdl
+    >>> from fieldscout.mdl import marked
+    >>> mdl.format_expr(marked("peak").Y - 0.5)
+    'peak.Y - 0.5'
+    """
     return _Frame(name)
 
 
 class _Predicate:
-    """``closed`` / ``stalled``: use bare (``until(closed)``) or with parameters."""
+    """``closed`` / ``stalled``: use bare (``until(closed)``) or with parameters.
+
+    Examples
+    --------
+    >>> from fieldscout import mdl
+    >>> from fieldscout.mdl import closed, follow, plan, stalled
+    >>> p = plan(follow().until(closed), follow().until(stalled(window=4, eps=0.01)))
+    >>> print(mdl.format(p), end="")
+    follow() until closed
+    follow() until stalled(window=4, eps=0.01)
+    """
 
     def __init__(self, name: str):
         self._name = name
@@ -107,14 +133,41 @@ no_data = A.Call("no_data")
 
 
 def sqrt(e) -> A.Call:
+    """The language's ``sqrt(e)``.
+
+    Examples
+    --------
+    >>> from fieldscout import mdl
+    >>> from fieldscout.mdl import sqrt, x, y
+    >>> mdl.format_expr(sqrt(x * x + y * y) < 1)
+    'sqrt(x * x + y * y) < 1'
+    """
     return A.Call("sqrt", (A.coerce(e),))
 
 
 def min_(a, b) -> A.Call:
+    """The language's ``min(a, b)`` (``min_``: Python's ``min`` is another thing).
+
+    Examples
+    --------
+    >>> from fieldscout import mdl
+    >>> from fieldscout.mdl import Y, min_
+    >>> mdl.format_expr(min_(Y, 1))
+    'min(Y, 1)'
+    """
     return A.Call("min", (A.coerce(a), A.coerce(b)))
 
 
 def max_(a, b) -> A.Call:
+    """The language's ``max(a, b)``.
+
+    Examples
+    --------
+    >>> from fieldscout import mdl
+    >>> from fieldscout.mdl import max_, t
+    >>> mdl.format_expr(max_(t, 2))
+    'max(t, 2)'
+    """
     return A.Call("max", (A.coerce(a), A.coerce(b)))
 
 
@@ -194,42 +247,122 @@ def _atom(primitive: str, params: dict, until, within) -> _Stmt:
 
 
 def follow(*, until=None, within=None, **params) -> _Stmt:
-    """Isoline following: ``follow(level=..., K1=..., K2=..., form="rate")``."""
+    """Isoline following: ``follow(level=..., K1=..., K2=..., form="rate")``.
+
+    Examples
+    --------
+    >>> from fieldscout import mdl
+    >>> from fieldscout.mdl import closed, follow, plan
+    >>> p = plan(follow(level=0.5, K1=2).until(closed(tol=0.1)).within(60))
+    >>> print(mdl.format(p), end="")
+    follow(level=0.5, K1=2) until closed(tol=0.1) within 60
+    """
     return _atom("follow", params, until, within)
 
 
 def ascend(*, until=None, within=None, **params) -> _Stmt:
-    """Gradient ascent: ``ascend(K1=..., K2=..., form="rate")``."""
+    """Gradient ascent: ``ascend(K1=..., K2=..., form="rate")``.
+
+    Examples
+    --------
+    >>> from fieldscout import mdl
+    >>> from fieldscout.mdl import ascend, plan, stalled
+    >>> p = plan(ascend(K1=4, K2=5).until(stalled(window=4)))
+    >>> print(mdl.format(p), end="")
+    ascend(K1=4, K2=5) until stalled(window=4)
+    """
     return _atom("ascend", params, until, within)
 
 
 def descend(*, until=None, within=None, **params) -> _Stmt:
-    """Gradient descent: ``descend(K1=..., K2=..., form="rate")``."""
+    """Gradient descent: ``descend(K1=..., K2=..., form="rate")``.
+
+    Examples
+    --------
+    >>> from fieldscout import mdl
+    >>> from fieldscout.mdl import descend, plan
+    >>> p = plan(descend(K2=0.5).within(10))
+    >>> print(mdl.format(p), end="")
+    descend(K2=0.5) within 10
+    """
     return _atom("descend", params, until, within)
 
 
 def mark(name: str) -> A.Mark:
-    """``mark name`` (the result also gives ``.Y``, ``.x``, ... for later expressions)."""
+    """``mark name`` (the result also gives ``.Y``, ``.x``, ... for later expressions).
+
+    Examples
+    --------
+    >>> from fieldscout import mdl
+    >>> from fieldscout.mdl import follow, mark, marked, plan
+    >>> p = plan(mark("peak"), follow(level=marked("peak").Y - 0.5))
+    >>> print(mdl.format(p), end="")
+    mark peak
+    follow(level=peak.Y - 0.5)
+    """
     return A.Mark(name)
 
 
 def let(name: str, value) -> A.Let:
-    """``let name = value`` (the result stands for the name in expressions)."""
+    """``let name = value`` (the result stands for the name in expressions).
+
+    Examples
+    --------
+    >>> from fieldscout import mdl
+    >>> from fieldscout.mdl import Y, descend, let, plan, ref, start
+    >>> p = plan(let("drop", 0.15), descend().until(Y < start.Y - ref("drop")))
+    >>> print(mdl.format(p), end="")
+    let drop = 0.15
+    descend() until Y < start.Y - drop
+    """
     return A.Let(name, A.coerce(value))
 
 
 def block(*body, until=None, within=None) -> _Stmt:
-    """``{ body } until ... within ...``."""
+    """``{ body } until ... within ...``.
+
+    Examples
+    --------
+    >>> from fieldscout import mdl
+    >>> from fieldscout.mdl import ascend, block, follow, plan
+    >>> p = plan(block(ascend(), follow(), within=100))
+    >>> print(mdl.format(p), end="")
+    {
+      ascend()
+      follow()
+    } within 100
+    """
     return _Stmt(A.Block(_stmts(body), _cond(until), A.coerce(within)))
 
 
 def repeat(*body, count=None, until=None, within=None) -> _Stmt:
-    """``repeat(3, body...)`` or ``repeat(body..., until=cond)`` (``within=`` too)."""
+    """``repeat(3, body...)`` or ``repeat(body..., until=cond)`` (``within=`` too).
+
+    Examples
+    --------
+    >>> from fieldscout import mdl
+    >>> from fieldscout.mdl import Y, closed, follow, plan, repeat
+    >>> p = plan(repeat(follow(level=Y).until(closed), count=3))
+    >>> print(mdl.format(p), end="")
+    repeat 3 {
+      follow(level=Y) until closed
+    }
+    """
     if body and count is None and not isinstance(body[0], _Stmt | A.Stmt | list | tuple):
         count, body = body[0], body[1:]
     return _Stmt(A.Repeat(_stmts(body), A.coerce(count), _cond(until), A.coerce(within)))
 
 
 def plan(*body) -> A.Plan:
-    """A whole mission."""
+    """A whole mission.
+
+    Examples
+    --------
+    The builder gives the plan the parser gives for the same text:
+
+    >>> from fieldscout import mdl
+    >>> from fieldscout.mdl import ascend, plan, stalled
+    >>> plan(ascend(K1=2).until(stalled)) == mdl.parse("ascend(K1=2) until stalled")
+    True
+    """
     return A.Plan(_stmts(body))

@@ -254,7 +254,16 @@ def _order(err: MissionError):
 
 
 def check(plan: A.Plan) -> list[MissionError]:
-    """Every problem of ``plan`` (an empty list when it can run), in text order."""
+    """Every problem of ``plan`` (an empty list when it can run), in text order.
+
+    Examples
+    --------
+    >>> from fieldscout import mdl
+    >>> [str(e).splitlines()[0] for e in mdl.check(mdl.parse("follow(level=0.5, K3=1)"))]
+    ["<mission>:1:19: error: follow has no parameter 'K3'"]
+    >>> mdl.check(mdl.parse("follow(level=0.5, K1=2)"))
+    []
+    """
     if not isinstance(plan, A.Plan):
         raise TypeError(f"check() needs a Plan, got {type(plan).__name__}")
     c = _Checker(plan)
@@ -267,7 +276,19 @@ def check(plan: A.Plan) -> list[MissionError]:
 
 
 def validate(plan: A.Plan) -> A.Plan:
-    """``plan`` if it can run; otherwise raises its first problem (all of them in ``.errors``)."""
+    """``plan`` if it can run; otherwise raises its first problem (all of them in ``.errors``).
+
+    Examples
+    --------
+    >>> from fieldscout import mdl
+    >>> mdl.validate(mdl.parse("follow(level=0.5, K3=1)"))
+    Traceback (most recent call last):
+    ...
+    fieldscout.errors.MissionError: <mission>:1:19: error: follow has no parameter 'K3'
+        follow(level=0.5, K3=1)
+                          ^
+        expected: K1, K2, form, level
+    """
     errors = check(plan)
     if errors:
         first = errors[0]

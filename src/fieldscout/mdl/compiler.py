@@ -296,7 +296,15 @@ class _Compiler:
 
 
 def compile_plan(plan: ast.Plan) -> Program:
-    """Compile a plan (validated first when the checker is available)."""
+    """Compile a plan (validated first when the checker is available).
+
+    Examples
+    --------
+    >>> from fieldscout import mdl
+    >>> prog = mdl.compile_plan(mdl.parse("let g = 2\\nfollow(level=0.5, K1=g)"))
+    >>> prog.labels, prog.param_names
+    (['plan', 'follow (line 2)'], ['g'])
+    """
     try:
         from .checker import validate
     except ImportError:  # pragma: no cover - the checker ships with the package

@@ -74,7 +74,14 @@ def _wrap(e: A.Expr, min_level: int) -> str:
 
 
 def format_expr(e: A.Expr) -> str:
-    """Canonical text of one expression."""
+    """Canonical text of one expression.
+
+    Examples
+    --------
+    >>> from fieldscout import mdl
+    >>> mdl.format_expr(mdl.parse_expression("Y<start.Y-0.15"))
+    'Y < start.Y - 0.15'
+    """
     if isinstance(e, A.Num):
         return format_number(e.value)
     if isinstance(e, A.Str):
@@ -149,7 +156,17 @@ def _stmt(s: A.Stmt, indent: str, out: list[str]) -> None:
 
 
 def format(plan: A.Plan) -> str:  # noqa: A001 - the module's one job
-    """Canonical text of a plan (ends with a newline; an empty plan is ``""``)."""
+    """Canonical text of a plan (ends with a newline; an empty plan is ``""``).
+
+    Examples
+    --------
+    >>> from fieldscout import mdl
+    >>> p = mdl.parse("ascend( K1=2 )until stalled within 60")
+    >>> print(mdl.format(p), end="")
+    ascend(K1=2) until stalled within 60
+    >>> mdl.parse(mdl.format(p)) == p
+    True
+    """
     if isinstance(plan, A.Stmt):
         plan = A.Plan((plan,))
     out: list[str] = []

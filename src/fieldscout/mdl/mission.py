@@ -31,7 +31,22 @@ def primitive_plan(p: Primitive) -> ast.Plan:
 
 def as_plan(mission) -> ast.Plan:
     """Accept a `Plan`, a statement (an `Atom`, a `Block`...), a primitive, mission text, or
-    the path of a ``.mdl`` file."""
+    the path of a ``.mdl`` file.
+
+    Examples
+    --------
+    A primitive becomes a one-atom plan with its parameters as ``let`` constants:
+
+    >>> import fieldscout as fs
+    >>> from fieldscout import mdl
+    >>> p = mdl.as_plan(fs.Ascend(K1=2))
+    >>> print(mdl.format(p), end="")
+    let K1 = 2
+    let K2 = 1
+    ascend(K1=K1, K2=K2, form="rate")
+    >>> mdl.as_plan("ascend(K1=2) within 3") == mdl.parse("ascend(K1=2) within 3")
+    True
+    """
     if isinstance(mission, ast.Plan):
         return mission
     if isinstance(mission, Primitive):

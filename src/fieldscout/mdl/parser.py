@@ -368,12 +368,30 @@ def parse(text: str, *, file: str | None = None) -> A.Plan:
 
 
 def parse_expression(text: str) -> A.Expr:
-    """Parse one expression or condition (``"Y < start.Y - 0.15"``)."""
+    """Parse one expression or condition (``"Y < start.Y - 0.15"``).
+
+    Examples
+    --------
+    >>> from fieldscout import mdl
+    >>> mdl.parse_expression("Y < start.Y - 0.15")
+    Compare(op='<', left=Name(name='Y'), right=Binary(op='-', left=Attr(obj='start', attr='Y'), right=Num(value=0.15)))
+    """
     return _run(text, None, "expression")
 
 
 def parse_file(path: str | os.PathLike) -> A.Plan:
-    """Read and parse a mission file (UTF-8). A missing file raises `FileNotFoundError`."""
+    """Read and parse a mission file (UTF-8). A missing file raises `FileNotFoundError`.
+
+    Examples
+    --------
+    >>> import pathlib, tempfile
+    >>> from fieldscout import mdl
+    >>> path = pathlib.Path(tempfile.mkdtemp()) / "m.mdl"
+    >>> _ = path.write_text("ascend(K1=2) until stalled")
+    >>> p = mdl.parse_file(path)
+    >>> p.file == str(path), [a.primitive for a in p.body]
+    (True, ['ascend'])
+    """
     name = os.fspath(path)
     with open(name, "rb") as fh:
         raw = fh.read()

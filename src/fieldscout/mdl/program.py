@@ -29,7 +29,15 @@ from ._tables import (  # fmt: skip
 
 @dataclass
 class Program:
-    """A compiled mission. Immutable once built; share it between robots and threads."""
+    """A compiled mission. Immutable once built; share it between robots and threads.
+
+    Examples
+    --------
+    >>> from fieldscout import mdl
+    >>> prog = mdl.compile_plan(mdl.parse("ascend(K1=2) until stalled"))
+    >>> type(prog).__name__, prog.labels
+    ('Program', ['plan', 'ascend (line 1)'])
+    """
 
     plan: ast.Plan
     nodes: np.ndarray

@@ -104,7 +104,14 @@ def _node_out(node, locations: bool) -> dict:
 
 
 def to_dict(plan: A.Plan, *, locations: bool = True) -> dict:
-    """The plan as plain data (``locations=False`` drops ``loc``, ``file`` and ``source``)."""
+    """The plan as plain data (``locations=False`` drops ``loc``, ``file`` and ``source``).
+
+    Examples
+    --------
+    >>> from fieldscout import mdl
+    >>> mdl.to_dict(mdl.parse("ascend within 5"), locations=False)["body"]
+    [{'type': 'atom', 'primitive': 'ascend', 'args': [], 'until': None, 'within': {'type': 'num', 'value': 5.0}}]
+    """
     d: dict = {"version": SCHEMA_VERSION, "body": [_node_out(s, locations) for s in plan.body]}
     if locations and plan.file is not None:
         d["file"] = plan.file
@@ -114,7 +121,15 @@ def to_dict(plan: A.Plan, *, locations: bool = True) -> dict:
 
 
 def to_json(plan: A.Plan, *, indent: int | None = None, locations: bool = True) -> str:
-    """The plan as JSON text (strict JSON: infinities are written as strings)."""
+    """The plan as JSON text (strict JSON: infinities are written as strings).
+
+    Examples
+    --------
+    >>> from fieldscout import mdl
+    >>> p = mdl.parse("ascend within 5")
+    >>> mdl.from_json(mdl.to_json(p)) == p
+    True
+    """
     return json.dumps(to_dict(plan, locations=locations), indent=indent, allow_nan=False)
 
 
@@ -218,7 +233,15 @@ def _loc_in(value, path: str) -> A.Loc | None:
 
 
 def from_dict(data) -> A.Plan:
-    """The plan from `to_dict`'s form; a bad shape raises `MissionError`."""
+    """The plan from `to_dict`'s form; a bad shape raises `MissionError`.
+
+    Examples
+    --------
+    >>> from fieldscout import mdl
+    >>> p = mdl.parse("follow(level=0.5) until closed")
+    >>> mdl.from_dict(mdl.to_dict(p)) == p
+    True
+    """
     try:
         if not isinstance(data, dict):
             raise _Bad("(top)", f"expected an object, got {_what(data)}")
@@ -247,7 +270,15 @@ def from_dict(data) -> A.Plan:
 
 
 def from_json(text: str | bytes) -> A.Plan:
-    """The plan from `to_json`'s text; malformed JSON or a bad shape raises `MissionError`."""
+    """The plan from `to_json`'s text; malformed JSON or a bad shape raises `MissionError`.
+
+    Examples
+    --------
+    >>> from fieldscout import mdl
+    >>> p = mdl.from_json(mdl.to_json(mdl.parse("descend(K2=0.5) within 10")))
+    >>> print(mdl.format(p), end="")
+    descend(K2=0.5) within 10
+    """
     try:
         data = json.loads(text)
     except json.JSONDecodeError as exc:
