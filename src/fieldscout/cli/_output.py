@@ -40,7 +40,8 @@ def _write_robots(robots: list[dict], path: Path) -> None:
     df.to_parquet(path, index=False)
 
 
-def _write_parquet(result, frame, path: Path) -> None:
+def _write_parquet(result, path: Path) -> None:
+    """``trajectory.parquet``: one robot's samples, or a batch's written a block at a time."""
     import pyarrow as pa
     import pyarrow.parquet as pq
 
@@ -51,15 +52,27 @@ def _write_parquet(result, frame, path: Path) -> None:
         pq.write_table(table.append_column("atom_label", labels).replace_schema_metadata(table.schema.metadata), path)
         return
 
-    table = pa.Table.from_pandas(frame, preserve_index=False)
-    meta = {"fieldscout.meta": json.dumps({k: v for k, v in result.meta.items() if k != "timing"}, default=str),
-            "fieldscout.labels": json.dumps(result.labels), "fieldscout.robots": str(result.n)}  # fmt: skip
-    table = table.replace_schema_metadata({**(table.schema.metadata or {}), **meta})
     from ..trajectory.labelled import frame_of, signal_units, with_units
 
+    meta = {"fieldscout.meta": json.dumps({k: v for k, v in result.meta.items() if k != "timing"}, default=str),
+            "fieldscout.labels": json.dumps(result.labels), "fieldscout.robots": str(result.n)}  # fmt: skip
     units, xy_units, crs = frame_of(result.meta, result.field_obj)
-    table = with_units(table, signal_units(units, xy_units), crs)
-    pq.write_table(table, path)
+    frames = report.sample_blocks(result) if result.samples is not None else iter([result.to_pandas()])
+    writer = None
+    try:
+        for frame in frames:
+            table = pa.Table.from_pandas(frame, preserve_index=False)
+            if writer is None:  # the first block fixes the schema, its units and the run's record
+                table = table.replace_schema_metadata({**(table.schema.metadata or {}), **meta})
+                table = with_units(table, signal_units(units, xy_units), crs)
+                writer = pq.ParquetWriter(path, table.schema)
+            writer.write_table(table.cast(writer.schema))
+        if writer is None:  # no block completed: the columns, no rows
+            table = pa.Table.from_pandas(report.samples_frame(result), preserve_index=False)
+            pq.write_table(table.replace_schema_metadata({**(table.schema.metadata or {}), **meta}), path)
+    finally:
+        if writer is not None:
+            writer.close()
 
 
 def zoom_box(traj: Trajectory, field, margin: float = 0.15):
@@ -79,18 +92,20 @@ def zoom_box(traj: Trajectory, field, margin: float = 0.15):
 def build_run_map(result, field):
     """``(Map or None, summary)``: the map of everything the run recorded (`build_map` over the
     field's box), or why there is none (a batch that kept only final states)."""
-    from ..mapping import build_map, distinct
+    from ..mapping import build_map, distinct, distinct_isolines
 
     if not isinstance(result, Trajectory) and result.every <= 0:
         return None, {"made": False, "why": "no samples recorded (record='final' or 'events')"}
     m = build_map(result, domain=field.bounds, crs=getattr(field, "crs", None))
+    # a contour many robots traced is listed once (as robots on one peak count once)
     isolines = [{"level": i.level, "level_read": i.level_read, "closed": i.closed, "length": i.length, "run": i.run}
-                for i in m.isolines]  # fmt: skip
+                for i in (m.isolines[k] for k in distinct_isolines(m.isolines, 0.01 * m.domain.diagonal))]  # fmt: skip
     extrema = [{"kind": e.kind, "x": e.x, "y": e.y, "value": e.value, "radius_bound": e.radius_bound,
                 "converged": e.converged, "run": e.run} for e in m.extrema]  # fmt: skip
     found = {kind: len(distinct(m.extrema, kind)) for kind in ("max", "min")}  # robots on one peak count once
     return m, {"made": True, "file": "map.geojson", "maxima": found["max"], "minima": found["min"],
-               "isolines": isolines, "extrema": extrema, "samples": len(m.samples)}  # fmt: skip
+               "isolines": isolines, "isolines_traced": len(m.isolines), "extrema": extrema,
+               "samples": len(m.samples), "samples_read": m.meta["samples_read"]}  # fmt: skip
 
 
 def draw(result, field, folder: Path, *, level=None, highlight=(), animate: str | None = None,
@@ -127,8 +142,7 @@ def write_run(result, folder, *, field, header: dict, out, pictures: bool = True
     folder = Path(folder)
     folder.mkdir(parents=True, exist_ok=True)
     with out.status("Writing the data"):
-        frame = report.samples_frame(result)
-        _write_parquet(result, frame, folder / "trajectory.parquet")
+        _write_parquet(result, folder / "trajectory.parquet")
         (folder / "events.json").write_text(json.dumps(report.event_records(result), indent=1) + "\n")
     files = [folder / "trajectory.parquet", folder / "events.json"]
     if interrupted:
@@ -137,14 +151,15 @@ def write_run(result, folder, *, field, header: dict, out, pictures: bool = True
     else:
         with out.status("Mapping what the robots read"):
             the_map, map_summary = build_run_map(result, field)
-    if the_map is not None:
-        files.append(the_map.write_geojson(folder / "map.geojson"))
+    if the_map is not None:  # a batch's lines thinned below a pixel of a picture of the domain (DP)
+        simplify = 0.0 if isinstance(result, Trajectory) else field.bounds.diagonal / 5000
+        files.append(the_map.write_geojson(folder / "map.geojson", simplify=simplify))
         if the_map.crs is not None and importlib.util.find_spec("folium") is not None:
             files.append(the_map.write_html(folder / "map.html"))  # the map on the world, in a browser
     if pictures:
         with out.status("Drawing the run" + (" and animating it" if animate else "")):
             files += draw(result, field, folder, level=level, highlight=highlight, animate=animate, the_map=the_map)
-    robots = report.robot_summaries(result, frame)
+    robots = report.robot_summaries(result)
     shown = Path(shown_as) if shown_as is not None else folder
     listed: dict = {"per_robot": robots}
     if len(robots) > SUMMARY_ROBOTS:  # thousands of robots: a table, not a JSON file of megabytes

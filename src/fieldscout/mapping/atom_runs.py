@@ -24,7 +24,7 @@ from ..errors import ConfigurationError
 from ..trajectory import BatchResult, Trajectory
 from ..trajectory.events import ATOM_PRIMITIVES as KINDS
 
-__all__ = ["Activation", "activations", "runs_of", "speed_of"]
+__all__ = ["Activation", "activations", "runs_of", "iter_runs", "speed_of"]
 
 #: an ascent/descent is blind when ``K2 |Y'|``, the part of ``omega = K1 (1 -+ K2 Y')`` that the
 #: readings set, stays below this fraction of ``K1`` over the whole activation
@@ -77,6 +77,23 @@ def runs_of(source) -> list[Trajectory]:
             out.extend(runs_of(s))
         return out
     raise ConfigurationError(f"cannot build a map from {type(source).__name__}: give a Trajectory or a BatchResult")
+
+
+def iter_runs(source):
+    """``(count, runs)``: how many samples ``source`` holds (`runs_of`'s trajectories, in all)
+    and an iterator over its trajectories that reads a batch a block at a time, never holding
+    more than one block's samples (`BatchResult.trajectories`)."""
+    if isinstance(source, BatchResult):
+        if source.samples is None:
+            runs_of(source)  # its error: no samples recorded
+        ran = source.stop_sample[source.stop_sample >= 0]
+        every = max(int(source.every), 1)
+        return int(np.sum(ran // every + 1)), (tr for _, tr in source.trajectories())
+    if isinstance(source, list | tuple) and any(isinstance(s, BatchResult) for s in source):
+        parts = [iter_runs(s) for s in source]
+        return sum(n for n, _ in parts), (tr for _, runs in parts for tr in runs)
+    runs = runs_of(source)
+    return sum(len(r) for r in runs), iter(runs)
 
 
 def speed_of(traj: Trajectory) -> float:

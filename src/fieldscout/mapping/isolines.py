@@ -215,10 +215,10 @@ def isoline_from_activation(traj, act: Activation, *, acquire_tol: float | None 
 def distinct_isolines(isolines: list[MappedIsoline], tol: float, share: float = 0.9) -> list[int]:
     """Indices of the isolines that are not a trace of one already kept: many robots following one
     contour map it many times over, and each repeat adds nothing to the map but slivers between
-    near-coincident rings. An isoline repeats a kept one when its level agrees within three
-    times their readings' spreads and a ``share`` of its points (the rest: where the two traces'
-    wobbles part) lie within ``tol`` of the kept one's points. Closed isolines are kept first,
-    then the longer; the indices are in their order.
+    near-coincident rings. An isoline repeats a kept one when its level agrees within three times
+    their readings' spreads (or a thousandth of the range of all their levels) and a ``share`` of
+    its points (the rest: where the two traces' wobbles part) lie within ``tol`` of the kept one's
+    points. Closed isolines are kept first, then the longer; the indices are in their order.
 
     Examples
     --------
@@ -234,13 +234,24 @@ def distinct_isolines(isolines: list[MappedIsoline], tol: float, share: float = 
     order = sorted(range(len(isolines)), key=lambda i: (not isolines[i].closed, -isolines[i].length))
     kept: list[int] = []
     trees: dict[int, object] = {}
+    levels = np.array([iso.level_read for iso in isolines], dtype=float)
+    levels = levels[np.isfinite(levels)]
+    # robots on one contour read its level alike to within their settling, not to the last digit
+    level_floor = 1e-3 * (float(np.ptp(levels)) or float(np.max(np.abs(levels)))) if len(levels) else 0.0
+    boxes = {i: np.r_[iso.points.min(axis=0) - tol, iso.points.max(axis=0) + tol] if len(iso.points) else None
+             for i, iso in enumerate(isolines)}  # fmt: skip
     for i in order:
         iso = isolines[i]
         pts = iso.points[:: max(1, len(iso.points) // 200)]
-        def repeats(k, iso=iso, pts=pts):
+
+        def repeats(k, iso=iso, pts=pts, box=boxes[i]):
             other = isolines[k]
-            spread = 3.0 * (abs(iso.level_std) + abs(other.level_std)) + 1e-12 * max(1.0, abs(iso.level_read))
+            spread = 3.0 * (abs(iso.level_std) + abs(other.level_std)) + level_floor
             if not abs(iso.level_read - other.level_read) <= spread:  # NaN levels never repeat
+                return False
+            kb = boxes[k]  # the share of points near the other cannot be reached outside its box
+            inside = np.mean((pts[:, 0] >= kb[0]) & (pts[:, 1] >= kb[1]) & (pts[:, 0] <= kb[2]) & (pts[:, 1] <= kb[3]))
+            if inside < share:
                 return False
             if k not in trees:
                 trees[k] = cKDTree(other.points)

@@ -23,13 +23,18 @@ from pathlib import Path
 import numpy as np
 
 from ..fields import Box
-from .atom_runs import activations, runs_of, speed_of
+from .atom_runs import activations, iter_runs, speed_of
 from .extrema import Extremum, extremum_from_activation
 from .isolines import MappedIsoline, isoline_from_activation
 from .reconstruct import GridMap, Samples, reconstruct
 from .topology import Topology, build_topology
 
-__all__ = ["Map", "build_map"]
+__all__ = ["Map", "build_map", "MAP_SAMPLES", "MAP_PATH_POINTS"]
+
+#: readings a map keeps at most for its reconstruction (more: every k-th of each run's, 32 bytes each)
+MAP_SAMPLES = 1_000_000
+#: path points a map keeps at most for its pictures and GeoJSON (more: every k-th, 24 bytes each)
+MAP_PATH_POINTS = 200_000
 
 
 @dataclass
@@ -41,6 +46,7 @@ class Map:
     meta: dict = field(default_factory=dict)
     crs: object = None  # pyproj.CRS of (x, y), from the field; None: local coordinates only
     paths: list = field(default_factory=list)  # each run's path, (n, 3): x, y, t
+    _topologies: dict = field(default_factory=dict, repr=False, compare=False)  # drawn and exported: built once
 
     # --- views ----------------------------------------------------------------------------
     @property
@@ -68,8 +74,11 @@ class Map:
         return reconstruct(self.samples, Box.of(box) or self.domain, n, **kw)
 
     def topology(self, *, converged_only: bool = True) -> Topology:
-        ext = [e for e in self.extrema if e.converged or not converged_only]
-        return build_topology(self.isolines, ext, self.domain, observed_range=self.observed_range)
+        key = (converged_only, len(self.isolines), len(self.extrema))
+        if key not in self._topologies:
+            ext = [e for e in self.extrema if e.converged or not converged_only]
+            self._topologies[key] = build_topology(self.isolines, ext, self.domain, observed_range=self.observed_range)
+        return self._topologies[key]
 
     def information(self, times=None, n: int = 20) -> pandas.DataFrame:  # noqa: F821
         """The information metric (`Topology.metrics`) at ``times`` (default: each completion
@@ -166,14 +175,27 @@ def build_map(source, *, speed: float | None = None, domain=None, acquire_tol: f
     much to smooth. ``crs`` (a `pyproj.CRS` or anything it reads; default the trajectory's
     ``meta["crs"]``, which `simulate` takes from a field that has one) places the map on the
     world for `Map.to_geojson`, `Map.write_gpkg` and `Map.write_html`.
+
+    A batch is read robot by robot, a block of its samples at a time (`BatchResult.trajectories`).
+    Isolines and extrema come from every sample; of a source of more than `MAP_SAMPLES` samples
+    (thousands of robots) ``samples`` keeps every k-th reading of each run (k the least that keeps
+    at most `MAP_SAMPLES`) and ``paths`` every j-th point (at most `MAP_PATH_POINTS`, each run's
+    last kept); ``meta`` gives ``samples_read``, ``samples_kept_every`` (k) and ``path_points_every`` (j).
     """
-    runs = runs_of(source)
+    total, runs = iter_runs(source)
+    # a batch of thousands of robots is read robot by robot; what the map keeps of every sample
+    # (the readings it reconstructs from, the paths it draws) is thinned to a bounded number
+    keep_every = max(1, math.ceil(total / MAP_SAMPLES))
+    path_every = max(1, math.ceil(total / MAP_PATH_POINTS))
     paths = []
     isolines: list[MappedIsoline] = []
     extrema: list[Extremum] = []
     pts, vals, ts = [], [], []
+    first: dict = {}
+    r = -1
     for r, traj in enumerate(runs):
         meta = traj.meta if isinstance(traj.meta, dict) else {}
+        first = meta if r == 0 else first
         v = speed if speed is not None else speed_of(traj)
         acts = _merge_climbs(activations(traj, run=r))
         for j, act in enumerate(acts):
@@ -185,15 +207,15 @@ def build_map(source, *, speed: float | None = None, domain=None, acquire_tol: f
                 e = extremum_from_activation(traj, act, speed=v, noise=float(meta.get("noise_std", 0.0) or 0.0))
                 if e is not None:
                     extrema.append(e)
-        paths.append(np.column_stack([traj.x, traj.y, traj.t]).astype(float))
-        ok = np.isfinite(traj.Y)
+        rows = np.unique(np.r_[np.arange(0, len(traj), path_every), len(traj) - 1]) if len(traj) else []
+        paths.append(np.column_stack([traj.x[rows], traj.y[rows], traj.t[rows]]).astype(float))
+        ok = np.flatnonzero(np.isfinite(traj.Y))[::keep_every]
         pts.append(np.column_stack([traj.x[ok], traj.y[ok]]))
         vals.append(np.asarray(traj.Y[ok], dtype=float))
         ts.append(np.asarray(traj.t[ok], dtype=float))
     P = np.vstack(pts) if pts else np.zeros((0, 2))
     V = np.concatenate(vals) if vals else np.zeros(0)
     T = np.concatenate(ts) if ts else np.zeros(0)
-    first = runs[0].meta if runs and isinstance(runs[0].meta, dict) else {}
     if noise_std is None:
         noise_std = float(first.get("noise_std", 0.0) or 0.0)
     box = Box.of(domain) or (Box.of(tuple(first["domain"])) if first.get("domain") else None)
@@ -201,7 +223,8 @@ def build_map(source, *, speed: float | None = None, domain=None, acquire_tol: f
         lo, hi = P.min(axis=0), P.max(axis=0)
         pad = 1e-9 + 0.01 * float(np.hypot(*(hi - lo)))
         box = Box(lo[0] - pad, hi[0] + pad, lo[1] - pad, hi[1] + pad)
-    meta = {"runs": len(runs), "field": first.get("field", "")}
+    meta = {"runs": r + 1, "field": first.get("field", ""), "samples_read": total,
+            "samples_kept_every": keep_every, "path_points_every": path_every}  # fmt: skip
     if crs is None:  # the trajectory's record, else a batch's field
         crs = first.get("crs") or getattr(getattr(source, "field_obj", None), "crs", None)
     if crs is not None:

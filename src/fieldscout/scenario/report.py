@@ -2,8 +2,8 @@
 
 Works on a `Trajectory` (one robot) or a `BatchResult` (many); backs ``summary.json``,
 ``events.json`` and ``trajectory.parquet`` of ``fieldscout run`` and ``fieldscout demo``. For a
-batch everything is computed from the recorded arrays at once (thousands of robots take a
-second or so), not robot by robot.
+batch everything is computed from the recorded arrays a block of robots at a time
+(`sample_blocks`), vectorised over the block, so thousands of robots are read holding one block.
 """
 
 from __future__ import annotations
@@ -15,7 +15,7 @@ import numpy as np
 from .._jsonable import jsonable
 from ..trajectory import Trajectory
 
-__all__ = ["robot_summaries", "mission_log", "event_records", "samples_frame", "counts"]
+__all__ = ["robot_summaries", "mission_log", "event_records", "samples_frame", "sample_blocks", "counts"]
 
 #: columns of the long-format samples, in order (a batch puts ``robot`` first)
 COLUMNS = ("t", "x", "y", "theta", "Y", "received", "f", "phi", "ydot", "omega", "atom", "atom_label")
@@ -24,27 +24,14 @@ COLUMNS = ("t", "x", "y", "theta", "Y", "received", "f", "phi", "ydot", "omega",
 # --- samples ------------------------------------------------------------------------------------
 
 
-def _batch_rows(result):
-    """The recorded samples of a batch as one DataFrame (robot, sample, x, y, ...), unsorted."""
+def _block_rows(result, cols: dict):
+    """One block's recorded samples (long columns) as a DataFrame sorted by robot and sample, with
+    each robot's last sample when the stride did not record it (as BatchResult.trajectory does)."""
     import pandas as pd
 
-    from ..trajectory.batch import samples_table
-
-    store = result.samples
-    if hasattr(store, "blocks"):  # kept in memory, per block
-        parts = [
-            samples_table(first, rec_f, rec_i, result.stop_sample[first : first + rec_f.shape[2]], result.every)
-            for first, (rec_f, rec_i) in sorted(store.blocks.items())
-        ]
-        frames = [p.to_pandas() for p in parts]
-    else:  # streamed to Parquet files
-        import pyarrow.dataset as ds
-
-        frames = [ds.dataset(store.files, format="parquet").to_table().to_pandas()] if store.files else []
-    df = pd.concat(frames, ignore_index=True)
-    # each robot's last sample, when the stride did not record it (as BatchResult.trajectory does)
-    ran = np.flatnonzero(result.stop_sample >= 0)
-    missing = ran[result.stop_sample[ran] % result.every != 0]
+    df = pd.DataFrame(cols)
+    present = np.unique(cols["robot"])
+    missing = present[(result.stop_sample[present] >= 0) & (result.stop_sample[present] % result.every != 0)]
     if len(missing):
         extra = pd.DataFrame({
             "robot": missing, "sample": result.stop_sample[missing], "x": result.final[missing, 0],
@@ -53,33 +40,53 @@ def _batch_rows(result):
             "received": np.isfinite(result.last_reading[missing]),
         })  # fmt: skip
         df = pd.concat([df, extra.astype(df.dtypes.to_dict())], ignore_index=True)
-    return df.sort_values(["robot", "sample"], kind="stable").reset_index(drop=True)
+        df = df.sort_values(["robot", "sample"], kind="stable").reset_index(drop=True)
+    return df
+
+
+def sample_blocks(result, *, phi: bool = True):
+    """A batch's recorded samples in long format (as `samples_frame`), one block of robots at a
+    time: thousands of robots are written or summarised holding one block's rows, never all.
+    ``phi=False`` leaves the heading angle (a field evaluation per sample) NaN."""
+    from ..fields.geometry import heading_angle
+
+    labels = np.array([*result.labels, ""], dtype=object)
+    for cols in result.samples.long_blocks(result.stop_sample):
+        df = _block_rows(result, cols)
+        last = df["robot"].ne(df["robot"].shift(-1)).to_numpy()
+        df.loc[last, "omega"] = np.nan  # no command after a robot's last sample
+        df["t"] = df["sample"].to_numpy() * result.dt
+        if phi and result.field_obj is not None:
+            with np.errstate(invalid="ignore", divide="ignore"):
+                df["phi"] = heading_angle(result.field_obj, df[["x", "y"]].to_numpy(), df["theta"].to_numpy())
+        else:
+            df["phi"] = np.nan
+        atom = df["atom"].to_numpy()
+        df["atom_label"] = labels[np.where((atom >= 0) & (atom < len(result.labels)), atom, len(result.labels))]
+        df["atom"] = atom.astype(np.int64)
+        yield df[["robot", *COLUMNS, "sample"]]
 
 
 def samples_frame(result):
     """All recorded samples in long format: `COLUMNS`, with ``robot`` first (and ``sample``
     last) for a batch. A batch that recorded no samples gives its per-robot final states."""
+    import pandas as pd
+
     if isinstance(result, Trajectory):
         return result.to_pandas()
     if result.samples is None:
         return result.to_pandas()
-    from ..fields.geometry import heading_angle
+    frames = list(sample_blocks(result))
+    return pd.concat(frames, ignore_index=True) if frames else _empty_frame()
 
-    df = _batch_rows(result)
-    last = df["robot"].ne(df["robot"].shift(-1)).to_numpy()
-    df.loc[last, "omega"] = np.nan  # no command after a robot's last sample
-    df["t"] = df["sample"].to_numpy() * result.dt
-    if result.field_obj is not None:
-        pts = df[["x", "y"]].to_numpy()
-        with np.errstate(invalid="ignore", divide="ignore"):
-            df["phi"] = heading_angle(result.field_obj, pts, df["theta"].to_numpy())
-    else:
-        df["phi"] = np.nan
-    labels = np.array([*result.labels, ""], dtype=object)
-    atom = df["atom"].to_numpy()
-    df["atom_label"] = labels[np.where((atom >= 0) & (atom < len(result.labels)), atom, len(result.labels))]
-    df["atom"] = atom.astype(np.int64)
-    return df[["robot", *COLUMNS, "sample"]]
+
+def _empty_frame():
+    """The long format with no rows (a batch none of whose blocks completed)."""
+    import pandas as pd
+
+    cols = {"robot": np.zeros(0, np.int64), **{c: np.zeros(0) for c in COLUMNS}, "sample": np.zeros(0, np.int64)}
+    cols.update(atom=np.zeros(0, np.int64), received=np.zeros(0, bool), atom_label=np.zeros(0, object))
+    return pd.DataFrame(cols)[["robot", *COLUMNS, "sample"]]
 
 
 # --- the mission log --------------------------------------------------------------------------------
@@ -146,16 +153,26 @@ def robot_summaries(result, frame=None) -> list[dict]:
         s["log"] = mission_log(result.events, _lookup(k, {"Y": result.Y, "x": result.x, "y": result.y}))
         return jsonable([s])
     df = result.to_pandas()
-    frame = samples_frame(result) if frame is None and result.samples is not None else frame
-    groups = {}
-    if frame is not None and result.samples is not None:
-        robots = frame["robot"].to_numpy()
-        cuts = np.flatnonzero(np.diff(robots)) + 1
-        starts, ends = np.r_[0, cuts], np.r_[cuts, len(robots)]
-        cols = {c: frame[c].to_numpy() for c in ("sample", "Y", "x", "y")}
-        for a, b in zip(starts, ends, strict=True):
-            groups[int(robots[a])] = {c: v[a:b] for c, v in cols.items()}
     events = _events_by_robot(result)
+    if frame is not None:
+        frames = [frame]
+    else:  # a block at a time (no heading angle: the summaries do not use it)
+        frames = sample_blocks(result, phi=False) if result.samples is not None else []
+    read: dict[int, dict] = {}  # per robot that recorded samples: its readings and mission log
+    for fr in frames:
+        robots = fr["robot"].to_numpy()
+        cuts = np.flatnonzero(np.diff(robots)) + 1
+        cols = {c: fr[c].to_numpy() for c in ("sample", "Y", "x", "y")}
+        for a, b in zip(np.r_[0, cuts], np.r_[cuts, len(robots)], strict=True):
+            if a == b:
+                continue
+            i = int(robots[a])
+            g = {c: v[a:b] for c, v in cols.items()}
+            finite = g["Y"][np.isfinite(g["Y"])]
+            read[i] = {"reading_start": float(g["Y"][0]),
+                       "reading_min": float(finite.min()) if len(finite) else None,
+                       "reading_max": float(finite.max()) if len(finite) else None,
+                       "log": mission_log(events.get(i, []), _lookup(g["sample"], g))}  # fmt: skip
     out = []
     for i in range(result.n):
         row = df.iloc[i]
@@ -165,15 +182,7 @@ def robot_summaries(result, frame=None) -> list[dict]:
             "start": result.starts[i].tolist(), "final": result.final[i].tolist(),
             "reading_end": float(row["Y_end"]),
         }  # fmt: skip
-        g = groups.get(i)
-        lookup = None
-        if g is not None:
-            finite = g["Y"][np.isfinite(g["Y"])]
-            s["reading_start"] = float(g["Y"][0])
-            s["reading_min"] = float(finite.min()) if len(finite) else None
-            s["reading_max"] = float(finite.max()) if len(finite) else None
-            lookup = _lookup(g["sample"], g)
-        s["log"] = mission_log(events.get(i, []), lookup)
+        s.update(read.get(i) or {"log": mission_log(events.get(i, []), None)})
         out.append(s)
     return jsonable(out)
 

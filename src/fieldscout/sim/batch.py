@@ -29,13 +29,8 @@ from ..mdl.compiler import compile_plan
 from ..mdl.executive import ERROR_TEXT
 from ..mdl.mission import as_plan
 from ..sensor import PointSensor
-from ..trajectory.batch import (
-    NOT_RUN,
-    BatchResult,
-    _MemorySamples,
-    _ParquetSamples,
-    final_table,
-)
+from ..trajectory.batch import NOT_RUN, BatchResult, final_table
+from ..trajectory.samples import _MemorySamples, _ParquetSamples
 from ..vehicle import Unicycle, sin_cos
 from . import _batch_kernel as bk
 from ._args import _check_common, check_out, check_starts, resolve_robot, resolve_steps

@@ -18,14 +18,14 @@ from pathlib import Path
 
 import numpy as np
 
+from .samples import SAMPLE_COLUMNS, _ParquetSamples, samples_table
 from .single import Trajectory
 
-__all__ = ["BatchResult", "load_batch", "STOP_REASONS", "SAMPLE_COLUMNS"]
+__all__ = ["BatchResult", "load_batch", "STOP_REASONS", "SAMPLE_COLUMNS", "samples_table"]
 
 #: reason codes (index), as the runtime and the batch kernel write them; -2: not run
 STOP_REASONS = ("duration", "left_domain", "no_data", "error", "done", "interrupted")
 NOT_RUN = -2
-SAMPLE_COLUMNS = ("x", "y", "theta", "Y", "f", "ydot", "omega")
 
 
 def _reason_name(code: int) -> str:
@@ -160,21 +160,56 @@ class BatchResult:
     def trajectory(self, i: int) -> Trajectory:
         """Robot ``i``'s recorded samples as a `Trajectory` (needs ``record`` with samples)."""
         from ..errors import ConfigurationError
-        from ..fields.geometry import heading_angle
 
         if not 0 <= i < self.n:
             raise ConfigurationError(f"robot index {i} is out of range: the batch has {self.n} robots")
+        self._need_samples()
+        if self.stop_sample[i] < 0:
+            raise ConfigurationError(f"robot {i} was not run (the batch was interrupted)")
+        ev = self.events
+        events = ev[ev["robot"] == i] if ev is not None and len(ev) else None
+        return self._trajectory_of(i, self.samples.robot(i), events)
+
+    def trajectories(self):
+        """``(i, Trajectory)`` of every robot that ran, in order, read a block at a time: the
+        way to go through thousands of robots holding one block's samples (and one robot's
+        trajectory) at once."""
+        self._need_samples()
+        ev = self.events
+        by_robot = {}
+        if ev is not None and len(ev):
+            order = np.argsort(ev["robot"].to_numpy(), kind="stable")
+            robots = ev["robot"].to_numpy()[order]
+            cuts = np.flatnonzero(np.diff(robots)) + 1
+            by_robot = {int(robots[a]): order[a:b] for a, b in zip(np.r_[0, cuts], np.r_[cuts, len(robots)],
+                                                                    strict=True)}  # fmt: skip
+        for cols in self.samples.long_blocks(self.stop_sample):
+            robots = cols["robot"]
+            cuts = np.flatnonzero(np.diff(robots)) + 1
+            for a, b in zip(np.r_[0, cuts], np.r_[cuts, len(robots)], strict=True):
+                i = int(robots[a])
+                if a == b or self.stop_sample[i] < 0:
+                    continue
+                rows = by_robot.get(i)
+                events = ev.iloc[rows] if rows is not None else None
+                yield i, self._trajectory_of(i, {k: v[a:b] for k, v in cols.items()}, events)
+
+    def _need_samples(self):
+        from ..errors import ConfigurationError
+
         if self.samples is None:
             raise ConfigurationError(
                 "this batch recorded no samples (record='final' or 'events'); run it with "
                 "record='all' or record=k (every k-th sample) to get trajectories"
             )
-        cols = self.samples.robot(i)
+
+    def _trajectory_of(self, i: int, cols: dict, events) -> Trajectory:
+        """Robot ``i``'s `Trajectory` from its recorded columns and its rows of the events."""
+        from ..fields.geometry import heading_angle
+
         last = int(self.stop_sample[i])
-        if last < 0:
-            raise ConfigurationError(f"robot {i} was not run (the batch was interrupted)")
         rows = np.flatnonzero(cols["sample"] <= last)
-        keep = {k: v[rows] for k, v in cols.items()}
+        keep = {k: v[rows] for k, v in cols.items() if k != "robot"}
         if not len(keep["sample"]) or keep["sample"][-1] != last:  # append the final sample
             fx, fy, fth = self.final[i]
             extra = {"sample": last, "x": fx, "y": fy, "theta": fth, "Y": self.last_reading[i],
@@ -188,12 +223,9 @@ class BatchResult:
         phi = (
             heading_angle(self.field_obj, pts, keep["theta"]) if self.field_obj is not None else np.full(len(t), np.nan)
         )
-        events = []
-        if self.events is not None and len(self.events):
-            from .events import event_from_record
+        from .events import event_from_record
 
-            ev = self.events[self.events["robot"] == i]
-            events = [event_from_record(r) for r in ev.itertuples()]
+        events = [event_from_record(r) for r in events.itertuples()] if events is not None else []
         return Trajectory(
             t=t, x=keep["x"], y=keep["y"], theta=keep["theta"], Y=keep["Y"], received=keep["received"].astype(bool),
             f=keep["f"], phi=phi, ydot=keep["ydot"], omega=keep["omega"], atom=keep["atom"].astype(np.int64),
@@ -205,69 +237,6 @@ class BatchResult:
     def __repr__(self) -> str:
         c = ", ".join(f"{k}: {v}" for k, v in self.counts().items())
         return f"BatchResult({self.n} robots; {c})"
-
-
-class _MemorySamples:
-    """Recorded samples kept in memory: per block, arrays ``(channel, row, robot)``."""
-
-    def __init__(self, every: int):
-        self.every = every
-        self.blocks: dict[int, tuple[np.ndarray, np.ndarray]] = {}  # first robot -> (rec_f, rec_i)
-
-    def add(self, first: int, rec_f: np.ndarray, rec_i: np.ndarray):
-        self.blocks[first] = (rec_f, rec_i)
-
-    def robot(self, i: int) -> dict[str, np.ndarray]:
-        first = max(b for b in self.blocks if b <= i)
-        rec_f, rec_i = self.blocks[first]
-        j = i - first
-        rows = rec_f.shape[1]
-        out = {name: rec_f[c, :, j].copy() for c, name in enumerate(SAMPLE_COLUMNS)}
-        out["atom"] = rec_i[0, :, j].astype(np.int64)
-        out["received"] = rec_i[1, :, j].astype(bool)
-        out["sample"] = np.arange(rows, dtype=np.int64) * self.every
-        return out
-
-
-class _ParquetSamples:
-    """Recorded samples streamed to ``samples-*.parquet`` files in a folder (``files``: those of
-    the completed blocks; all of them by default)."""
-
-    def __init__(self, folder: Path, files=None):
-        self.folder = Path(folder)
-        self._files = None if files is None else list(files)
-
-    @property
-    def files(self) -> list[Path]:
-        return sorted(self.folder.glob("samples-*.parquet")) if self._files is None else self._files
-
-    def robot(self, i: int) -> dict[str, np.ndarray]:
-        import pyarrow.dataset as ds
-
-        if not self.files:
-            return {name: np.zeros(0) for name in (*SAMPLE_COLUMNS, "atom", "received", "sample")}
-        table = ds.dataset(self.files, format="parquet").to_table(filter=ds.field("robot") == i)
-        table = table.sort_by("sample")
-        cols = {name: table.column(name).to_numpy() for name in (*SAMPLE_COLUMNS, "atom", "received", "sample")}
-        return cols
-
-
-def samples_table(first: int, rec_f: np.ndarray, rec_i: np.ndarray, last_sample: np.ndarray, every: int,
-                  row0: int = 0):  # fmt: skip
-    """Long-format Arrow table of a block's recorded samples (only samples each robot reached);
-    ``rec_f``/``rec_i`` hold the rows from ``row0`` on (sample ``row * every``)."""
-    import pyarrow as pa
-
-    rows, m = rec_f.shape[1], rec_f.shape[2]
-    sample = (row0 + np.arange(rows, dtype=np.int64))[:, None] * every
-    mask = sample <= last_sample[None, :m]
-    robot = np.broadcast_to(np.arange(first, first + m, dtype=np.int64)[None, :], (rows, m))
-    cols = {"robot": robot[mask], "sample": np.broadcast_to(sample, (rows, m))[mask]}
-    for c, name in enumerate(SAMPLE_COLUMNS):
-        cols[name] = rec_f[c][mask]
-    cols["atom"] = rec_i[0][mask].astype(np.int32)
-    cols["received"] = rec_i[1][mask].astype(bool)
-    return pa.table(cols)
 
 
 _FINAL_COLS = ("robot", "x0", "y0", "theta0", "x", "y", "theta", "reason_code", "stop_sample", "last_reading",

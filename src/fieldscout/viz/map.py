@@ -7,15 +7,20 @@ import numpy as np
 from ..errors import ConfigurationError
 from ._style import as_box, new_axes
 
+#: true contours drawn at most (evenly spread over the mapped levels)
+MAX_TRUE = 20
+
 
 def plot_map(m, field=None, ax=None, *, box=None, samples: bool = True, truth: bool = True, legend: bool = True):
     """A `fieldscout.mapping.Map` on one axes; returns the axes.
 
-    Mapped isolines coloured by level (closed ones solid, open ones dashed), each extremum as a
+    Mapped isolines coloured by level (closed ones solid, open ones dashed; a contour several
+    robots traced, once: `fieldscout.mapping.distinct_isolines`), each extremum (once, however many
+    climbs found it: `fieldscout.mapping.distinct`) as a
     triangle (up: maximum, down: minimum) inside a circle of its ``radius_bound`` (the hard bound
     on where the true extremum lies), saddles the topology infers as crosses, and the samples the
     map rests on as faint dots. With ``field`` and ``truth=True`` the true contours at the mapped
-    levels are drawn dotted on top, so the eye sees how close the map is.
+    levels (at most `MAX_TRUE` of them) are drawn dotted on top, so the eye sees how close the map is.
     """
     from matplotlib import colormaps
     from matplotlib.colors import Normalize
@@ -25,9 +30,16 @@ def plot_map(m, field=None, ax=None, *, box=None, samples: bool = True, truth: b
 
     if not isinstance(m, Map):
         raise ConfigurationError(f"plot_map draws a fieldscout.mapping.Map, got {type(m).__name__}")
+    from ..mapping import distinct, distinct_isolines
+
     ax = new_axes(ax)
     b = as_box(box if box is not None else m.domain, None)
-    levels = sorted({float(i.level_read) for i in m.isolines if np.isfinite(i.level_read)})
+    # a contour many robots traced is drawn once; the true contours at no more than MAX_TRUE levels
+    isolines = [m.isolines[k] for k in distinct_isolines(m.isolines, 0.01 * m.domain.diagonal)]
+    extrema = distinct(m.extrema)
+    levels = sorted({float(i.level_read) for i in isolines if np.isfinite(i.level_read)})
+    if len(levels) > MAX_TRUE:
+        levels = [levels[k] for k in np.unique(np.linspace(0, len(levels) - 1, MAX_TRUE).round().astype(int))]
     if field is not None and truth and levels:
         from ._style import field_grid
 
@@ -41,7 +53,7 @@ def plot_map(m, field=None, ax=None, *, box=None, samples: bool = True, truth: b
         ax.plot(P[:, 0], P[:, 1], ".", ms=0.8, color="0.8", zorder=1, label="samples")
     norm = Normalize(min(levels), max(levels)) if len(levels) > 1 else None
     cmap = colormaps["plasma"]
-    for iso in m.isolines:
+    for iso in isolines:
         P = iso.points
         if len(P) < 2:
             continue
@@ -50,7 +62,7 @@ def plot_map(m, field=None, ax=None, *, box=None, samples: bool = True, truth: b
         c = cmap(0.85 * norm(iso.level_read)) if norm is not None else "darkorange"
         ax.plot(P[:, 0], P[:, 1], "-" if iso.closed else "--", color=c, lw=1.6, zorder=3,
                 label=f"isoline {iso.level_read:.4g}")  # fmt: skip
-    for e in m.extrema:
+    for e in extrema:
         up = e.kind == "max"
         ax.plot(e.x, e.y, "^" if up else "v", color="crimson" if up else "royalblue", ms=8, mec="k", zorder=5,
                 label=f"{e.kind} {e.value:.4g}")  # fmt: skip
@@ -67,7 +79,8 @@ def plot_map(m, field=None, ax=None, *, box=None, samples: bool = True, truth: b
     ax.set_aspect("equal")
     ax.set_xlabel("x")
     ax.set_ylabel("y")
-    ax.set_title(f"map: {len(m.isolines)} isolines, {len(m.maxima)} maxima, {len(m.minima)} minima", fontsize=9)
+    n_max = sum(e.kind == "max" for e in extrema)
+    ax.set_title(f"map: {len(isolines)} isolines, {n_max} maxima, {len(extrema) - n_max} minima", fontsize=9)
     if legend:
         handles, labels = ax.get_legend_handles_labels()
         seen = {}
