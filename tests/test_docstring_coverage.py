@@ -17,11 +17,6 @@ PACKAGES = ["fieldscout", "fieldscout.mdl", "fieldscout.fields", "fieldscout.str
 #: public names still without an example (to be given one; never to grow)
 WITHOUT_EXAMPLE = {
     "fieldscout": {"BatchResult"},
-    "fieldscout.fields": {
-        "as_points", "Geometry", "heading_angle", "wrap_angle", "Profile", "Gaussian", "InverseQuadratic",
-        "Quadratic", "ExpressionProfile", "Expression", "parse_formula", "Harmonic", "names", "info", "FieldInfo",
-        "FieldTruth", "CriticalSet", "grid_persistence",
-    },
     "fieldscout.strategies": {"raster", "GPSamplerParams", "chemotaxis", "extremum_seeking", "sliding_mode_isoline",
                               "StrategyResult"},
     "fieldscout.mapping": {

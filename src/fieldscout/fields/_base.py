@@ -111,7 +111,14 @@ class Box:
 
 
 def as_points(p) -> np.ndarray:
-    """Validate and return points as a float array of shape ``(..., 2)``."""
+    """Validate and return points as a float array of shape ``(..., 2)``.
+
+    Examples
+    --------
+    >>> from fieldscout.fields import as_points
+    >>> as_points([1, 2]), as_points([[0, 0], [1, 1]]).shape
+    (array([1., 2.]), (2, 2))
+    """
     arr = np.asarray(p, dtype=float)
     if arr.ndim == 0 or arr.shape[-1] != 2:
         raise ConfigurationError(

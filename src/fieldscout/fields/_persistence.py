@@ -24,6 +24,16 @@ def grid_persistence(Z: np.ndarray, kind: str = "max") -> tuple[np.ndarray, np.n
     higher one, and ``merge[m]`` the flat index of that merging node (-1 for the highest peak,
     whose persistence is measured down to the lowest finite node). For ``kind="min"`` heights are
     depths: the same for ``-Z``.
+
+    Examples
+    --------
+    Two grid maxima, 3 and 2: the lower merges into the higher at level 0:
+
+    >>> import numpy as np
+    >>> from fieldscout.fields import grid_persistence
+    >>> Z = np.array([[0, 1, 0, 0, 0], [0, 3, 0, 2, 0], [0, 0, 0, 0, 0.0]])
+    >>> grid_persistence(Z)
+    (array([8, 6]), array([2., 3.]), array([ 2, -1]))
     """
     z = np.asarray(Z, dtype=float)
     if z.ndim != 2:

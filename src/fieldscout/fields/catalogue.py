@@ -27,7 +27,14 @@ CriticalPoint = tuple[float, float, str]  # (x, y, "max" | "min" | "saddle")
 
 @dataclass(frozen=True)
 class FieldInfo:
-    """What a catalogue entry is: for listings (``fieldscout fields``) and for tests."""
+    """What a catalogue entry is: for listings (``fieldscout fields``) and for tests.
+
+    Examples
+    --------
+    >>> from fieldscout.fields import FieldInfo, info
+    >>> isinstance(info("bowl"), FieldInfo), info("bowl").units
+    (True, 'dimensionless')
+    """
 
     name: str
     description: str
@@ -225,7 +232,14 @@ _CATALOGUE: dict[str, _Entry] = {
 
 
 def names() -> list[str]:
-    """The catalogue's field names, sorted."""
+    """The catalogue's field names, sorted.
+
+    Examples
+    --------
+    >>> from fieldscout.fields import names
+    >>> names()
+    ['bowl', 'dipole', 'hills', 'jacksboro', 'radial-gaussian', 'saddle', 'twin-peaks']
+    """
     return sorted(_CATALOGUE)
 
 
@@ -315,6 +329,13 @@ def info(name: str) -> FieldInfo:
 
     For a seeded random field (``"random-gp-17"``) the critical points are those `truth` finds
     inside the box.
+
+    Examples
+    --------
+    >>> from fieldscout.fields import info
+    >>> i = info("hills")
+    >>> i.kind, i.bounds.as_tuple(), len(i.critical_points)
+    ('GaussianMixture', (-6.0, 6.0, -6.0, 6.0), 17)
     """
     seeded = parse_random_name(name)
     if seeded is not None:

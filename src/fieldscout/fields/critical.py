@@ -35,6 +35,13 @@ class CriticalSet:
     the gradient, or the maximum along the edge) and false where it is a grid node with no
     critical point beside it (next to a NaN hole, say). Extrema are sorted by persistence
     (largest first), saddles by value.
+
+    Examples
+    --------
+    >>> from fieldscout.fields import load, truth
+    >>> m = truth(load("radial-gaussian")).maxima
+    >>> m.kind, m.xy.round(6), m.value.round(6), m.on_edge
+    ('max', array([[0., 0.]]), array([1.]), array([False]))
     """
 
     kind: str
@@ -62,6 +69,13 @@ class FieldTruth:
     which its superlevel (sublevel) component merges with that of a higher (lower) one; the
     highest maximum and the lowest minimum get the whole range. ``grid`` is the number of grid
     nodes per side the persistence was measured on.
+
+    Examples
+    --------
+    >>> from fieldscout.fields import load, truth
+    >>> t = truth(load("radial-gaussian"))
+    >>> len(t.maxima.xy), len(t.minima.xy), len(t.saddles.xy), bool(t.minima.on_edge.all())   # minima: the corners
+    (1, 4, 0, True)
     """
 
     name: str

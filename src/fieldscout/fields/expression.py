@@ -178,6 +178,13 @@ def parse_formula(formula: str, allowed: Iterable[str] = ("x", "y")) -> tuple:
     Returns ``(expr, symbols)`` with ``symbols[name]`` the (real) sympy symbol of each allowed
     variable. ``^`` means power. Raises `FieldError` naming the problem and where it is: a syntax
     error, an unknown symbol or function (with close spellings), a complex-valued formula.
+
+    Examples
+    --------
+    >>> from fieldscout.fields import parse_formula
+    >>> expr, symbols = parse_formula("x**2 + y")
+    >>> str(expr), sorted(symbols)
+    ('x**2 + y', ['x', 'y'])
     """
     if not isinstance(formula, str):
         raise FieldError(f"a formula must be a string, got {type(formula).__name__}")
@@ -231,6 +238,13 @@ class Expression(Field):
 
     The batch engine gets a numba kernel generated from the formula (`_block_kernel`), cached
     on disk under ``$FIELDSCOUT_CACHE/kernels`` (default ``~/.cache/fieldscout/kernels``).
+
+    Examples
+    --------
+    >>> from fieldscout.fields import Expression
+    >>> f = Expression("x**2 - y**2", bounds=(-1, 1, -1, 1))
+    >>> float(f.value([1.0, 0.5])), f.gradient([1.0, 0.5]), f.hessian([0.0, 0.0]).tolist()
+    (0.75, array([ 2., -1.]), [[2.0, 0.0], [0.0, -2.0]])
     """
 
     def __init__(

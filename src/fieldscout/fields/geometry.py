@@ -16,7 +16,15 @@ __all__ = ["Geometry", "geometry", "frame", "heading_angle"]
 
 
 class Geometry(NamedTuple):
-    """Geometric invariants at a set of points (arrays of the points' shape)."""
+    """Geometric invariants at a set of points (arrays of the points' shape).
+
+    Examples
+    --------
+    >>> from fieldscout.fields import geometry, load
+    >>> g = geometry(load("bowl"), [[1.0, 0.0], [0.0, 2.0]])
+    >>> g._fields, g.M.round(4)
+    (('M', 'alpha', 'kappa_f', 'kappa_g'), array([1.4142, 9.0554]))
+    """
 
     M: np.ndarray
     """gradient magnitude ``|grad f|``"""
@@ -73,13 +81,30 @@ def frame(gradient, hessian) -> Geometry:
 
 
 def heading_angle(field: Field, points, theta) -> np.ndarray:
-    """``phi = theta - alpha`` wrapped to ``(-pi, pi]``: heading relative to the isoline tangent."""
+    """``phi = theta - alpha`` wrapped to ``(-pi, pi]``: heading relative to the isoline tangent.
+
+    Examples
+    --------
+    Heading along +x at ``(0.5, 0)`` of a radial maximum, whose isoline tangent there points -y:
+
+    >>> from fieldscout.fields import Gaussian, Radial, heading_angle
+    >>> round(float(heading_angle(Radial(Gaussian()), [0.5, 0.0], 0.0)), 6)
+    1.570796
+    """
     alpha = geometry(field, points).alpha
     return wrap_angle(np.asarray(theta, dtype=float) - alpha)
 
 
 def wrap_angle(a) -> np.ndarray:
-    """Wrap angles to ``(-pi, pi]``."""
+    """Wrap angles to ``(-pi, pi]``.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from fieldscout.fields import wrap_angle
+    >>> (wrap_angle([3 * np.pi / 2, -np.pi, np.pi]) / np.pi).round(6)
+    array([-0.5,  1. ,  1. ])
+    """
     a = np.asarray(a, dtype=float)
     w = np.mod(a + np.pi, 2 * np.pi) - np.pi
     return np.where(w == -np.pi, np.pi, w)

@@ -33,6 +33,17 @@ class Harmonic(Field):
     ``f -> +inf``). Points on a source read NaN. Default ``bounds`` is ``[-1, 1]^2``.
 
     Harmonic fields have no maxima or minima, only saddles (``h' = 0``).
+
+    Examples
+    --------
+    ``[0, 0, 1]`` is ``x^2 - y^2``; a source reads NaN on itself:
+
+    >>> from fieldscout.fields import Harmonic
+    >>> h = Harmonic(coefficients=[0, 0, 1])
+    >>> float(h.value([1.0, 0.5])), h.gradient([1.0, 0.5])
+    (0.75, array([ 2., -1.]))
+    >>> float(Harmonic(sources=[((0.0, 0.0), 1.0)]).value([0.0, 0.0]))
+    nan
     """
 
     def __init__(

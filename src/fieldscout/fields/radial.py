@@ -25,6 +25,13 @@ class Profile(ABC):
 
     ``F'(r)/r`` must have a finite limit at ``r = 0`` (``F'(0) = 0``, a smooth centre), so the
     field is C^2 there.
+
+    Examples
+    --------
+    >>> from fieldscout.fields import Gaussian, Profile
+    >>> p = Gaussian(amplitude=2.0, width=0.5)
+    >>> isinstance(p, Profile), round(float(p.F(0.5)), 6), round(float(p.dF(0.5)), 6), p.scale
+    (True, 1.213061, -2.426123, 0.5)
     """
 
     #: a length scale (used for default bounds)
@@ -72,7 +79,15 @@ def _finite(name: str, v: float) -> float:
 
 @dataclass(frozen=True)
 class Gaussian(Profile):
-    """``F(r) = amplitude * exp(-r^2 / (2 width^2))``: a maximum (amplitude > 0) or minimum."""
+    """``F(r) = amplitude * exp(-r^2 / (2 width^2))``: a maximum (amplitude > 0) or minimum.
+
+    Examples
+    --------
+    >>> from fieldscout.fields import Gaussian
+    >>> p = Gaussian(amplitude=2.0, width=0.5)
+    >>> round(float(p.F(0.5)), 6), round(float(p.d2F(0.0)), 6)   # F''(0) = -amplitude / width^2
+    (1.213061, -8.0)
+    """
 
     amplitude: float = 1.0
     width: float = 1.0
@@ -99,7 +114,14 @@ class Gaussian(Profile):
 
 @dataclass(frozen=True)
 class InverseQuadratic(Profile):
-    """``F(r) = amplitude / (1 + r^2 / width^2)``: a heavy-tailed bump."""
+    """``F(r) = amplitude / (1 + r^2 / width^2)``: a heavy-tailed bump.
+
+    Examples
+    --------
+    >>> from fieldscout.fields import InverseQuadratic
+    >>> float(InverseQuadratic(width=2.0).F(2.0))   # half the amplitude at r = width
+    0.5
+    """
 
     amplitude: float = 1.0
     width: float = 1.0
@@ -129,7 +151,14 @@ class InverseQuadratic(Profile):
 
 @dataclass(frozen=True)
 class Quadratic(Profile):
-    """``F(r) = offset + curvature * r^2 / 2``: a bowl (curvature > 0) or dome."""
+    """``F(r) = offset + curvature * r^2 / 2``: a bowl (curvature > 0) or dome.
+
+    Examples
+    --------
+    >>> from fieldscout.fields import Quadratic
+    >>> Quadratic(), float(Quadratic().F(2.0))
+    (Quadratic(curvature=1.0, offset=0.0), 2.0)
+    """
 
     curvature: float = 1.0
     offset: float = 0.0
@@ -155,6 +184,13 @@ class ExpressionProfile(Profile):
     """A user profile written as a formula in ``r``, e.g. ``"exp(-r**2) + 0.1*r**2"``.
 
     Derivatives are exact (sympy).
+
+    Examples
+    --------
+    >>> from fieldscout.fields import ExpressionProfile
+    >>> p = ExpressionProfile("exp(-r**2)")
+    >>> round(float(p.F(1.0)), 6), round(float(p.dF(1.0)), 6)
+    (0.367879, -0.735759)
     """
 
     def __init__(self, formula: str, scale: float = 1.0):
