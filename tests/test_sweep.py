@@ -139,6 +139,10 @@ def test_interrupted_sweep_reruns_only_missing_partitions(client, tmp_path):
     assert len(robots) == 4 * 12 and not robots.duplicated(["point", "robot"]).any()
     third = fs.sweep(sw, out=tmp_path / "out", client=client)
     assert (third.ran, third.skipped) == (0, total)
+    # cut otherwise, part-00000 would be other robots than the file of that name holds
+    recut = load_text(sweep_text(n=12, per_task=4, duration=4.0), tmp_path)
+    with pytest.raises(fs.errors.ConfigurationError, match=r"partitions of 6 robots.*robots_per_task = 4"):
+        fs.sweep(recut, out=tmp_path / "out", client=client)
 
 
 def test_killed_worker_still_gives_complete_duplicate_free_dataset(client, tmp_path):

@@ -141,7 +141,14 @@ def sweep(spec, *, out, client=None, scheduler: str | None = None, workers: int 
     done = dsio.done_tasks(out)
     todo = [t for t in tasks if t.name not in done]
     report = SweepReport(out=out, total=len(tasks), skipped=len(tasks) - len(todo))
+    per = sw.table.robots_per_task
+    if old is not None and old.get("robots_per_task", per) != per and dsio.done_tasks(out):
+        # a partition's name says which slice of its point it holds only under one cut
+        raise ConfigurationError(f"{out} holds partitions of {old['robots_per_task']} robots (robots_per_task); "
+                                 f"robots_per_task = {per} would cut the points differently: rerun with "
+                                 f"{old['robots_per_task']} or write to a new folder")  # fmt: skip
     info = old or {"title": sw.title, "spec_hash": sw.spec_hash, "tasks": {}, "runs": []}
+    info["robots_per_task"] = per
     info.update(spec=_spec_json(sw), versions=_versions(), n_tasks=len(tasks))
     run = {"started": time.strftime("%Y-%m-%dT%H:%M:%S%z"), "to_run": len(todo), "skipped": report.skipped}
     info["runs"].append(run)
