@@ -17,6 +17,12 @@ from ._kernels import BlockKernel, Evaluator
 
 __all__ = ["grid_value", "grid_block", "GridKernel"]
 
+# Inlining. numba's ``inline="always"`` copies a callee's IR into each call site and re-runs its
+# front end there, recursively; with every helper inlined, compiling `grid_value` and `grid_block`
+# took 24 s of CPU, 5 s with only `_value`, `_basis3` and `_locate` inlined. The small helpers
+# left as calls (`_span`, `_cell`, `_step`, `_basis`: no reference counting) are inlined by LLVM:
+# the same operations, the same bits and the same speed (measured: ns a point alike).
+
 
 @nb.njit(cache=True, nogil=True, inline="always")
 def _locate(a, lo, hi, arg):
@@ -40,13 +46,13 @@ def _locate(a, lo, hi, arg):
     return g
 
 
-@nb.njit(cache=True, nogil=True, inline="always")
+@nb.njit(cache=True, nogil=True, _nrt=False)
 def _span(t, k, arg):
     """FITPACK's knot interval: largest ``l`` in ``[k, len(t) - k - 2]`` with ``t[l] <= arg``."""
     return _locate(t, k, t.size - k - 2, arg)
 
 
-@nb.njit(cache=True, nogil=True, inline="always")
+@nb.njit(cache=True, nogil=True, _nrt=False)
 def _basis(t, k, arg, l, h, hh):
     """``fpbspl``: the ``k + 1`` B-splines of degree ``k`` non-zero on ``[t[l], t[l+1])``."""
     h[0] = 1.0
@@ -65,7 +71,7 @@ def _basis(t, k, arg, l, h, hh):
             h[i] = f * (arg - tlj)
 
 
-@nb.njit(cache=True, nogil=True, inline="always")
+@nb.njit(cache=True, nogil=True, _nrt=False)
 def _step(t, l, i, j, hprev, hcur, arg):
     """One update of ``fpbspl``'s inner loop: returns the new ``h[i-1]`` and ``h[i]``."""
     tli = t[l + i]
@@ -95,7 +101,7 @@ def _basis3(t, arg, l):
     return h0, h1, h2, h3
 
 
-@nb.njit(cache=True, nogil=True, inline="always")
+@nb.njit(cache=True, nogil=True, _nrt=False)
 def _cell(nodes, p):
     """Index of the grid cell ``[nodes[i], nodes[i+1])`` holding ``p`` (the last cell is closed)."""
     return _locate(nodes, 0, nodes.size - 2, p)

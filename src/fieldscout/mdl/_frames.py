@@ -95,8 +95,15 @@ from ._tables import (  # fmt: skip
     PR_KIND,
 )
 
+# numba compiles a compiled function once per distinct argument *types* at each call from another
+# compiled function, and types a constant argument (``R_COMPLETE``, ``0``, ``True``) as its own
+# literal type: the calls below with different constants compiled 13 copies of `_fail`, 10 of
+# `_event` and two of the frame functions (each as large as the step). So the two store-only
+# helpers are inlined, and the codes passed to the out-of-line ones go through ``np.int64`` /
+# ``np.bool_`` (typed, not literal): one compiled copy serves every call site.
 
-@nb.njit(**_JIT)
+
+@nb.njit(**_JIT, inline="always")
 def _event(ev, ev_n, robot, k, t, node, kind, reason):
     i = ev_n[0]
     if i < ev.shape[0]:
@@ -112,7 +119,7 @@ def _event(ev, ev_n, robot, k, t, node, kind, reason):
     ev_n[0] = i + 1  # counts overflow too, so the caller can tell
 
 
-@nb.njit(**_JIT)
+@nb.njit(**_JIT, inline="always")
 def _fail(R, r, code, node, value):
     F, I, params, L, stack, ev, ev_n = R
     I[r, I_STATUS] = FAILED
@@ -203,9 +210,9 @@ def _start_frame(node, d, P, R, r, t, x, y, th, robot):
 
 
 @nb.njit(**_JIT)
-def _end_frames(d_from, reason, R, r, t, robot, k=-1, inner=R_CUT):
+def _end_frames(d_from, reason, R, r, t, robot, k, inner):
     """End the frames at depth >= d_from: the one at d_from with ``reason``, the ones inside it
-    with ``inner`` (cut by it)."""
+    with ``inner`` (cut by it); the events are dated sample ``k`` (the current one if negative)."""
     F, I, params, L, stack, ev, ev_n = R
     if k < 0:
         k = I[r, I_K]
@@ -246,7 +253,7 @@ def _run_until_atom(action_start, node, d, P, R, r, t, x, y, th, robot):
                 return
             fb = FR_BASE + d * FR_SIZE
             if kind == K_REPEAT and F[r, fb + FR_LIMIT] < 1.0:
-                _end_frames(d, R_COMPLETE, R, r, t, robot)
+                _end_frames(d, np.int64(R_COMPLETE), R, r, t, robot, np.int64(-1), np.int64(R_CUT))
                 start = False
                 continue
             node = nodes[node, N_FIRST]
@@ -271,7 +278,7 @@ def _run_until_atom(action_start, node, d, P, R, r, t, x, y, th, robot):
                 node = nodes[parent, N_FIRST]
                 start = True
                 continue
-        _end_frames(pd, R_COMPLETE, R, r, t, robot)
+        _end_frames(pd, np.int64(R_COMPLETE), R, r, t, robot, np.int64(-1), np.int64(R_CUT))
         node = parent
         d = pd
     _fail(R, r, ERR_LOOP, node, 0.0)

@@ -80,6 +80,7 @@ from ._state import (  # fmt: skip
     PS_D,
     PS_OUT,
     PS_SIZE,
+    R_CUT,
     R_NONE,
     R_STOPPED,
     R_UNTIL,
@@ -174,7 +175,7 @@ def robot_step(P, R, r, t, reading, valid, x, y, th, outside, speed, period, rob
             I[r, I_K] = k + 1
             return CMD_OMEGA, 0.0
         I[r, I_STARTED] = 1
-        _run_until_atom(True, 0, 0, P, R, r, t, x, y, th, robot)
+        _run_until_atom(np.bool_(True), np.int64(0), np.int64(0), P, R, r, t, x, y, th, robot)  # typed: see _frames
     else:
         depth = I[r, I_DEPTH]
         nodes = P[0]
@@ -198,8 +199,8 @@ def robot_step(P, R, r, t, reading, valid, x, y, th, outside, speed, period, rob
             elif t - F[r, fb + FR_T] >= F[r, fb + FR_WITHIN] - TIME_EPS:
                 reason = R_WITHIN
             if reason != R_NONE:
-                _end_frames(d, reason, R, r, t, robot)
-                _run_until_atom(False, node, d, P, R, r, t, x, y, th, robot)
+                _end_frames(d, reason, R, r, t, robot, np.int64(-1), np.int64(R_CUT))
+                _run_until_atom(np.bool_(False), node, d, P, R, r, t, x, y, th, robot)
                 break
     I[r, I_K] = k + 1
     if I[r, I_STATUS] == FAILED:
@@ -237,5 +238,5 @@ def robot_halt(R, r, t, reason, robot):
     F, I, params, L, stack, ev, ev_n = R
     k = max(I[r, I_K] - 1, 0)
     if I[r, I_STATUS] == RUNNING and I[r, I_DEPTH] > 0:
-        _end_frames(0, R_STOPPED, R, r, t, robot, k, R_STOPPED)
+        _end_frames(np.int64(0), np.int64(R_STOPPED), R, r, t, robot, k, np.int64(R_STOPPED))
     _event(ev, ev_n, robot, k, t, -1, EV_STOP, reason)
