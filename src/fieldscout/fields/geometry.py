@@ -91,8 +91,8 @@ def heading_angle(field: Field, points, theta) -> np.ndarray:
     >>> round(float(heading_angle(Radial(Gaussian()), [0.5, 0.0], 0.0)), 6)
     1.570796
     """
-    alpha = geometry(field, points).alpha
-    return wrap_angle(np.asarray(theta, dtype=float) - alpha)
+    g = field.gradient(as_points(points))  # alpha as `frame` has it, without the Hessian
+    return wrap_angle(np.asarray(theta, dtype=float) - np.arctan2(g[..., 0], -g[..., 1]))
 
 
 def wrap_angle(a) -> np.ndarray:

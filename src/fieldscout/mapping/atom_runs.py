@@ -88,7 +88,7 @@ def iter_runs(source):
             runs_of(source)  # its error: no samples recorded
         ran = source.stop_sample[source.stop_sample >= 0]
         every = max(int(source.every), 1)
-        return int(np.sum(ran // every + 1)), (tr for _, tr in source.trajectories())
+        return int(np.sum(ran // every + 1)), (tr for _, tr in source.trajectories(phi=False))  # a map needs no phi
     if isinstance(source, list | tuple) and any(isinstance(s, BatchResult) for s in source):
         parts = [iter_runs(s) for s in source]
         return sum(n for n, _ in parts), (tr for _, runs in parts for tr in runs)

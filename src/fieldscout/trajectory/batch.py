@@ -170,10 +170,11 @@ class BatchResult:
         events = ev[ev["robot"] == i] if ev is not None and len(ev) else None
         return self._trajectory_of(i, self.samples.robot(i), events)
 
-    def trajectories(self):
-        """``(i, Trajectory)`` of every robot that ran, in order, read a block at a time: the
-        way to go through thousands of robots holding one block's samples (and one robot's
-        trajectory) at once."""
+    def trajectories(self, *, phi: bool = True):
+        """``(i, Trajectory)`` of every robot that ran, in order, read a few robots at a time:
+        the way to go through thousands of robots holding one block's samples (or fewer) and
+        one robot's trajectory at once. ``phi=False`` leaves the heading angle NaN (it takes
+        the field's gradient at every sample)."""
         self._need_samples()
         ev = self.events
         by_robot = {}
@@ -192,7 +193,7 @@ class BatchResult:
                     continue
                 rows = by_robot.get(i)
                 events = ev.iloc[rows] if rows is not None else None
-                yield i, self._trajectory_of(i, {k: v[a:b] for k, v in cols.items()}, events)
+                yield i, self._trajectory_of(i, {k: v[a:b] for k, v in cols.items()}, events, phi)
 
     def _need_samples(self):
         from ..errors import ConfigurationError
@@ -203,7 +204,7 @@ class BatchResult:
                 "record='all' or record=k (every k-th sample) to get trajectories"
             )
 
-    def _trajectory_of(self, i: int, cols: dict, events) -> Trajectory:
+    def _trajectory_of(self, i: int, cols: dict, events, phi: bool = True) -> Trajectory:
         """Robot ``i``'s `Trajectory` from its recorded columns and its rows of the events."""
         from ..fields.geometry import heading_angle
 
@@ -221,7 +222,9 @@ class BatchResult:
         t = keep["sample"] * self.dt
         pts = np.column_stack([keep["x"], keep["y"]])
         phi = (
-            heading_angle(self.field_obj, pts, keep["theta"]) if self.field_obj is not None else np.full(len(t), np.nan)
+            heading_angle(self.field_obj, pts, keep["theta"])
+            if phi and self.field_obj is not None
+            else np.full(len(t), np.nan)
         )
         from .events import event_from_record
 
