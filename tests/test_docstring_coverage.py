@@ -19,11 +19,7 @@ WITHOUT_EXAMPLE = {
     "fieldscout": {"BatchResult"},
     "fieldscout.strategies": {"raster", "GPSamplerParams", "chemotaxis", "extremum_seeking", "sliding_mode_isoline",
                               "StrategyResult"},
-    "fieldscout.mapping": {
-        "build_map", "Activation", "Map", "MappedIsoline", "Extremum", "fit_circle", "Samples", "GridMap",
-        "reconstruct", "Posterior", "Topology", "Cell", "build_topology", "true_contours", "isoline_hausdorff",
-        "critical_points", "persistence", "match",
-    },
+    "fieldscout.mapping": {"Posterior"},  # mapping/posterior.py is being reworked (issue 14)
 }  # fmt: skip
 
 #: examples the suite does not run: minutes of strategy, or files and clusters they would need

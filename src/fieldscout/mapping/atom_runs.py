@@ -41,7 +41,18 @@ class Activation:
 
     ``kind`` is the atom's primitive (``follow``, ``ascend``, ``descend``), or ``other`` for a
     block, a controller that is not a primitive, or a blind atom (see the module doc);
-    ``level`` (a follow's), ``K1`` and ``K2`` are the values they evaluated to at its start."""
+    ``level`` (a follow's), ``K1`` and ``K2`` are the values they evaluated to at its start.
+
+    Examples
+    --------
+    >>> import fieldscout as fs
+    >>> from fieldscout.mapping import build_map
+    >>> F = fs.fields.load("radial-gaussian")
+    >>> ring = fs.simulate(F, "follow(level=0.5, K1=8, K2=2) until closed within 30", start=(1.18, 0.0, -1.5708),
+    ...                    duration=30, vehicle=fs.Unicycle(speed=0.5))
+    >>> [(a.kind, a.level, a.slice) for a in fs.mapping.activations(ring)]
+    [('follow', 0.5, slice(0, 765, None))]
+    """
 
     run: int
     start: int

@@ -41,7 +41,19 @@ MIN_ARC = math.pi
 
 @dataclass(frozen=True)
 class Extremum:
-    """A located maximum or minimum (or saddle, from the topology)."""
+    """A located maximum or minimum (or saddle, from the topology).
+
+    Examples
+    --------
+    >>> import fieldscout as fs
+    >>> from fieldscout.mapping import build_map
+    >>> F = fs.fields.load("radial-gaussian")
+    >>> up = fs.simulate(F, "ascend(K1=4, K2=2) within 30", start=(2.0, 1.0, 0.0), duration=30,
+    ...                  vehicle=fs.Unicycle(speed=0.5))
+    >>> e = build_map(up).extrema[0]
+    >>> e.kind, round(e.x, 2), round(e.y, 2), round(e.sigma, 3), e.converged
+    ('max', 0.03, 0.01, 0.024, True)
+    """
 
     x: float
     y: float
@@ -79,7 +91,16 @@ class Extremum:
 
 
 def fit_circle(points) -> tuple[float, float, float, float]:
-    """``(cx, cy, r, rms)``: algebraic circle fit refined geometrically (Gauss-Newton)."""
+    """``(cx, cy, r, rms)``: algebraic circle fit refined geometrically (Gauss-Newton).
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from fieldscout.mapping import fit_circle
+    >>> a = np.linspace(0, 6, 50)
+    >>> [round(float(v), 9) for v in fit_circle(np.column_stack([2 + np.cos(a), np.sin(a)]))]   # cx, cy, r, rms
+    [2.0, 0.0, 1.0, 0.0]
+    """
     p = np.asarray(points, dtype=float)
     if len(p) < 3:
         c = p.mean(axis=0) if len(p) else np.zeros(2)

@@ -32,7 +32,19 @@ __all__ = ["MappedIsoline", "isoline_from_activation", "distinct_isolines"]
 
 @dataclass(frozen=True, eq=False)
 class MappedIsoline:
-    """One mapped isoline: a polyline (or ring) with its level."""
+    """One mapped isoline: a polyline (or ring) with its level.
+
+    Examples
+    --------
+    >>> import fieldscout as fs
+    >>> from fieldscout.mapping import build_map
+    >>> F = fs.fields.load("radial-gaussian")
+    >>> ring = fs.simulate(F, "follow(level=0.5, K1=8, K2=2) until closed within 30", start=(1.18, 0.0, -1.5708),
+    ...                    duration=30, vehicle=fs.Unicycle(speed=0.5))
+    >>> iso = build_map(ring).isolines[0]
+    >>> iso.closed, round(iso.length, 3), round(iso.area, 3), iso.points.shape[1]
+    (True, 7.692, 4.68, 2)
+    """
 
     points: np.ndarray
     """``(n, 2)`` positions along the isoline (a closed one does not repeat its first point)"""

@@ -39,6 +39,23 @@ MAP_PATH_POINTS = 200_000
 
 @dataclass
 class Map:
+    """What the robots saw, as a map: isolines, extrema and every reading (`build_map` makes one).
+
+    Examples
+    --------
+    >>> import fieldscout as fs
+    >>> from fieldscout.mapping import build_map
+    >>> F = fs.fields.load("radial-gaussian")
+    >>> ring = fs.simulate(F, "follow(level=0.5, K1=8, K2=2) until closed within 30", start=(1.18, 0.0, -1.5708),
+    ...                    duration=30, vehicle=fs.Unicycle(speed=0.5))
+    >>> up = fs.simulate(F, "ascend(K1=4, K2=2) within 30", start=(2.0, 1.0, 0.0), duration=30,
+    ...                  vehicle=fs.Unicycle(speed=0.5))
+    >>> m = build_map([ring, up])   # several runs make one map
+    >>> m, len(m.topology().cells)
+    (Map(1 isolines (1 closed), 1 maxima, 0 minima, 2267 samples), 2)
+    >>> m.reconstruct(n=41).Z.shape
+    (41, 41)
+    """
     isolines: list[MappedIsoline]
     extrema: list[Extremum]
     samples: Samples
@@ -181,6 +198,27 @@ def build_map(source, *, speed: float | None = None, domain=None, acquire_tol: f
     (thousands of robots) ``samples`` keeps every k-th reading of each run (k the least that keeps
     at most `MAP_SAMPLES`) and ``paths`` every j-th point (at most `MAP_PATH_POINTS`, each run's
     last kept); ``meta`` gives ``samples_read``, ``samples_kept_every`` (k) and ``path_points_every`` (j).
+
+    Examples
+    --------
+    A contour lap and a climb, each mapped from what the sensor read:
+
+    >>> import fieldscout as fs
+    >>> from fieldscout.mapping import build_map
+    >>> F = fs.fields.load("radial-gaussian")
+    >>> ring = fs.simulate(F, "follow(level=0.5, K1=8, K2=2) until closed within 30", start=(1.18, 0.0, -1.5708),
+    ...                    duration=30, vehicle=fs.Unicycle(speed=0.5))
+    >>> m = build_map(ring)
+    >>> m
+    Map(1 isolines (1 closed), 0 maxima, 0 minima, 766 samples)
+    >>> iso = m.isolines[0]
+    >>> corollary_1 = fs.theory.isoline_bias(F, 0.5, K1=8, K2=2, speed=0.5).settled_value
+    >>> iso.level, round(iso.level_read, 4), round(corollary_1, 4)
+    (0.5, 0.4748, 0.4744)
+    >>> up = fs.simulate(F, "ascend(K1=4, K2=2) within 30", start=(2.0, 1.0, 0.0), duration=30,
+    ...                  vehicle=fs.Unicycle(speed=0.5))
+    >>> build_map(up).maxima.round(2)   # the top is at (0, 0)
+    array([[0.03, 0.01]])
     """
     total, runs = iter_runs(source)
     # a batch of thousands of robots is read robot by robot; what the map keeps of every sample

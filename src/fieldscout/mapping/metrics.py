@@ -45,7 +45,17 @@ def _grid(field: Field, box: Box, n: int):
 
 
 def true_contours(field: Field, level: float, box=None, n: int = 401, polish: bool = True):
-    """``[(points (m, 2), closed)]``: the components of ``{f = level}`` inside ``box``."""
+    """``[(points (m, 2), closed)]``: the components of ``{f = level}`` inside ``box``.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from fieldscout.fields import load
+    >>> from fieldscout.mapping import true_contours
+    >>> (points, closed), = true_contours(load("radial-gaussian"), 0.5)
+    >>> closed, round(float(np.hypot(*points.T).mean()), 4)   # r = sqrt(2 ln 2)
+    (True, 1.1774)
+    """
     import contourpy
 
     box = Box.of(box) or field.bounds
@@ -95,6 +105,21 @@ def isoline_hausdorff(points, closed: bool, field: Field, level: float, *, box=N
 
     Returns ``{"hausdorff", "accuracy", "contour_length", "contour_diameter", "contour_closed"}``
     (``accuracy``: largest distance from a mapped point to the contour).
+
+    Examples
+    --------
+    The mapped isoline lies near Corollary 1's circle, outside the true contour:
+
+    >>> import fieldscout as fs
+    >>> from fieldscout.mapping import build_map
+    >>> F = fs.fields.load("radial-gaussian")
+    >>> ring = fs.simulate(F, "follow(level=0.5, K1=8, K2=2) until closed within 30", start=(1.18, 0.0, -1.5708),
+    ...                    duration=30, vehicle=fs.Unicycle(speed=0.5))
+    >>> from fieldscout.mapping import isoline_hausdorff
+    >>> iso = build_map(ring).isolines[0]
+    >>> h = isoline_hausdorff(iso.points, iso.closed, F, 0.5)
+    >>> round(h["hausdorff"], 3), round(h["contour_length"], 3), h["contour_closed"]
+    (0.062, 7.398, True)
     """
     from scipy.spatial import cKDTree
 
@@ -142,7 +167,15 @@ def point_set_diameter(p: np.ndarray) -> float:
 
 def persistence(Z: np.ndarray, kind: str = "max") -> dict[int, float]:
     """``{flat index: persistence}`` of the grid's local maxima (minima) by a union-find merge tree
-    over 8-neighbours (NaN nodes are left out); see `fieldscout.fields.grid_persistence`."""
+    over 8-neighbours (NaN nodes are left out); see `fieldscout.fields.grid_persistence`.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from fieldscout.mapping import persistence
+    >>> persistence(np.array([[0, 1, 0, 0, 0], [0, 3, 0, 2, 0], [0, 0, 0, 0, 0.0]]))   # flat index -> persistence
+    {8: 2.0, 6: 3.0}
+    """
     peak, pers, _ = grid_persistence(Z, kind)
     return {int(i): float(v) for i, v in zip(peak, pers, strict=True)}
 
@@ -157,6 +190,14 @@ def critical_points(field: Field, box=None, *, n: int = 41, grid: int = 401, tol
     Extrema on the box's edge where the gradient does not vanish are left out (``truth`` has
     them). Saddles get NaN persistence; ``min_persistence`` drops extrema below it (and keeps
     saddles). ``tol`` is kept for callers; the roots are converged to machine precision.
+
+    Examples
+    --------
+    >>> from fieldscout.fields import load
+    >>> from fieldscout.mapping import critical_points
+    >>> f = load("radial-gaussian")
+    >>> [(x, y, kind, value) for x, y, kind, value, _ in critical_points(f, f.bounds, n=11, grid=101)][:1]
+    [(0.0, 0.0, 'max', 1.0)]
     """
     box = Box.of(box) or field.bounds
     sx = np.linspace(box.xmin, box.xmax, n)
@@ -175,7 +216,14 @@ def critical_points(field: Field, box=None, *, n: int = 41, grid: int = 401, tol
 
 
 def match(true_pts, found_pts) -> np.ndarray:
-    """Distance from each true point to the nearest found point (inf when nothing was found)."""
+    """Distance from each true point to the nearest found point (inf when nothing was found).
+
+    Examples
+    --------
+    >>> from fieldscout.mapping import match
+    >>> match([(0, 0), (1, 1)], [(0.1, 0), (5, 5)]).round(4)   # each true point to its nearest find
+    array([0.1   , 1.3454])
+    """
     t = np.atleast_2d(np.asarray(true_pts, dtype=float)).reshape(-1, 2)
     f = np.atleast_2d(np.asarray(found_pts, dtype=float)).reshape(-1, 2)
     if len(f) == 0:

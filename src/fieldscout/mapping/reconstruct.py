@@ -34,7 +34,19 @@ __all__ = ["Samples", "GridMap", "reconstruct", "bin_samples"]
 
 @dataclass(frozen=True)
 class Samples:
-    """Readings and where they were taken (NaN readings removed)."""
+    """Readings and where they were taken (NaN readings removed).
+
+    Examples
+    --------
+    >>> import fieldscout as fs
+    >>> from fieldscout.mapping import build_map
+    >>> F = fs.fields.load("radial-gaussian")
+    >>> ring = fs.simulate(F, "follow(level=0.5, K1=8, K2=2) until closed within 30", start=(1.18, 0.0, -1.5708),
+    ...                    duration=30, vehicle=fs.Unicycle(speed=0.5))
+    >>> s = build_map(ring).samples
+    >>> len(s), s.points.shape
+    (766, (766, 2))
+    """
 
     points: np.ndarray
     values: np.ndarray
@@ -51,7 +63,21 @@ class Samples:
 
 @dataclass(frozen=True)
 class GridMap:
-    """A reconstructed field on a regular grid: ``Z[j, i]`` at ``(x[i], y[j])``."""
+    """A reconstructed field on a regular grid: ``Z[j, i]`` at ``(x[i], y[j])``.
+
+    Examples
+    --------
+    >>> import fieldscout as fs
+    >>> from fieldscout.mapping import build_map
+    >>> F = fs.fields.load("radial-gaussian")
+    >>> up = fs.simulate(F, "ascend(K1=4, K2=2) within 30", start=(2.0, 1.0, 0.0), duration=30,
+    ...                  vehicle=fs.Unicycle(speed=0.5))
+    >>> ring = fs.simulate(F, "follow(level=0.5, K1=8, K2=2) until closed within 30", start=(1.18, 0.0, -1.5708),
+    ...                    duration=30, vehicle=fs.Unicycle(speed=0.5))
+    >>> g = build_map([up, ring]).reconstruct(n=41)
+    >>> g.method, g.Z.shape, round(float(g.Z.max()), 2)
+    ('rbf', (41, 41), 1.0)
+    """
 
     x: np.ndarray
     y: np.ndarray
@@ -120,7 +146,23 @@ def _farthest_kernel(P, m, first):
 
 def reconstruct(samples: Samples, box: Box, n: int = 121, *, method: str = "rbf", cell: float | None = None,
                 smoothing: float | None = None, neighbors: int = 64, max_points: int | None = None) -> GridMap:
-    """The field on an ``n x n`` grid over ``box`` (see the module doc for the methods)."""
+    """The field on an ``n x n`` grid over ``box`` (see the module doc for the methods).
+
+    Examples
+    --------
+    >>> import fieldscout as fs
+    >>> from fieldscout.mapping import build_map
+    >>> F = fs.fields.load("radial-gaussian")
+    >>> up = fs.simulate(F, "ascend(K1=4, K2=2) within 30", start=(2.0, 1.0, 0.0), duration=30,
+    ...                  vehicle=fs.Unicycle(speed=0.5))
+    >>> from fieldscout.mapping import reconstruct
+    >>> ring = fs.simulate(F, "follow(level=0.5, K1=8, K2=2) until closed within 30", start=(1.18, 0.0, -1.5708),
+    ...                    duration=30, vehicle=fs.Unicycle(speed=0.5))
+    >>> m = build_map([up, ring])
+    >>> g = reconstruct(m.samples, m.domain, n=41)
+    >>> g.Z.shape, round(g.rmse(F), 2)   # against the truth, over a domain the two runs barely saw
+    ((41, 41), 0.12)
+    """
     from ..errors import ConfigurationError
 
     box = Box.of(box)

@@ -54,6 +54,19 @@ __all__ = ["Cell", "Topology", "build_topology"]
 
 @dataclass
 class Cell:
+    """One region of the domain between mapped isolines (and the domain's edge), with what lies in it.
+
+    Examples
+    --------
+    >>> import fieldscout as fs
+    >>> from fieldscout.mapping import build_map
+    >>> F = fs.fields.load("radial-gaussian")
+    >>> ring = fs.simulate(F, "follow(level=0.5, K1=8, K2=2) until closed within 30", start=(1.18, 0.0, -1.5708),
+    ...                    duration=30, vehicle=fs.Unicycle(speed=0.5))
+    >>> cells = build_map(ring).topology().cells
+    >>> [(c.touches_edge, c.boundary_rings) for c in cells]   # outside and inside the closed isoline
+    [(True, 2), (False, 1)]
+    """
     polygon: object  # shapely Polygon
     area: float
     boundary_rings: int
@@ -78,6 +91,19 @@ class Cell:
 
 @dataclass
 class Topology:
+    """The partition of the domain by the mapped isolines, its cells, inferred saddles and merge tree.
+
+    Examples
+    --------
+    >>> import fieldscout as fs
+    >>> from fieldscout.mapping import build_map
+    >>> F = fs.fields.load("radial-gaussian")
+    >>> ring = fs.simulate(F, "follow(level=0.5, K1=8, K2=2) until closed within 30", start=(1.18, 0.0, -1.5708),
+    ...                    duration=30, vehicle=fs.Unicycle(speed=0.5))
+    >>> t = build_map(ring).topology()
+    >>> len(t.cells), sorted(t.metrics())
+    (2, ['cells', 'entropy', 'information', 'resolved', 'uncertainty'])
+    """
     cells: list[Cell]
     domain_area: float
     observed_range: float
@@ -141,7 +167,20 @@ def _simple_ring(r):
 
 
 def build_topology(isolines, extrema, box, *, observed_range: float, edge_tol: float | None = None) -> Topology:
-    """The partition, cells, inferred saddles and tree of a set of mapped isolines and extrema."""
+    """The partition, cells, inferred saddles and tree of a set of mapped isolines and extrema.
+
+    Examples
+    --------
+    >>> import fieldscout as fs
+    >>> from fieldscout.mapping import build_map
+    >>> F = fs.fields.load("radial-gaussian")
+    >>> ring = fs.simulate(F, "follow(level=0.5, K1=8, K2=2) until closed within 30", start=(1.18, 0.0, -1.5708),
+    ...                    duration=30, vehicle=fs.Unicycle(speed=0.5))
+    >>> from fieldscout.mapping import build_topology
+    >>> m = build_map(ring)
+    >>> len(build_topology(m.isolines, m.extrema, m.domain, observed_range=m.observed_range).cells)
+    2
+    """
     from shapely import contains_xy
     from shapely.geometry import LineString
     from shapely.geometry import box as sbox
