@@ -302,3 +302,51 @@ def test_isoline_bias_follows_corollary_1(client, tmp_path):
         want = np.exp(-(rs**2) / 2) - 0.85
         assert got < 0 and abs(got - want) <= 0.3 * abs(want) + 0.002, (k1, got, want)
     assert offset[1.0] < offset[4.0] < offset[16.0] and offset[1.0] / offset[16.0] > 5
+
+
+POINTS = '''
+title = "points"
+[field]
+name = "hills"
+[sensor]
+rate = 20
+noise_std = 0.01
+[mission]
+text = """{mission}"""
+[run]
+duration = 3.0
+[sweep]
+seed = 2
+samples = 7
+[[sweep.points]]
+K1 = 1.5
+vehicle.speed = 0.5
+starts = [[0.8, 0.0, 1.5708], [0.0, 0.9, 3.1416]]
+[[sweep.points]]
+K1 = 3.0
+vehicle.speed = 1.0
+starts = {{ kind = "ring", n = 3, radius = 0.7, center = [0, 0] }}
+'''
+
+
+def test_points_list_with_speed_and_starts_axes_and_samples(client, tmp_path):
+    sw = load_text(POINTS.format(mission=MISSION), tmp_path)
+    assert [len(sw.scenario(i).starts) for i in range(2)] == [2, 3]
+    assert fs.sweep(sw, out=tmp_path / "out", client=client).complete
+    data = fs.load_sweep(tmp_path / "out")
+    r = data.robots
+    assert list(r["starts"]) == [0, 0, 1, 1, 1] and list(r["vehicle.speed"]) == [0.5, 0.5, 1.0, 1.0, 1.0]
+    assert np.array_equal(r["speed"], r["vehicle.speed"]) and np.array_equal(r["x0"][:2], [0.8, 0.0])
+    for i in range(2):
+        sc = sw.scenario(i)
+        seq = np.random.SeedSequence(2, spawn_key=(0,))
+        # TOML drops the newline after the opening quotes: the same text, as the file's lines number it
+        ref = fs.simulate_batch(sc.field, MISSION.lstrip("\n"), starts=sc.starts, vehicle=sc.vehicle, duration=3.0,
+                                record=7, sensor=fs.PointSensor(rate=20, noise_std=0.01, seed=seq),
+                                params={"K1": sw.points[i]["K1"]}, threads=1)  # fmt: skip
+        got = data.samples(point=i)
+        for k in range(ref.n):
+            mine = got[got["robot"] == k].drop(columns=["robot", "point"]).reset_index(drop=True)
+            pd.testing.assert_frame_equal(mine, ref.trajectory(k).to_pandas(), check_exact=True, check_dtype=False)
+    with pytest.raises(ScenarioError, match=r"sweep.points\[1\] gives .*every point gives the same axes"):
+        load_text(POINTS.format(mission=MISSION).replace("vehicle.speed = 1.0\n", ""), tmp_path)

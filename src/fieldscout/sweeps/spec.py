@@ -69,10 +69,11 @@ class SweepTable(_Strict):
 
 
 def _flatten(d: dict, prefix: tuple = ()) -> dict[tuple, Any]:
-    """``{"sensor": {"noise_std": v}}`` -> ``{("sensor", "noise_std"): v}`` (TOML dotted keys)."""
+    """``{"sensor": {"noise_std": v}}`` -> ``{("sensor", "noise_std"): v}`` (TOML dotted keys);
+    a ``field`` or ``starts`` table is one value."""
     out = {}
     for k, v in d.items():
-        if isinstance(v, dict) and k not in ("field",):
+        if isinstance(v, dict) and not (not prefix and k in ("field", "starts")):
             out.update(_flatten(v, (*prefix, k)))
         else:
             out[(*prefix, k)] = v
