@@ -73,6 +73,8 @@ def missing_citations(path: Path) -> list[str]:
             if not _exists(cited, path):
                 bad.append(f"{rel}:{n}: {cited}")
         for m in ROOT_DOC.finditer(line):
+            if OPTION_VALUE.search(line[: m.start()]):  # ``--out FILE.md``: a name the user chooses
+                continue
             if m.group(1) not in METAVARIABLES and not _exists(m.group(1), path):
                 bad.append(f"{rel}:{n}: {m.group(1)}")
         if path.suffix == ".md":
@@ -93,7 +95,7 @@ def test_every_cited_repository_path_exists():
 def test_the_check_finds_a_missing_citation(tmp_path):
     fake = tmp_path / "cites.md"
     fake.write_text("Fine: `benchmarks/w1_ref.c`, README.md, [d](cites.md), tests/test_*.py,\n"
-                    "`--out benchmarks/new` and --markdown=docs/new.md (outputs).\n"
+                    "`--out benchmarks/new`, --markdown=docs/new.md and [--out FILE.md] (outputs).\n"
                     "See DESIGN.md, `examples/hills_ring.toml`, [x](nowhere.md) and ../shared/bench.\n")
     bad = missing_citations(fake)
     assert all(b.startswith("cites.md:3: ") for b in bad), bad
