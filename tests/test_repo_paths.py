@@ -25,7 +25,7 @@ METAVARIABLES = {"OUT.md", "PREFIX.md"}
 #: a relative Markdown link target
 MD_LINK = re.compile(r"\]\(([^)#\s]+)")
 #: a command-line option right before a path: its value (an output a run writes) may not exist yet
-OPTION_VALUE = re.compile(r"(?:^|[\s`])--[a-z][\w-]*[ =]$")
+OPTION_VALUE = re.compile(r"(?:^|[\s`[(])--[a-z][\w-]*[ =]$")
 #: places outside the repository that a clone does not have
 OUTSIDE = re.compile(r"\.\./shared/|/work/shared")
 
