@@ -140,7 +140,9 @@ def reconnoitre(field, *, start, domain=None, budget: float | None = None, varia
         ``maxima``/``minima`` (the ring centres of confirming climbs), ``found_at``, the
         trajectory and map; ``reason`` is ``"complete"`` when the stopping rule ended the run,
         else ``"budget"`` or why the robot stopped (``"no_data"``...); ``message`` says it in a
-        sentence; ``params["posterior"]`` is the last map (`GridMap` with ``std``).
+        sentence; ``params["posterior"]`` is the last map (`GridMap` with ``std``),
+        ``params["claims"]`` the claimed `Extremum` records (maxima, then minima), each labelled
+        with how it was found (a climb's note, ``"from the map"``, ``"edge of the domain"``).
 
     Examples
     --------
@@ -192,7 +194,7 @@ def reconnoitre(field, *, start, domain=None, budget: float | None = None, varia
         found_at={"max": np.array([f.path for f in S.maxima]), "min": np.array([f.path for f in S.minima])},
         params={"variant": variant, "settings": cfg, "rho": S.rho, "budget": robot.budget,
                 "posterior": st.posterior, "length_scale": st.fitted.length_scale if st.fitted else math.nan,
-                "moves": st.moves},
+                "moves": st.moves, "claims": [f.extremum for f in S.maxima + S.minima]},
         reason=reason, message=message,
     )  # fmt: skip
 
