@@ -77,7 +77,7 @@ def main() -> None:
     jobs = [(n, v) for v in (a.variant or ["aggressive"]) for n in names]
     claims, runs = [], []
     with ProcessPoolExecutor(a.workers) as ex:
-        for (n, v), (rows, summary) in zip(jobs, ex.map(run, *zip(*jobs)), strict=True):
+        for (n, v), (rows, summary) in zip(jobs, ex.map(run, *zip(*jobs, strict=True)), strict=True):
             claims += rows
             runs.append(summary)
             print(f"{n} {v}: {summary['found']}/{summary['significant']} false {summary['false']} "

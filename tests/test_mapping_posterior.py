@@ -40,3 +40,23 @@ def test_refits_only_once_the_readings_have_grown():
     assert more.n_fit == first.n_fit and more.length_scale == first.length_scale
     grown = Posterior.fit(_samples(np.vstack([P, rng.uniform(-1, 1, (200, 2))]), f), (-1, 1, -1, 1), previous=first)
     assert grown.n_fit > first.n_fit
+
+
+def test_appended_readings_give_the_posterior_of_a_fresh_conditioning():
+    """Between refits new cells are appended by a block of the Cholesky factor and of the cached
+    grid solves: the same mean and deviation as conditioning afresh on the same points."""
+    rng = np.random.default_rng(4)
+    P = rng.uniform(-1, 0, (300, 2))
+    box = (-1, 1, -1, 1)
+    first = Posterior.fit(_samples(P, f), box)
+    first.grid(21)  # cache the grid's solves, to be extended
+    more = Posterior.fit(_samples(np.vstack([P, rng.uniform(0, 1, (40, 2))]), f), box, previous=first)
+    assert more.n_fit == first.n_fit and len(more.X) > len(first.X)
+    fresh = Posterior._condition(more.box, more.kernel, more.n_fit, more.mu, more.sy, np.zeros((0, 2)),
+                                 more.X, more.mu + more.sy * (more.L @ more.w), np.zeros(len(more.X)))
+    g, h = more.grid(21), fresh.grid(21)
+    assert np.allclose(g.Z, h.Z, atol=1e-4) and np.allclose(g.std, h.std, atol=1e-5)  # (of a range of 2)
+    q = [[0.5, 0.5], [-0.5, -0.5]]
+    assert np.allclose(more.predict(q)[0], more.mean(q)) and np.allclose(more.predict(q)[0], fresh.predict(q)[0])
+    # the right half was unread before: the appended readings make the map sure there
+    assert first.predict([[0.5, 0.5]])[1][0] > 10.0 * more.predict([[0.5, 0.5]])[1][0]

@@ -15,7 +15,7 @@ from fieldscout.fields.mixture import GaussianMixture
 from fieldscout.mapping import Extremum, Samples, match
 from fieldscout.mapping.posterior import Posterior
 from fieldscout.strategies import StrategyResult, map_isoline, reconnoitre
-from fieldscout.strategies._recon_map import Candidate, room
+from fieldscout.strategies._recon_map import Candidate, certified, room
 from fieldscout.strategies._recon_map import candidates as _candidates
 from fieldscout.strategies._recon_map import leads as _leads
 from fieldscout.strategies.recon import VARIANTS, ReconState, _confirm_edge
@@ -39,7 +39,8 @@ def _state(field, points, *, kinds=("max",)):
     st = ReconState(S, VARIANTS["conservative"], box, kinds=kinds)
     vals = field.value(points)
     S.y_lo, S.y_hi = float(vals.min()), float(vals.max())
-    st.fitted = Posterior.fit(Samples(points, vals, np.arange(len(vals), dtype=float)), box)
+    st.samples = Samples(points, vals, np.arange(len(vals), dtype=float))
+    st.fitted = Posterior.fit(st.samples, box)
     st.posterior = st.fitted.grid(st.settings.grid)
     st.delta = st.settings.min_persistence * (S.y_hi - S.y_lo)
     return st, S
@@ -75,6 +76,19 @@ def test_leads_mark_what_the_readings_have_not_ruled_out():
     _claim(S, (-0.8, 0.3))
     _claim(S, (0.9, -0.4))
     assert _candidates(st) == [] and _leads(st) == []
+
+
+def test_a_claim_stands_only_where_the_map_proves_an_extremum():
+    # read on lanes all over: the map proves both tops, not a point on a flank
+    st, S = _state(TWO, _lanes(0.25))
+    assert certified(st, (-0.8, 0.3), "max") and certified(st, (0.9, -0.4), "max")
+    assert not certified(st, (-0.3, 0.3), "max") and not certified(st, (-0.8, 0.3), "min")
+    # read on one line across the left bump only: the mean peaks on the line, but the map has not
+    # seen the sides; nothing proves a top there
+    line = np.column_stack([np.arange(-2.0, 2.0, 0.01), np.full(400, 0.0)])
+    st, S = _state(TWO, line)
+    top = line[np.argmax(TWO.value(line[line[:, 0] < 0.0]))]
+    assert not certified(st, top, "max")
 
 
 def test_the_top_corner_of_a_plane_is_a_candidate_on_the_edge():

@@ -106,15 +106,24 @@ class GridMap:
 
 def bin_samples(s: Samples, cell: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """``(centres, means, counts)``: readings averaged in square cells of side ``cell``."""
+    return bin_cells(s, cell)[1:]
+
+
+def bin_cells(s: Samples, cell: float) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+    """``(cells, centres, means, counts)``: `bin_samples` with each cell's integer index pair
+    (``floor(point / cell)``), in the order of its rows (sorted by cell)."""
     if len(s) == 0:
-        return np.zeros((0, 2)), np.zeros(0), np.zeros(0, dtype=int)
+        return np.zeros((0, 2), dtype=np.int64), np.zeros((0, 2)), np.zeros(0), np.zeros(0, dtype=int)
     ij = np.floor(s.points / cell).astype(np.int64)
-    keys, inv, counts = np.unique(ij, axis=0, return_inverse=True, return_counts=True)
-    inv = inv.ravel()
+    # one integer per cell, ordered as the pairs are (|j| < 2^31): a 1-d unique is many times
+    # faster than np.unique(axis=0)
+    _, first, inv, counts = np.unique(ij[:, 0] * 2**32 + ij[:, 1], return_index=True, return_inverse=True,
+                                      return_counts=True)  # fmt: skip
+    keys, inv = ij[first], inv.ravel()
     sx = np.bincount(inv, weights=s.points[:, 0])
     sy = np.bincount(inv, weights=s.points[:, 1])
     sv = np.bincount(inv, weights=s.values)
-    return np.column_stack([sx / counts, sy / counts]), sv / counts, counts
+    return keys, np.column_stack([sx / counts, sy / counts]), sv / counts, counts
 
 
 def _farthest(points: np.ndarray, m: int, seed: int = 0) -> np.ndarray:

@@ -24,7 +24,7 @@ if TYPE_CHECKING:
     from .scout import Scout
 
 __all__ = ["Candidate", "read_map", "candidates", "leads", "room", "explained", "length_scale", "RUNS_PER_LEAD",
-           "LEAD_RADII", "best_of_map", "CLAIM_SD"]
+           "LEAD_RADII", "best_of_map", "CLAIM_SD", "certified", "CERTIFY_RADII"]
 
 #: runs through one lead after which it is dropped (a lead the runs do not resolve lies where
 #: the robot cannot read: past the domain's margin, in a no-data hole)
@@ -40,6 +40,12 @@ LEAD_RADII = (0.5, 1.0, 2.0)
 #: extremum itself (`best_of_map`): it must know the value there far better than the least
 #: persistence it tells apart
 CLAIM_SD = 0.1
+#: radii, in correlation lengths of the map (at least 2 rho, outside a ring of the ascent law),
+#: of the circles on which the map must prove a claim (`certified`): from the ring's
+#: neighbourhood out to the half correlation length within which a smooth field has one top
+CERTIFY_RADII = (0.125, 0.25, 0.5)
+#: points on each circle of `certified`: their spacing a small part of the circle's radius
+CIRCLE_POINTS = 32
 
 
 @dataclass
@@ -71,6 +77,7 @@ def read_map(st: ReconState) -> None:
     if len(samples) < 8 or not (S.y_hi > S.y_lo):
         st.posterior = None
         return
+    st.samples = samples
     st.fitted = Posterior.fit(samples, st.box, previous=st.fitted)
     st.posterior = st.fitted.grid(st.settings.grid)
     st.delta = st.settings.min_persistence * (S.y_hi - S.y_lo)
@@ -149,7 +156,7 @@ def leads(st: ReconState) -> list[Candidate]:
     ell, r = length_scale(st), reach(st)
     out = []
     for kind in st.kinds:
-        W = room(g, cfg.z_miss, kind, [f * ell for f in LEAD_RADII])
+        W = st.room[kind] = room(g, cfg.z_miss, kind, [f * ell for f in LEAD_RADII])
         peak = (W >= st.delta) & (W == maximum_filter(W, size=3, mode="nearest"))
         for j, i in zip(*np.nonzero(peak), strict=True):
             xy = np.array([g.x[i], g.y[j]])
@@ -173,7 +180,7 @@ def best_of_map(st: ReconState, xy, kind: str, half: float):
     lo = np.array([max(b.xmin, xy[0] - half), max(b.ymin, xy[1] - half)])
     hi = np.array([min(b.xmax, xy[0] + half), min(b.ymax, xy[1] + half)])
     x0 = np.clip(np.asarray(xy, dtype=float), lo, hi)
-    res = minimize(lambda p: -sgn * float(fitted.predict(p[None, :])[0][0]), x0, method="L-BFGS-B",
+    res = minimize(lambda p: -sgn * float(fitted.mean(p[None, :])[0]), x0, method="L-BFGS-B",
                    bounds=list(zip(lo, hi, strict=True)), options={"maxiter": 100})  # fmt: skip
     p = res.x
     tol = 1e-3 * half
@@ -186,3 +193,27 @@ def best_of_map(st: ReconState, xy, kind: str, half: float):
     if not float(sd[0]) <= CLAIM_SD * st.delta:
         return None
     return p, float(mean[0]), float(sd[0]), bool(on_box.any())
+
+
+def certified(st: ReconState, xy, kind: str) -> bool:
+    """Does the map prove an extremum of ``kind`` (a maximum, ``"min"`` a minimum) near ``xy``?
+    Yes when its lower bound ``mean - z sd`` at ``xy`` stands above its upper bound ``mean + z
+    sd`` everywhere on a circle around it (``z`` = `Settings.z_miss`; one circle of
+    `CERTIFY_RADII` suffices; parts outside the domain are left out): then, at that risk, the
+    field has an extremum inside the circle. A ring of the ascent law on a slope, or a ridge of
+    the mean along a path whose sides the robot never read, has no such circle. The bounds are
+    those of the map's kernel conditioned on every reading near ``xy`` (`Posterior.near`)."""
+    S, b, z = st.scout, st.box, st.settings.z_miss
+    sgn = 1.0 if kind == "max" else -1.0
+    a = 2.0 * np.pi * np.arange(CIRCLE_POINTS) / CIRCLE_POINTS
+    circ = np.column_stack([np.cos(a), np.sin(a)])
+    radii = sorted({max(f * length_scale(st), 2.0 * S.rho) for f in CERTIFY_RADII})
+    pts = np.vstack([np.asarray(xy, dtype=float)[None, :]] + [np.asarray(xy) + R * circ for R in radii])
+    # every reading near it (the map conditions on a thinned few): the circles and a correlation
+    # length around them
+    mean, sd = st.fitted.near(st.samples, xy, radii[-1] + length_scale(st)).predict(pts)
+    F = sgn * mean
+    low = F[0] - z * sd[0]
+    up = (F[1:] + z * sd[1:]).reshape(len(radii), CIRCLE_POINTS)
+    inside = b.contains(pts[1:]).reshape(len(radii), CIRCLE_POINTS)
+    return any(bool(np.all(u[k] < low)) for u, k in zip(up, inside, strict=True) if k.any())

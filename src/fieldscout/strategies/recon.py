@@ -20,9 +20,12 @@ the domain). One loop, each turn one move:
    unread region, or a rise the readings only brushed.
 5. **Move** to the candidate or lead with the most persistence per unit of path (the turn to
    face it on the ascent circle, then the straight run). A lead is run through (half a
-   correlation length past it); a candidate is run at, then climbed to from there; a candidate
-   on the edge is run past along the edge, just inside it, and the refitted map's best point
-   of the edge is claimed (no climb ends there: the ascent law runs on out of the box).
+   correlation length past it); a candidate is run at, then climbed
+   to from there; a candidate on the edge is run past along the edge, just inside it, and the
+   refitted map's best point of the edge is claimed (no climb ends there: the ascent law runs
+   on out of the box). A claim stands only where the map, conditioned on every reading near
+   it, proves an extremum at the risk ``z`` (`certified`: its lower bound there above its upper
+   bound on a circle around it).
 6. **Stop** when no candidate and no lead is left: no undiscovered maximum of persistence
    ``delta`` remains at the risk ``z``. The result says so (``reason="complete"``), or why it
    stopped before (``"budget"``).
@@ -46,9 +49,9 @@ from ..fields import Box
 from ..mapping import build_map
 from ..mapping.extrema import Extremum
 from ..mapping.posterior import Posterior
-from ..mapping.reconstruct import GridMap
+from ..mapping.reconstruct import GridMap, Samples
 from ._boundary import arc_of, inside_at
-from ._recon_map import Candidate, best_of_map, candidates, leads, length_scale, read_map
+from ._recon_map import Candidate, best_of_map, candidates, certified, leads, length_scale, read_map
 from .result import StrategyResult
 from .scout import Found, Scout, new_scout
 
@@ -87,6 +90,7 @@ VARIANTS = {
 FIND = {"max": ("max",), "min": ("min",), "both": ("max", "min")}
 
 
+
 @dataclass
 class ReconState:
     """What the run knows between moves."""
@@ -96,6 +100,8 @@ class ReconState:
     box: Box
     posterior: GridMap | None = None
     fitted: Posterior | None = None
+    samples: Samples | None = None
+    """the readings the map was last fitted to"""
     kinds: tuple[str, ...] = ("max",)
     delta: float = math.inf
     """the least persistence sought, in the field's units"""
@@ -103,6 +109,8 @@ class ReconState:
     """candidates (and kinds) confirmed from so far (`TRIES_PER_CANDIDATE` near one place at most)"""
     moves: list[dict] = field(default_factory=list)
     leads_run: list[np.ndarray] = field(default_factory=list)
+    room: dict = field(default_factory=dict)
+    """per kind, the map's `room` at the nodes of its grid, as the last `leads` read it"""
     reason: str = "budget"
     message: str = ""
 
@@ -209,9 +217,11 @@ def _begin(st: ReconState) -> None:
     up = st.kinds[0] == "max"
     S.acquire(up)
     if not S.done:
-        status, _ = S.climb(up, max_path=st.settings.climb_path * st.box.diagonal, note="first climb")
+        status, f = S.climb(up, max_path=st.settings.climb_path * st.box.diagonal, note="first climb")
         st.moves.append({"move": "climb", "status": status, "path": S.path})
-        if status in ("edge", "budget") and not S.done:  # as in `_confirm`: the map places it
+        if status == "new":
+            _vet(st, f, st.kinds[0])
+        elif status in ("edge", "budget") and not S.done:  # as in `_confirm`: the map places it
             _claim_from_map(st, Candidate(np.array(S.r.pose[:2]), st.kinds[0], math.nan, math.nan))
 
 
@@ -231,8 +241,19 @@ def _confirm(st: ReconState, c: Candidate) -> None:
     status, f = S.climb(up, max_path=st.settings.climb_path * st.box.diagonal, note=f"confirm {c.kind}")
     st.moves.append({"move": "climb", "kind": c.kind, "status": status, "path": S.path,
                      "candidate": c.xy.tolist()})  # fmt: skip
-    if status in ("edge", "budget") and not S.done:
+    if status == "new":
+        _vet(st, f, c.kind)
+    elif status in ("edge", "budget") and not S.done:
         _claim_from_map(st, c)
+
+
+def _vet(st: ReconState, f: Found, kind: str) -> None:
+    """Keep a climb's claim only if the map, refitted with the ring's readings, proves an
+    extremum there (`certified`): the ascent law also rings on a slope's far tail."""
+    read_map(st)
+    if st.fitted is not None and not certified(st, f.xy, kind):
+        st.scout.known(kind).remove(f)
+        st.moves.append({"move": "claim withdrawn", "kind": kind, "path": st.scout.path, "at": f.xy.tolist()})
 
 
 def _confirm_edge(st: ReconState, c: Candidate) -> None:
@@ -265,6 +286,9 @@ def _claim_from_map(st: ReconState, c: Candidate) -> None:
     if got is None or any(math.hypot(*(f.xy - got[0])) < 2.0 * S.rho for f in S.known(c.kind)):
         return
     xy, value, sd, on_edge = got
+    if not certified(st, xy, c.kind):
+        st.moves[-1]["claimed"] = None
+        return
     e = Extremum(float(xy[0]), float(xy[1]), c.kind, value, sigma=sd, radius_bound=2.0 * S.rho,
                  label="edge of the domain" if on_edge else "from the map")  # fmt: skip
     S.known(c.kind).append(Found(e, S.path))
