@@ -26,6 +26,7 @@ LAYERS = [
     ("scenario", {"scenario"}),
     ("sweeps", {"sweeps"}),
     ("bench", {"bench"}),
+    ("envs", {"envs"}),
     ("front", {"viz", "figures", "cli", "__main__", "__init__"}),
 ]
 LAYER_OF = {name: i for i, (_, names) in enumerate(LAYERS) for name in names}
