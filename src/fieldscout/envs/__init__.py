@@ -7,7 +7,7 @@ Importing this package registers the environments with Gymnasium:
 
 Both observe only what a robot has (the recent readings, optionally its odometry), act by the
 turn rate, and step in the discrete time of `fieldscout.simulate`. `fieldscout.envs.policies`
-holds the paper's laws as reference policies. See docs/envs.md.
+holds the paper's laws as reference policies.
 """
 
 from __future__ import annotations
