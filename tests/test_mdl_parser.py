@@ -184,7 +184,7 @@ def test_parse_file(tmp_path):
 
 
 def test_coerce_parses_strings():
-    from fieldscout.mdl.ast import coerce
+    from fieldscout.mdl.builder import coerce
 
     assert coerce("Y < start.Y - 0.15") == E("Y < start.Y - 0.15")
     assert coerce(2) == Num(2.0)
@@ -192,6 +192,10 @@ def test_coerce_parses_strings():
         coerce("Y <")
     with pytest.raises(TypeError):
         coerce(True)
+    # the operators of the syntax tree take numbers and expressions; text is parsed by the builder
+    with pytest.raises(TypeError, match="parse_expression"):
+        Name("Y") < "start.Y"  # noqa: B015
+    assert (Name("Y") < coerce("start.Y")) == E("Y < start.Y")
 
 
 def test_non_text_input():

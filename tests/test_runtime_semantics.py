@@ -11,6 +11,7 @@ from scipy.optimize import brentq
 import fieldscout as fs
 from fieldscout.fields import Gaussian, Radial
 from fieldscout.mdl import ast as A
+from fieldscout.mdl.builder import coerce
 from fieldscout.mdl.executive import Executive
 
 F = Radial(Gaussian(1.0, 1.0))
@@ -25,7 +26,7 @@ def num(v):
 
 def atom(kind, until=None, within=None, **args):
     args = tuple((k, v if isinstance(v, A.Expr) else num(v)) for k, v in args.items())
-    return A.Atom(kind, args, A.coerce(until), A.coerce(within))
+    return A.Atom(kind, args, coerce(until), coerce(within))
 
 
 def run(plan, start=(2.0, 0.0, math.pi / 2), duration=60.0, **kw):

@@ -1,16 +1,87 @@
-"""Turning lark's parse errors into `MissionSyntaxError`s a person can act on.
+"""The syntax's helpers: positions in mission text, and lark's parse errors turned into
+`MissionSyntaxError`s a person can act on.
 
-Lark's terminal names become spellings (``RBRACE`` -> ``'}'``, ``NAME`` -> ``a name``); groups
-of terminals become one phrase ("an expression", "an operator", "a statement"); an unexpected
-end of input points just after the last token and names the bracket left open.
+Positions: lines are split on ``\n`` only (as the lexer counts them), a trailing ``\r`` is
+dropped; columns are 1-based character columns. Errors: lark's terminal names become spellings
+(``RBRACE`` -> ``'}'``, ``NAME`` -> ``a name``); groups of terminals become one phrase ("an
+expression", "an operator", "a statement"); an unexpected end of input points just after the last
+token and names the bracket left open.
 """
 
 from __future__ import annotations
 
+import re
+
 from lark.exceptions import LarkError, UnexpectedCharacters, UnexpectedEOF, UnexpectedToken
 
 from ..errors import MissionSyntaxError, suggest
-from ._source import source_line
+from .ast import Loc
+
+_IDENT = re.compile(r"[A-Za-z_][A-Za-z0-9_]*")
+
+
+def source_line(text: str | None, line: int | None) -> str:
+    """The text of 1-based ``line`` (without its newline), or ``""``."""
+    if not text or not line or line < 1:
+        return ""
+    lines = text.split("\n")
+    if line > len(lines):
+        return ""
+    return lines[line - 1].rstrip("\r")
+
+
+def offset(text: str, line: int, column: int) -> int:
+    """Character offset of a 1-based (line, column) in ``text`` (clamped to the text)."""
+    pos = 0
+    for _ in range(line - 1):
+        nxt = text.find("\n", pos)
+        if nxt < 0:
+            return len(text)
+        pos = nxt + 1
+    return min(pos + column - 1, len(text))
+
+
+def line_col(text: str, pos: int) -> tuple[int, int]:
+    """1-based (line, column) of character offset ``pos``."""
+    line = text.count("\n", 0, pos) + 1
+    start = text.rfind("\n", 0, pos) + 1
+    return line, pos - start + 1
+
+
+def name_after(text: str | None, loc: Loc | None, name: str) -> Loc | None:
+    """Where ``name`` first appears as a whole word after the start of ``loc`` (skipping the
+    first word, a keyword such as ``let``/``mark``); ``loc`` when it cannot be found."""
+    if not text or loc is None:
+        return loc
+    start = offset(text, loc.line, loc.column)
+    first = _IDENT.match(text, start)
+    pos = first.end() if first else start
+    m = re.compile(rf"(?<![A-Za-z0-9_]){re.escape(name)}(?![A-Za-z0-9_])").search(text, pos)
+    if not m:
+        return loc
+    line, col = line_col(text, m.start())
+    return Loc(line, col, line, col + len(name))
+
+
+def keyword_name_before(text: str | None, value_loc: Loc | None, name: str) -> Loc | None:
+    """Where the parameter name of ``name=value`` is, given the value's position."""
+    if not text or value_loc is None:
+        return value_loc
+    pos = offset(text, value_loc.line, value_loc.column) - 1
+    while pos >= 0 and text[pos] in " \t\f\r\n":
+        pos -= 1
+    if pos < 0 or text[pos] != "=":
+        return value_loc
+    pos -= 1
+    while pos >= 0 and text[pos] in " \t\f\r\n":
+        pos -= 1
+    end = pos + 1
+    begin = end - len(name)
+    if begin < 0 or text[begin:end] != name:
+        return value_loc
+    line, col = line_col(text, begin)
+    return Loc(line, col, line, col + len(name))
+
 
 KEYWORDS = ("let", "mark", "repeat", "until", "within", "and", "or", "not")
 _KEYWORD_TERMINALS = {k.upper(): k for k in KEYWORDS}
@@ -250,3 +321,24 @@ def _starts_statement(text: str, pos: int) -> bool:
     while j >= 0 and text[j] in " \t\f\r":
         j -= 1
     return j < 0 or text[j] in "\n;{}"
+
+
+_ESCAPES = {"n": "\n", "t": "\t", "r": "\r", "\\": "\\", '"': '"', "'": "'"}
+
+
+def unquote(token: str) -> str:
+    """The text of a string token: its quotes dropped, its escapes (``\\n``, ``\\"``, ...) read."""
+    body = token[1:-1]
+    if "\\" not in body:
+        return body
+    out = []
+    i = 0
+    while i < len(body):
+        c = body[i]
+        if c == "\\" and i + 1 < len(body):
+            out.append(_ESCAPES.get(body[i + 1], body[i + 1]))
+            i += 2
+        else:
+            out.append(c)
+            i += 1
+    return "".join(out)

@@ -33,7 +33,7 @@ __all__ = [
     "Block",
     "Repeat",
     "Plan",
-    "coerce",
+    "as_operand",
     "VARIABLES",
     "ATTRIBUTES",
     "FUNCTIONS",
@@ -79,7 +79,7 @@ class Expr:
     loc: Loc | None
 
     def _bin(self, op, other, swap=False):
-        other = coerce(other)
+        other = as_operand(other)
         return Binary(op, other, self) if swap else Binary(op, self, other)
 
     def __add__(self, o):
@@ -110,34 +110,34 @@ class Expr:
         return Unary("-", self)
 
     def __lt__(self, o):
-        return Compare("<", self, coerce(o))
+        return Compare("<", self, as_operand(o))
 
     def __le__(self, o):
-        return Compare("<=", self, coerce(o))
+        return Compare("<=", self, as_operand(o))
 
     def __gt__(self, o):
-        return Compare(">", self, coerce(o))
+        return Compare(">", self, as_operand(o))
 
     def __ge__(self, o):
-        return Compare(">=", self, coerce(o))
+        return Compare(">=", self, as_operand(o))
 
     def eq(self, o):
-        return Compare("==", self, coerce(o))
+        return Compare("==", self, as_operand(o))
 
     def ne(self, o):
-        return Compare("!=", self, coerce(o))
+        return Compare("!=", self, as_operand(o))
 
     def __and__(self, o):
-        return BoolOp("and", self, coerce(o))
+        return BoolOp("and", self, as_operand(o))
 
     def __rand__(self, o):
-        return BoolOp("and", coerce(o), self)
+        return BoolOp("and", as_operand(o), self)
 
     def __or__(self, o):
-        return BoolOp("or", self, coerce(o))
+        return BoolOp("or", self, as_operand(o))
 
     def __ror__(self, o):
-        return BoolOp("or", coerce(o), self)
+        return BoolOp("or", as_operand(o), self)
 
     def __invert__(self):
         return Not(self)
@@ -229,9 +229,14 @@ class Call(Expr):
     loc: Loc | None = _loc()
 
 
-def coerce(value) -> Expr | None:
-    """Numbers become `Num`, strings are parsed as expressions, expressions pass through."""
-    if value is None or isinstance(value, Expr):
+def as_operand(value) -> Expr:
+    """An operand of the operators above: expressions pass through, numbers become `Num`, and
+    objects with ``__mdl_expr__`` (a `Let`, a builder predicate) give their expression.
+
+    Text is not parsed here (``fieldscout.mdl.builder.coerce`` parses it): write
+    ``Y < parse_expression("start.Y - drop")``.
+    """
+    if isinstance(value, Expr):
         return value
     if hasattr(value, "__mdl_expr__"):  # builder objects, a Let (its name), a bare predicate
         return value.__mdl_expr__()
@@ -240,9 +245,8 @@ def coerce(value) -> Expr | None:
     if isinstance(value, int | float):
         return Num(float(value))
     if isinstance(value, str):
-        from .parser import parse_expression
-
-        return parse_expression(value)
+        raise TypeError(f"cannot use the string {value!r} in a mission expression: parse it with "
+                        "parse_expression")
     raise TypeError(f"cannot use {value!r} in a mission expression")
 
 

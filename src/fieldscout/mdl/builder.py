@@ -24,7 +24,12 @@ precedence: parenthesise comparisons, ``(Y > 1) & closed``). Strings are parsed 
 
 from __future__ import annotations
 
+from dataclasses import replace
+
+from ..errors import did_you_mean
 from . import ast as A
+from .formatter import format as format_plan
+from .parser import parse_expression
 
 __all__ = [
     "follow", "ascend", "descend", "mark", "let", "repeat", "block", "plan",
@@ -34,6 +39,15 @@ __all__ = [
 ]
 
 Y, t, x, y, theta, elapsed, distance = (A.Name(n) for n in A.VARIABLES)
+
+
+def coerce(value) -> A.Expr | None:
+    """Numbers become `Num`, strings are parsed as expressions, expressions pass through."""
+    if value is None:
+        return None
+    if isinstance(value, str):
+        return parse_expression(value)
+    return A.as_operand(value)
 
 
 def ref(name: str) -> A.Name:
@@ -57,8 +71,6 @@ class _Frame:
 
     def __getattr__(self, attr: str) -> A.Attr:
         if attr.startswith("_") or attr not in A.ATTRIBUTES:
-            from ..errors import did_you_mean
-
             raise AttributeError(
                 f"{self._name} has no field {attr!r}{did_you_mean(attr, A.ATTRIBUTES)}; "
                 f"fields: {', '.join(A.ATTRIBUTES)}"
@@ -102,7 +114,7 @@ class _Predicate:
         self._name = name
 
     def __call__(self, **params) -> A.Call:
-        return A.Call(self._name, kwargs=tuple((k, A.coerce(v)) for k, v in params.items()))
+        return A.Call(self._name, kwargs=tuple((k, coerce(v)) for k, v in params.items()))
 
     def __mdl_expr__(self) -> A.Call:
         return A.Call(self._name)
@@ -111,13 +123,13 @@ class _Predicate:
         return self.__mdl_expr__() & o
 
     def __rand__(self, o):
-        return A.coerce(o) & self.__mdl_expr__()
+        return coerce(o) & self.__mdl_expr__()
 
     def __or__(self, o):
         return self.__mdl_expr__() | o
 
     def __ror__(self, o):
-        return A.coerce(o) | self.__mdl_expr__()
+        return coerce(o) | self.__mdl_expr__()
 
     def __invert__(self):
         return ~self.__mdl_expr__()
@@ -142,7 +154,7 @@ def sqrt(e) -> A.Call:
     >>> mdl.format_expr(sqrt(x * x + y * y) < 1)
     'sqrt(x * x + y * y) < 1'
     """
-    return A.Call("sqrt", (A.coerce(e),))
+    return A.Call("sqrt", (coerce(e),))
 
 
 def min_(a, b) -> A.Call:
@@ -155,7 +167,7 @@ def min_(a, b) -> A.Call:
     >>> mdl.format_expr(min_(Y, 1))
     'min(Y, 1)'
     """
-    return A.Call("min", (A.coerce(a), A.coerce(b)))
+    return A.Call("min", (coerce(a), coerce(b)))
 
 
 def max_(a, b) -> A.Call:
@@ -168,11 +180,11 @@ def max_(a, b) -> A.Call:
     >>> mdl.format_expr(max_(t, 2))
     'max(t, 2)'
     """
-    return A.Call("max", (A.coerce(a), A.coerce(b)))
+    return A.Call("max", (coerce(a), coerce(b)))
 
 
 def _cond(value) -> A.Expr | None:
-    return A.coerce(value)
+    return coerce(value)
 
 
 # --- statements ----------------------------------------------------------------------
@@ -188,10 +200,10 @@ class _Stmt:
         return self._node
 
     def until(self, cond) -> _Stmt:
-        return type(self)(_replace(self._node, until=_cond(cond)))
+        return type(self)(replace(self._node, until=_cond(cond)))
 
     def within(self, seconds) -> _Stmt:
-        return type(self)(_replace(self._node, within=A.coerce(seconds)))
+        return type(self)(replace(self._node, within=coerce(seconds)))
 
     def __eq__(self, other):
         if isinstance(other, _Stmt):
@@ -202,18 +214,10 @@ class _Stmt:
         return hash(self._node)
 
     def __repr__(self) -> str:
-        from .formatter import format
-
         try:
-            return format(A.Plan((self._node,))).rstrip("\n")
+            return format_plan(A.Plan((self._node,))).rstrip("\n")
         except Exception:  # noqa: BLE001 - repr must not fail
             return repr(self._node)
-
-
-def _replace(node, **changes):
-    from dataclasses import replace
-
-    return replace(node, **changes)
 
 
 def _stmts(items) -> tuple[A.Stmt, ...]:
@@ -238,12 +242,12 @@ def _args(params: dict) -> tuple[tuple[str, A.Expr], ...]:
         if k == "form" and isinstance(v, str):
             out.append((k, A.Str(v)))
         else:
-            out.append((k, A.coerce(v)))
+            out.append((k, coerce(v)))
     return tuple(out)
 
 
 def _atom(primitive: str, params: dict, until, within) -> _Stmt:
-    return _Stmt(A.Atom(primitive, _args(params), _cond(until), A.coerce(within)))
+    return _Stmt(A.Atom(primitive, _args(params), _cond(until), coerce(within)))
 
 
 def follow(*, until=None, within=None, **params) -> _Stmt:
@@ -315,7 +319,7 @@ def let(name: str, value) -> A.Let:
     let drop = 0.15
     descend() until Y < start.Y - drop
     """
-    return A.Let(name, A.coerce(value))
+    return A.Let(name, coerce(value))
 
 
 def block(*body, until=None, within=None) -> _Stmt:
@@ -332,7 +336,7 @@ def block(*body, until=None, within=None) -> _Stmt:
       follow()
     } within 100
     """
-    return _Stmt(A.Block(_stmts(body), _cond(until), A.coerce(within)))
+    return _Stmt(A.Block(_stmts(body), _cond(until), coerce(within)))
 
 
 def repeat(*body, count=None, until=None, within=None) -> _Stmt:
@@ -350,7 +354,7 @@ def repeat(*body, count=None, until=None, within=None) -> _Stmt:
     """
     if body and count is None and not isinstance(body[0], _Stmt | A.Stmt | list | tuple):
         count, body = body[0], body[1:]
-    return _Stmt(A.Repeat(_stmts(body), A.coerce(count), _cond(until), A.coerce(within)))
+    return _Stmt(A.Repeat(_stmts(body), coerce(count), _cond(until), coerce(within)))
 
 
 def plan(*body) -> A.Plan:

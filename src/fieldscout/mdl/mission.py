@@ -8,6 +8,7 @@ from pathlib import Path
 from ..errors import MissionError
 from ..primitives import Primitive
 from . import ast
+from .parser import parse, parse_file
 
 __all__ = ["as_plan", "primitive_plan"]
 
@@ -56,14 +57,10 @@ def as_plan(mission) -> ast.Plan:
     if isinstance(mission, Path) or (
         isinstance(mission, str) and mission.endswith(".mdl") and "\n" not in mission
     ):
-        from .parser import parse_file
-
         if not os.path.exists(mission):
             raise MissionError(f"mission file {str(mission)!r} does not exist")
         return parse_file(mission)
     if isinstance(mission, str):
-        from .parser import parse
-
         return parse(mission)
     raise MissionError(
         f"a mission is mission text, a .mdl path, a Plan or a primitive "

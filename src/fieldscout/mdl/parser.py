@@ -20,8 +20,7 @@ from lark.exceptions import LarkError
 
 from ..errors import MissionSyntaxError
 from . import ast as A
-from ._source import source_line
-from ._syntax import CONTINUATION_TOKENS, translate
+from ._syntax import CONTINUATION_TOKENS, source_line, translate, unquote
 
 __all__ = ["parse", "parse_expression", "parse_file"]
 
@@ -208,7 +207,7 @@ class _Converter:
         if kind == "num":
             return A.Num(float(str(ch[0])), loc=loc)
         if kind == "string":
-            return A.Str(_unquote(str(ch[0])), loc=loc)
+            return A.Str(unquote(str(ch[0])), loc=loc)
         if kind == "name":
             name = str(ch[0])
             if name in A.PREDICATES:
@@ -259,24 +258,6 @@ class _Converter:
         return tuple(args), tuple(kwargs)
 
 
-_ESCAPES = {"n": "\n", "t": "\t", "r": "\r", "\\": "\\", '"': '"', "'": "'"}
-
-
-def _unquote(token: str) -> str:
-    body = token[1:-1]
-    if "\\" not in body:
-        return body
-    out = []
-    i = 0
-    while i < len(body):
-        c = body[i]
-        if c == "\\" and i + 1 < len(body):
-            out.append(_ESCAPES.get(body[i + 1], body[i + 1]))
-            i += 2
-        else:
-            out.append(c)
-            i += 1
-    return "".join(out)
 
 
 def _check_nesting(tree: Tree, text: str, file: str | None) -> None:

@@ -31,7 +31,7 @@ import math
 
 from ..errors import MissionError
 from . import ast as A
-from ._source import source_line
+from ._syntax import source_line
 
 __all__ = ["SCHEMA_VERSION", "to_dict", "from_dict", "to_json", "from_json"]
 
