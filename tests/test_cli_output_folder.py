@@ -61,6 +61,28 @@ def test_a_rerun_replaces_the_previous_output_whole(scenario_file, tmp_path):
     assert not [p for p in tmp_path.iterdir() if p.name.startswith(".out.")]  # no staging folder left behind
 
 
+def test_a_previous_output_that_cannot_be_removed_is_named(scenario_file, tmp_path, monkeypatch):
+    import shutil
+
+    from fieldscout.cli import _folder
+
+    out = tmp_path / "out"
+    assert run("run", scenario_file, "--out", out, "--no-pictures").exit_code == 0
+    rmtree = shutil.rmtree
+
+    def keep_old(path, *args, **kwargs):  # as when a file of the old output cannot be deleted
+        if ".out.old-" not in str(path):
+            rmtree(path, *args, **kwargs)
+
+    monkeypatch.setattr(_folder.shutil, "rmtree", keep_old)
+    result = run("run", scenario_file, "--out", out, "--no-pictures", "--duration", "2")
+    assert result.exit_code == 0, result.output
+    assert json.loads((out / "summary.json").read_text())["duration"] == 2  # the new output is whole
+    (left,) = [p for p in tmp_path.iterdir() if p.name.startswith(".out.old-")]
+    assert (left / "summary.json").is_file()
+    assert f"could not be removed entirely: what is left of it is in {left}" in result.stderr
+
+
 def test_an_edited_output_is_not_overwritten(scenario_file, tmp_path):
     out = tmp_path / "out"
     assert run("run", scenario_file, "--out", out, "--no-pictures").exit_code == 0

@@ -5,7 +5,9 @@ when complete, replacing the previous output of the same command. `MARKER` recor
 and each file's size and time; a folder whose files were changed, added or removed since (an
 edited ``scenario.toml``, say) is no longer such an output. A non-empty folder that is not one
 is refused unless ``--force``. A run killed while
-writing leaves the old folder as it was (and the hidden partial folder beside it).
+writing leaves the old folder as it was (and the hidden partial folder beside it). A previous
+output that cannot be deleted whole (a file in it that may not be removed) is left in a hidden
+``.NAME.old-PID`` folder beside the new one, and the command says so.
 """
 
 from __future__ import annotations
@@ -15,6 +17,8 @@ import json
 import os
 import shutil
 from pathlib import Path
+
+import typer
 
 from ._common import fail
 
@@ -84,13 +88,13 @@ def staged_output(folder: Path, command: str):
     try:
         yield stage
         (stage / MARKER).write_text(json.dumps({"command": command, "files": _stats(stage)}) + "\n")
-        _publish(stage, folder)
+        _publish(stage, folder, command)
     except BaseException:
         shutil.rmtree(stage, ignore_errors=True)
         raise
 
 
-def _publish(stage: Path, folder: Path) -> None:
+def _publish(stage: Path, folder: Path, command: str) -> None:
     old = folder.parent / f".{folder.name}.old-{os.getpid()}"
     try:
         if folder.exists():
@@ -104,3 +108,6 @@ def _publish(stage: Path, folder: Path) -> None:
     except OSError as exc:
         fail(f"cannot write the output folder {str(folder)!r}: {exc.strerror or exc}; it was left as it was.", 2)
     shutil.rmtree(old, ignore_errors=True)
+    if old.exists():  # a file of the old output could not be deleted: the new one is in place, say where the rest is
+        typer.echo(f"fieldscout {command}: the previous output in {str(folder)!r} could not be removed entirely: what "
+                   f"is left of it is in {old}", err=True)  # fmt: skip
