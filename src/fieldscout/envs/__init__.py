@@ -5,6 +5,10 @@ Importing this package registers the environments with Gymnasium:
 - ``"fieldscout/SourceSeeking-v0"`` (`SourceSeekingEnv`): reach the field's highest point;
 - ``"fieldscout/ContourTracking-v0"`` (`ContourTrackingEnv`): travel along an isoline.
 
+``gymnasium.make_vec(id, num_envs=N, field=...)`` gives their vector forms
+(`SourceSeekingVectorEnv`, `ContourTrackingVectorEnv`): N robots on one field stepped in one
+compiled call of `fieldscout.sim.UnicycleBatch`.
+
 Both observe only what a robot has (the recent readings, optionally its odometry), act by the
 turn rate, and step in the discrete time of `fieldscout.simulate`. `fieldscout.envs.policies`
 holds the paper's laws as reference policies.
@@ -16,15 +20,18 @@ import gymnasium as gym
 
 from .contour_tracking import ContourTrackingEnv
 from .source_seeking import SourceSeekingEnv
+from .vector import ContourTrackingVectorEnv, SourceSeekingVectorEnv
 
-__all__ = ["SourceSeekingEnv", "ContourTrackingEnv", "ENV_IDS"]
+__all__ = ["SourceSeekingEnv", "ContourTrackingEnv", "SourceSeekingVectorEnv", "ContourTrackingVectorEnv", "ENV_IDS"]
 
-#: the registered ids and their entry points
+#: the registered ids and their entry points (scalar, vector)
 ENV_IDS = {
-    "fieldscout/SourceSeeking-v0": "fieldscout.envs.source_seeking:SourceSeekingEnv",
-    "fieldscout/ContourTracking-v0": "fieldscout.envs.contour_tracking:ContourTrackingEnv",
+    "fieldscout/SourceSeeking-v0": ("fieldscout.envs.source_seeking:SourceSeekingEnv",
+                                    "fieldscout.envs.vector:SourceSeekingVectorEnv"),
+    "fieldscout/ContourTracking-v0": ("fieldscout.envs.contour_tracking:ContourTrackingEnv",
+                                      "fieldscout.envs.vector:ContourTrackingVectorEnv"),
 }
 
-for _id, _entry in ENV_IDS.items():
+for _id, (_entry, _vector) in ENV_IDS.items():
     if _id not in gym.registry:
-        gym.register(id=_id, entry_point=_entry)
+        gym.register(id=_id, entry_point=_entry, vector_entry_point=_vector)

@@ -134,8 +134,10 @@ class FieldEnv(gym.Env):
         """Subtracted from the readings in the observation (the level of a tracking task)."""
         return 0.0
 
-    def rewards(self, ctx, f_prev, f, grad, x, y, theta):
-        """Per-robot ``(reward, terminated)`` arrays of a step to ``(x, y, theta)`` (vectorised)."""
+    def rewards(self, ctx, f_prev, f, gx, gy, x, y, theta):
+        """Per-robot ``(reward, terminated)`` arrays of a step to ``(x, y, theta)``, where the
+        true value is ``f`` (it was ``f_prev``) and the gradient ``(gx, gy)`` (NaN unless the
+        task `needs_gradient`)."""
         raise NotImplementedError
 
     needs_gradient = False
@@ -197,9 +199,10 @@ class FieldEnv(gym.Env):
         nodata = math.isnan(Y)
         self._hist = np.roll(self._hist, -1)
         self._hist[-1] = self._hist[-2] if nodata else Y
-        grad = e.field.gradient(np.array([[self._x, self._y]])) if self.needs_gradient else None
-        one = lambda z: np.array([z])  # noqa: E731
-        r, done = self.rewards(e.context, one(f_prev), one(self._f), grad, one(self._x), one(self._y), one(self._th))
+        g = e.field.gradient(np.array([self._x, self._y])) if self.needs_gradient else (math.nan, math.nan)
+        one = lambda z: np.array([float(z)])  # noqa: E731
+        r, done = self.rewards(e.context, one(f_prev), one(self._f), one(g[0]), one(g[1]), one(self._x), one(self._y),
+                               one(self._th))  # fmt: skip
         reward, terminated = float(r[0]), bool(done[0])
         left = not e.field.bounds.contains_xy(self._x, self._y)
         reason = "running"

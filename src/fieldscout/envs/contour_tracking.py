@@ -9,8 +9,10 @@ from __future__ import annotations
 import math
 
 import contourpy
+import numba as nb
 import numpy as np
 
+from .._vmath import sincos
 from ..errors import ConfigurationError
 from ..fields import Field
 from ._base import FieldEnv, survey
@@ -97,14 +99,19 @@ class ContourTrackingEnv(FieldEnv):
     def offset(self, ctx: dict) -> float:
         return ctx["level"]
 
-    def rewards(self, ctx, f_prev, f, grad, x, y, theta):
-        return tracking_reward(f, grad, theta, ctx["level"], ctx["band"]), np.zeros(len(f), dtype=bool)
+    def rewards(self, ctx, f_prev, f, gx, gy, x, y, theta):
+        return tracking_reward(f, gx, gy, theta, ctx["level"], ctx["band"]), np.zeros(len(f), dtype=np.bool_)
 
 
-def tracking_reward(f, grad, theta, level, band):
-    """``max(0, cos phi) max(0, 1 - |f - level| / band)`` (0 where the gradient vanishes)."""
-    gx, gy = grad[:, 0], grad[:, 1]
-    M = np.hypot(gx, gy)
-    with np.errstate(invalid="ignore", divide="ignore"):
-        cos_phi = np.where(M > 0, (gx * np.sin(theta) - gy * np.cos(theta)) / M, 0.0)
-    return np.maximum(cos_phi, 0.0) * np.maximum(1.0 - np.abs(f - level) / band, 0.0)
+@nb.njit(cache=True, nogil=True, error_model="numpy")
+def tracking_reward(f, gx, gy, theta, level, band):
+    """``max(0, cos phi) max(0, 1 - |f - level| / band)`` for arrays of robots (0 where the
+    gradient ``(gx, gy)`` vanishes)."""
+    out = np.empty(f.size)
+    for j in range(f.size):
+        M = math.sqrt(gx[j] * gx[j] + gy[j] * gy[j])
+        s, c = sincos(theta[j])
+        # cos(theta - alpha) with the tangent (cos alpha, sin alpha) = (-f_y, f_x) / M
+        cos_phi = (gx[j] * s - gy[j] * c) / M if M > 0 else 0.0
+        out[j] = max(cos_phi, 0.0) * max(1.0 - abs(f[j] - level) / band, 0.0)
+    return out

@@ -72,10 +72,12 @@ class IsolinePolicy:
     @classmethod
     def for_env(cls, env, *, K1: float | None = None, K2: float | None = None,
                 level: float | None = None) -> IsolinePolicy:
-        """The law for ``env``'s vehicle, period and observation (after a reset): level 0 for a
+        """The law for ``env``'s vehicle, period and observation (after a reset; or a vector env):
+        level 0 for a
         tracking env (``level`` required otherwise), gains by default `ISOLINE_K1` and
         `ISOLINE_K2` in the current field's units."""
         e = env.unwrapped
+        e = getattr(e, "single", e)  # a vector env: its task
         v, ctx = e.vehicle.speed, e.episode.context
         D, F = ctx["box"].diagonal, ctx["range"]
         K1 = ISOLINE_K1 * v * v / (D * F) if K1 is None else K1
@@ -133,6 +135,7 @@ class AscentPolicy:
         on the current field's survey grid (a gain tuned with knowledge of the field, as the
         paper's bounds are)."""
         e = env.unwrapped
+        e = getattr(e, "single", e)  # a vector env: its task
         v, ctx = e.vehicle.speed, e.episode.context
         if K1 is None:
             K1 = v / (ASCENT_RING * ctx["box"].diagonal)

@@ -6,6 +6,9 @@ and why it is what it is are in `SourceSeekingEnv`'s docstring.
 
 from __future__ import annotations
 
+import math
+
+import numba as nb
 import numpy as np
 
 from ..errors import ConfigurationError
@@ -109,7 +112,20 @@ class SourceSeekingEnv(FieldEnv):
                 return np.array([x, y, th])
         raise ConfigurationError("no start found at least MIN_START_DISTANCE from the source inside the margins")
 
-    def rewards(self, ctx, f_prev, f, grad, x, y, theta):
-        captured = np.hypot(x - ctx["source"][0], y - ctx["source"][1]) <= ctx["capture"]
-        r = (f - f_prev) / ctx["range"] - ctx["time_cost"] + np.where(captured, CAPTURE_REWARD, 0.0)
-        return r, captured
+    def rewards(self, ctx, f_prev, f, gx, gy, x, y, theta):
+        sx, sy = ctx["source"]
+        return seeking_reward(f_prev, f, x, y, sx, sy, ctx["capture"], ctx["range"], ctx["time_cost"])
+
+
+@nb.njit(cache=True, nogil=True, error_model="numpy")
+def seeking_reward(f_prev, f, x, y, sx, sy, capture, span, time_cost):
+    """``(reward, captured)`` arrays of a step of robots from values ``f_prev`` to ``f`` at
+    ``(x, y)``: ``(f - f_prev) / span - time_cost``, plus `CAPTURE_REWARD` within ``capture``
+    of the source ``(sx, sy)``."""
+    r = np.empty(f.size)
+    done = np.empty(f.size, dtype=np.bool_)
+    for j in range(f.size):
+        dx, dy = x[j] - sx, y[j] - sy
+        done[j] = math.sqrt(dx * dx + dy * dy) <= capture
+        r[j] = (f[j] - f_prev[j]) / span - time_cost + (CAPTURE_REWARD if done[j] else 0.0)
+    return r, done
