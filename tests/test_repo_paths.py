@@ -26,6 +26,8 @@ METAVARIABLES = {"OUT.md", "PREFIX.md"}
 MD_LINK = re.compile(r"\]\(([^)#\s]+)")
 #: a command-line option right before a path: its value (an output a run writes) may not exist yet
 OPTION_VALUE = re.compile(r"(?:^|[\s`[(])--[a-z][\w-]*[ =]$")
+#: a Gymnasium environment id (``fieldscout/SourceSeeking-v0``): a name in a registry, not a path
+ENV_ID = re.compile(r"fieldscout/[A-Z][A-Za-z]*-v\d+")
 #: places outside the repository that a clone does not have
 OUTSIDE = re.compile(r"\.\./shared/|/work/shared")
 
@@ -70,6 +72,8 @@ def missing_citations(path: Path) -> list[str]:
             cited = m.group(1).rstrip(".")
             if OPTION_VALUE.search(line[: m.start()]):  # ``--out PATH``: where a command will write
                 continue
+            if ENV_ID.fullmatch(cited):
+                continue
             if not _exists(cited, path):
                 bad.append(f"{rel}:{n}: {cited}")
         for m in ROOT_DOC.finditer(line):
@@ -95,10 +99,13 @@ def test_every_cited_repository_path_exists():
 def test_the_check_finds_a_missing_citation(tmp_path):
     fake = tmp_path / "cites.md"
     fake.write_text("Fine: `benchmarks/w1_ref.c`, README.md, [d](cites.md), tests/test_*.py,\n"
-                    "`--out benchmarks/new`, --markdown=docs/new.md and [--out FILE.md] (outputs).\n"
+                    "`--out benchmarks/new`, --markdown=docs/new.md and [--out FILE.md] (outputs), the env\n"
+                    "fieldscout/SourceSeeking-v0 (a registry's name), but not fieldscout/envs/gone.py.\n"
                     "See DESIGN.md, `examples/hills_ring.toml`, [x](nowhere.md) and ../shared/bench.\n")
     bad = missing_citations(fake)
-    assert all(b.startswith("cites.md:3: ") for b in bad), bad
+    assert bad[0] == "cites.md:3: fieldscout/envs/gone.py"
+    bad = bad[1:]
+    assert all(b.startswith("cites.md:4: ") for b in bad), bad
     assert [b.split(": ", 1)[1] for b in bad] == [
         "examples/hills_ring.toml",
         "DESIGN.md",
