@@ -31,6 +31,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from .._jsonable import jsonable
 from .atom_runs import Activation
 
 __all__ = ["Extremum", "fit_circle", "extremum_from_activation", "extremum_from_arc", "distinct"]
@@ -80,14 +81,12 @@ class Extremum:
         return np.array([self.x, self.y])
 
     def properties(self) -> dict:
-        def num(v):
-            v = float(v)
-            return v if math.isfinite(v) else None
-
-        return {"kind": self.kind, "value": num(self.value), "sigma": num(self.sigma),
-                "radius_bound": num(self.radius_bound), "ring_radius": num(self.ring_radius),
-                "residual": num(self.residual), "converged": bool(self.converged), "t": num(self.t),
-                "run": int(self.run), "prominence": num(self.prominence), "label": self.label}  # fmt: skip
+        """JSON-ready description (GeoJSON feature properties; NaN and inf as None)."""
+        return jsonable({"kind": self.kind, "value": float(self.value), "sigma": float(self.sigma),
+                         "radius_bound": float(self.radius_bound), "ring_radius": float(self.ring_radius),
+                         "residual": float(self.residual), "converged": bool(self.converged), "t": float(self.t),
+                         "run": int(self.run), "prominence": float(self.prominence),
+                         "label": self.label})  # fmt: skip
 
 
 def fit_circle(points) -> tuple[float, float, float, float]:

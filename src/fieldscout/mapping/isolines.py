@@ -25,6 +25,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from .._jsonable import jsonable
 from .atom_runs import Activation
 
 __all__ = ["MappedIsoline", "isoline_from_activation", "distinct_isolines"]
@@ -118,18 +119,13 @@ class MappedIsoline:
         return Path(self.points).contains_points(pts)
 
     def properties(self) -> dict:
-        """JSON-ready description (GeoJSON feature properties)."""
-        return {
-            "kind": "isoline", "level": _num(self.level), "level_read": _num(self.level_read),
-            "level_std": _num(self.level_std), "closed": bool(self.closed), "length": _num(self.length),
-            "t0": _num(self.t0), "t1": _num(self.t1), "run": int(self.run), "laps": _num(self.laps),
+        """JSON-ready description (GeoJSON feature properties; NaN and inf as None)."""
+        return jsonable({
+            "kind": "isoline", "level": float(self.level), "level_read": float(self.level_read),
+            "level_std": float(self.level_std), "closed": bool(self.closed), "length": float(self.length),
+            "t0": float(self.t0), "t1": float(self.t1), "run": int(self.run), "laps": float(self.laps),
             "samples": [int(self.samples[0]), int(self.samples[1])], "label": self.label,
-        }  # fmt: skip
-
-
-def _num(v) -> float | None:
-    v = float(v)
-    return v if math.isfinite(v) else None
+        })  # fmt: skip
 
 
 def _robust_spread(v: np.ndarray) -> float:
@@ -236,8 +232,8 @@ def distinct_isolines(isolines: list[MappedIsoline], tol: float, share: float = 
     --------
     >>> import numpy as np
     >>> a = np.linspace(0, 2 * np.pi, 200, endpoint=False)
-    >>> ring = lambda r, lev: MappedIsoline(np.column_stack([r * np.cos(a), r * np.sin(a)]), lev, lev, 1e-4,
-    ...                                     True, 0.0, 1.0)
+    >>> ring = lambda r, lev: MappedIsoline(np.column_stack([r * np.cos(a), r * np.sin(a)]), level=lev,
+    ...                                     level_read=lev, level_std=1e-4, closed=True, t0=0.0, t1=1.0)
     >>> distinct_isolines([ring(1.0, 0.5), ring(0.999, 0.5), ring(0.5, 0.8)], tol=0.01)
     [0, 2]
     """
