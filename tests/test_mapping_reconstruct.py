@@ -103,3 +103,15 @@ def test_swath_coverage_is_the_area_of_the_band_inside_the_box():
     assert swath_coverage([(0, 0), (10, 0)], box, 1.0) == pytest.approx(0.5 * 10 / 100, rel=1e-9)
     # overlaps count once
     assert swath_coverage([(2, 5), (8, 5), (2, 5)], box, 1.0) == pytest.approx((6 + disc) / 100, rel=2e-4)
+
+
+def test_swath_coverage_of_a_circle_is_its_annulus():
+    # a closed lap of radius R with a swath w covers the annulus R -+ w/2: pi ((R + w/2)^2 - (R - w/2)^2) = 2 pi R w;
+    # the lap drawn with 4,000 chords lies inside the circle by at most R (1 - cos(pi / 4000)) ~ 1e-6
+    R, w = 3.0, 0.8
+    a = np.linspace(0.0, 2.0 * np.pi, 4001)
+    lap = np.column_stack([5 + R * np.cos(a), 5 + R * np.sin(a)])
+    assert swath_coverage(lap, Box(0, 10, 0, 10), w) == pytest.approx(2 * np.pi * R * w / 100, rel=1e-5)
+    # a half-width wider than the radius fills the disc out to R + w/2: a lap of radius 1, a swath of 3
+    small = np.column_stack([5 + np.cos(a), 5 + np.sin(a)])
+    assert swath_coverage(small, Box(0, 10, 0, 10), 3.0) == pytest.approx(np.pi * 2.5**2 / 100, rel=1e-4)
