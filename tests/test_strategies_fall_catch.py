@@ -1,4 +1,4 @@
-"""The heading rule's falling-slope catch (`ClimbGains._slope_falls_away`), on synthetic atoms
+"""The heading rule's falling-slope catch (`HeadingGains.falls_away`), on synthetic atoms
 whose answer is known by construction, and its effect on a climb.
 
 An atom is built from a heading schedule ``theta(t)`` at the climb's speed and a slope along
@@ -18,7 +18,7 @@ import pytest
 import fieldscout as fs
 from fieldscout.fields.expression import Expression
 from fieldscout.strategies import seek_extremum
-from fieldscout.strategies._climb_gains import RECOVER
+from fieldscout.strategies.gain_rules import RECOVER, HeadingGains
 from fieldscout.strategies.robot import Robot
 from fieldscout.strategies.scout import Scout
 
@@ -29,8 +29,8 @@ M_BAR = 0.5
 def _scout():
     F = Expression("0.5*x", bounds=(-4, 4, -4, 4))
     S = Scout(Robot(F, (0.0, 0.0, 0.0), vehicle=VEHICLE, domain=F.bounds, seed=0, budget=10), rho=0.08)
-    S.catch_falls = True
-    S._g_last = np.array([0.5, 0.0])  # the last fit: uphill is heading 0
+    S.gains = HeadingGains(catch_falls=True)
+    S.gains._g_last = np.array([0.5, 0.0])  # the last fit: uphill is heading 0
     S.m_floor = 5e-4  # as after an acquisition on this plane (1e-3 of its slope)
     return S
 
@@ -51,15 +51,15 @@ def _atom(S, turn: float, d0: float, d1: float, theta0: float = -0.2):
 def test_a_left_turn_while_the_slope_falls_is_caught():
     S = _scout()
     part = _atom(S, turn=0.3, d0=0.5, d1=0.3)
-    assert S._slope_falls_away([part], M_BAR, 1.0) == pytest.approx(RECOVER * 0.3, rel=0.02)
+    assert S.gains.falls_away(S, [part], M_BAR, 1.0) == pytest.approx(RECOVER * 0.3, rel=0.02)
 
 
 def test_a_descent_is_caught_the_same_way():
     """The descent law turns counter-clockwise too; its slope is the readings' fall (sign -1)."""
     S = _scout()
-    S._g_last = -S._g_last  # downhill is heading 0
+    S.gains._g_last = -S.gains._g_last  # downhill is heading 0
     part = _atom(S, turn=0.3, d0=-0.5, d1=-0.3)
-    assert S._slope_falls_away([part], M_BAR, -1.0) == pytest.approx(RECOVER * 0.3, rel=0.02)
+    assert S.gains.falls_away(S, [part], M_BAR, -1.0) == pytest.approx(RECOVER * 0.3, rel=0.02)
 
 
 @pytest.mark.parametrize("case", ["slope rising", "turning right", "turning hard", "far right of the fit",
@@ -74,10 +74,10 @@ def test_what_is_not_caught(case):
     elif case == "turning hard":
         kw.update(turn=0.6 * S.K1a * 0.125 * 2 * math.pi / S.K1a)  # over half of K1: ringing in
     elif case == "far right of the fit":
-        S._g_last = np.array([math.cos(0.8), math.sin(0.8)])  # the atom ends heading 40 degrees right of it
+        S.gains._g_last = np.array([math.cos(0.8), math.sin(0.8)])  # the atom ends heading 40 degrees right of it
     elif case == "ending above 0.9 M_bar":
         kw.update(d0=0.6, d1=0.47)
-    assert S._slope_falls_away([part := _atom(S, **kw)], M_BAR, 1.0) is None, part
+    assert S.gains.falls_away(S, [part := _atom(S, **kw)], M_BAR, 1.0) is None, part
 
 
 @pytest.mark.parametrize("sensor", [fs.PointSensor(rate=50, noise_std=0.01), fs.PointSensor(rate=50, quantum=0.002)],
@@ -86,13 +86,13 @@ def test_the_climb_asks_only_with_an_exact_sensor(sensor, monkeypatch):
     """Single increments of a noisy or quantised sensor are noise or rounding, not the slope:
     the heading rule does not consult the catch then (it does with an exact one)."""
     asked = []
-    monkeypatch.setattr(Scout, "_slope_falls_away", lambda self, buf, M_bar, sign: asked.append(1))
+    monkeypatch.setattr(HeadingGains, "falls_away", lambda self, scout, buf, M_bar, sign: asked.append(1))
     S = _scout()
     part = _atom(S, turn=0.3, d0=0.5, d1=0.3)
-    S._adapt_heading([part], M_BAR, M_BAR, 1.0)
+    S.gains.retune(S, [part], M_BAR, M_BAR, 1.0)
     assert len(asked) == 1
     S.r.sensor = sensor
-    S._adapt_heading([part], M_BAR, M_BAR, 1.0)
+    S.gains.retune(S, [part], M_BAR, M_BAR, 1.0)
     assert len(asked) == 1
 
 
@@ -102,8 +102,8 @@ def test_not_while_ringing_in():
     S = _scout()
     buf = [_atom(S, turn=0.9, d0=0.5, d1=0.5, theta0=-0.2 + 0.9 * k) for k in range(8)]
     last = _atom(S, turn=0.3, d0=0.5, d1=0.3, theta0=-0.2 + 7.2)
-    assert S._slope_falls_away([last], M_BAR, 1.0) is not None
-    assert S._slope_falls_away(buf + [last], M_BAR, 1.0) is None
+    assert S.gains.falls_away(S, [last], M_BAR, 1.0) is not None
+    assert S.gains.falls_away(S, buf + [last], M_BAR, 1.0) is None
 
 
 def test_on_the_radial_hill_the_catch_takes_out_the_loop_near_the_top():

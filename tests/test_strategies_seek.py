@@ -73,7 +73,7 @@ def test_the_turn_up_after_the_arc_goes_the_short_way_round():
     """Heading 75 degrees left of uphill: after the 45-degree arc the way up is 120 degrees to
     the right, so the robot turns clockwise by 135 degrees to head 15 degrees right of it (the
     counter-clockwise way is 225): 180 degrees of turning in all at the top rate."""
-    from fieldscout.strategies._climb_gains import DITHER
+    from fieldscout.strategies.gain_rules import DITHER
 
     r = seek_extremum(PLANE, start=(-3.0, 0.0, math.radians(75)), vehicle=VEHICLE, rho=0.08, seed=0)
     assert r.params["acquired_path"] == pytest.approx(math.pi * VEHICLE.speed / 6.0, abs=3 * 0.25 / 50)
@@ -88,7 +88,7 @@ def test_the_arc_and_the_turn_up_cost_a_fraction_of_the_lap():
     the robot turns on (counter-clockwise, 120 degrees more) to head 15 degrees right of it,
     where the climb's law settles: 165 degrees at the vehicle's minimum radius, against the
     lap of radius rho and the turn after it."""
-    from fieldscout.strategies._climb_gains import DITHER
+    from fieldscout.strategies.gain_rules import DITHER
 
     rho = 0.08
     arc = seek_extremum(PLANE, start=(-3.0, 0.0, math.pi), vehicle=VEHICLE, rho=rho, seed=0)

@@ -14,6 +14,7 @@ from __future__ import annotations
 import numpy as np
 
 from ..mapping import build_map
+from ._level_moves import cross, trace
 from .result import StrategyResult
 from .scout import new_scout
 
@@ -72,11 +73,11 @@ def map_isoline(field, *, start, level: float, domain=None, budget: float | None
     last = robot.parts[-1].Y if robot.parts else None
     if last is not None and len(last):
         y0 = float(last[-1])
-    status = S.cross(level, up=y0 < level, max_path=box.diagonal * 3.0, note="to the level")
+    status = cross(S, level, up=y0 < level, max_path=box.diagonal * 3.0, note="to the level")
     acquired = robot.path_length
     iso = None
     if status == "ok":
-        status, iso = S.trace(level, max_path=robot.budget - robot.path_length, correct_bias=correct_bias,
+        status, iso = trace(S, level, max_path=robot.budget - robot.path_length, correct_bias=correct_bias,
                               note=f"map level {level:.4g}")  # fmt: skip
         settle_path = robot.parts[-2].duration * robot.speed if len(robot.parts) > 1 else 0.0
         acquired += settle_path

@@ -296,7 +296,7 @@ def _claim_from_map(st: ReconState, c: Candidate) -> None:
 
 def _aim_from_map(st: ReconState, up: bool) -> None:
     """Seed the climb's first gain with the slope the map gives where the robot stands: the
-    climb then turns the short way up (`Scout.climb` reads the scout's ``_g0`` and ``M``)."""
+    climb then turns the short way up (`Scout.climb` reads the scout's ``fresh_gradient`` and ``M``)."""
     S, g = st.scout, st.posterior
     if g is None:
         return
@@ -307,7 +307,7 @@ def _aim_from_map(st: ReconState, up: bool) -> None:
     gy = (g.Z[j, i] - g.Z[j - 1, i]) / (g.y[j] - g.y[j - 1])
     M = math.hypot(gx, gy)
     if math.isfinite(M) and M > (S.m_floor or 0.0):
-        S._g0 = np.array([gx, gy])
+        S.fresh_gradient = np.array([gx, gy])
         S.M = M
 
 

@@ -4,17 +4,17 @@
 of readings, a gradient scale) and offers:
 
 - ``climb(up)``: ascend (descend) in short atoms (1/8 of a lap of the ring), retuning the gain
-  ``K2 = 1/(v M_bar)`` after each from the readings' increments (`_climb_gains.py`: the law
+  ``K2 = 1/(v M_bar)`` after each from the readings' increments (a `Climb` with the scout's
+  `GainRule`, `climb.py` and `gain_rules.py`: the law
   settles at ``cos phi = M_bar / M``, so ``M_bar`` is kept just under the slope, alternating
   between two angles right of the gradient so the next fit still sees it); once circling on a
   small ring, judge it (`_ring.judge_ring`): a ring in a real bowl whose readings hardly vary
   is an extremum (Corollary 3); a ring on readings that never rose is a flat;
 - ``acquire(up)``: find which way is up on a 45-degree arc and head that way (`seek_extremum`'s
   start; `calibrate` is the lap `reconnoitre` and `map_isoline` start with);
-- ``cross(level, up)``: ascend/descend until the reading crosses ``level`` (half-lap atoms,
-  retuned by `_adapt`); ``trace(level, ...)``: follow the isoline until it closes (or an extra
-  condition fires); ``follow_to(level, point)``: follow the isoline until near ``point``
-  (`_level_moves.py`).
+- and, for `map_isoline`, ``cross(scout, level, up)``: ascend/descend until the reading crosses
+  ``level`` (half-lap atoms, retuned by `LapGains`), and ``trace(scout, level, ...)``: follow the
+  isoline until it closes (or an extra condition fires) (`_level_moves.py`).
 
 Gains need no knowledge of the field: ``rho`` (the ring radius ``v/K1`` of the ascent law) is a
 length the user picks (default 1/150 of the domain's diagonal), ``M_bar`` comes from the
@@ -30,27 +30,20 @@ atom's `closed` (tolerance rho) measures from a point on it.
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass, replace
+from dataclasses import replace
 
 import numpy as np
 
-from ..errors import ConfigurationError, did_you_mean
 from ..fields import Box
-from ..mapping.extrema import Extremum, fit_circle
 from ..mapping.isolines import MappedIsoline
-from ._climb_gains import CLIMB_RULES, DITHER, SEGMENT, ClimbGains, angle_from, gain_ratio
-from ._fits import gradient_fit, increments_fit, recent
-from ._level_moves import LevelMoves
+from ._fits import gradient_fit, increments_fit
 from ._mission_text import _g, near_any
-from ._ring import judge_ring
+from .climb import Climb, Found
+from .gain_rules import DITHER, SEGMENT, GainRule, HeadingGains, rule_named
 from .robot import Robot
 
 __all__ = ["Scout", "Found", "new_scout"]
 
-#: laps on a small ring after which a ring that will not hold still is taken as is
-MAX_RING_LAPS = 8
-#: a ring is steady when its centre moved less than this many rho over the last half lap
-STEADY = 0.03
 #: least minor/major ratio of the increments' spread that ends `Scout.acquire`'s arc (0.03: an
 #: arc of about 40 degrees; the first atom's 45 pass)
 ACQUIRE_SPREAD = 0.03
@@ -76,28 +69,17 @@ def ring_radius(rho: float, vehicle) -> float:
     return max(rho, 1.25 * vehicle.speed / wmax) if math.isfinite(wmax) else rho
 
 
-@dataclass
-class Found:
-    """An extremum the strategy claims, with the path length at which it claimed it."""
+class Scout:
+    """A robot and what a strategy knows of the field; its moves are the methods.
 
-    extremum: Extremum
-    path: float
-    parent_level: float | None = None
-    """the level of the isoline from which the climb that found it started (counter-probes)"""
+    ``climb_rule``: the `GainRule` its climbs retune their gain by, or its name (``"heading"``,
+    with the falling-slope catch when ``catch_falls``; ``"lap"``)."""
 
-    @property
-    def xy(self):
-        return self.extremum.xy
-
-
-class Scout(ClimbGains, LevelMoves):
     def __init__(self, robot: Robot, *, rho: float, isoline_bandwidth: float = 1.6, zeta: float = 1.2,
-                 m_floor: float | None = None, climb_rule: str = "heading", catch_falls: bool = False):
-        if climb_rule not in CLIMB_RULES:
-            raise ConfigurationError(f"climb_rule must be one of {', '.join(map(repr, CLIMB_RULES))}, got "
-                                     f"{climb_rule!r}{did_you_mean(str(climb_rule), CLIMB_RULES)}")
-        self.climb_rule = climb_rule
-        self.catch_falls = catch_falls  # the heading rule's falling-slope catch (`_slope_falls_away`)
+                 m_floor: float | None = None, climb_rule: str | GainRule = "heading", catch_falls: bool = False):
+        self.gains = rule_named(climb_rule)
+        if catch_falls and isinstance(self.gains, HeadingGains):
+            self.gains.catch_falls = True
         self.r = robot
         self.v = robot.speed
         self.rho = ring_radius(rho, robot.vehicle)
@@ -112,14 +94,11 @@ class Scout(ClimbGains, LevelMoves):
         self.isolines: list[MappedIsoline] = []
         self.y_lo, self.y_hi = math.inf, -math.inf
         self.notes: list[str] = []
-        # the heading rule's state within one climb (reset by `climb`)
-        self._held = self._dither = 0
-        self._fits: list[tuple[float, float]] = []
-        self._g0 = None  # the gradient `acquire` fitted, for the next climb's first gain
-        self._g_last = None  # the heading rule's last fitted gradient (`_slope_falls_away`)
+        self.fresh_gradient = None  # the gradient `acquire` fitted, for the next climb's first gain
 
     # --- what we know ---------------------------------------------------------------------------
-    def _seen(self, part):
+    def note_readings(self, part):
+        """Widen the range of readings met (``y_lo``, ``y_hi``) by the finite readings of ``part``."""
         y = part.Y[np.isfinite(part.Y)]
         if len(y):
             self.y_lo, self.y_hi = min(self.y_lo, float(y.min())), max(self.y_hi, float(y.max()))
@@ -149,14 +128,14 @@ class Scout(ClimbGains, LevelMoves):
                           note="calibrate")  # fmt: skip
         if part is None or (self.done and np.isfinite(part.Y).sum() < 4):
             return  # (a lap cut short where the field has no data: no slope to fit)
-        self._seen(part)
+        self.note_readings(part)
         g, _ = gradient_fit(part.points, part.Y)
         self.M = max(float(np.hypot(*g)), 1e-12)
         self.M_top = max(self.M_top, self.M)
         if self.m_floor is None:
             self.m_floor = 1e-3 * self.M + 3.0 * self.r.sensor.noise_std / max(self.rho * math.sqrt(len(part)), 1e-300)
         if not align:
-            self._g0 = g  # the next climb turns the short way up from here
+            self.fresh_gradient = g  # the next climb turns the short way up from here
         elif self.M > self.m_floor:
             self.turn((math.atan2(g[1], g[0]) - self.r.pose[2]) % (2.0 * math.pi), note="align")
 
@@ -187,7 +166,7 @@ class Scout(ClimbGains, LevelMoves):
                               within=seg + 2 * self.r.dt, note="acquire")  # fmt: skip
             if part is None:
                 break
-            self._seen(part)
+            self.note_readings(part)
             parts.append(part)
             g, status = increments_fit(parts, ACQUIRE_SPREAD)
             if status == "ok":
@@ -200,7 +179,7 @@ class Scout(ClimbGains, LevelMoves):
         self.M_top = max(self.M_top, self.M)
         if self.m_floor is None:
             self.m_floor = 1e-3 * self.M
-        self._g0 = g
+        self.fresh_gradient = g
         way = g if up else -g
         ahead = (math.atan2(way[1], way[0]) - self.r.pose[2]) % (2.0 * math.pi)  # counter-clockwise to face it
         if ahead < 1.5 * math.pi:
@@ -265,12 +244,12 @@ class Scout(ClimbGains, LevelMoves):
                           within=T + 2 * self.r.dt, note=note)  # fmt: skip
         if part is None:
             return "budget"
-        self._seen(part)
+        self.note_readings(part)
         if inside and not self.r.domain.contains_xy(*self.r.pose[:2]):
             return "edge"
         return "budget" if self.done else "ok"
 
-    def _flat(self, M: float) -> bool:
+    def is_flat(self, M: float) -> bool:
         """A slope below ``m_floor`` or 2% of the steepest met so far: the primitives cannot
         resolve it (a plateau, a far tail)."""
         return M < max(self.m_floor, 0.02 * self.M_top)
@@ -279,106 +258,19 @@ class Scout(ClimbGains, LevelMoves):
         return 1.0 / (self.v * M_bar)
 
     # --- moves ----------------------------------------------------------------------------------
-    def _segment(self, prim: str, M_bar: float, until: list[str], seconds: float, note: str):
+    def gradient_atom(self, prim: str, M_bar: float, until: list[str], seconds: float, note: str):
         K2 = self._K2a(M_bar)
         cond = f" until {' or '.join(until)}" if until else ""
         text = f"{prim}(K1={_g(self.K1a)}, K2={_g(K2)}){cond}"
         part = self.r.run(text, within=seconds, note=note)
         if part is not None:
-            self._seen(part)
+            self.note_readings(part)
         return part
 
     def climb(self, up: bool = True, *, max_path: float | None = None, note: str = "",
               min_rise: float = 0.0) -> tuple[str, Found | None]:
-        """Ascend (descend) to an extremum: ``("new"|"known"|"edge"|"flat"|"budget", found)``.
-        ``min_rise``: a ring is claimed only if the readings of the whole climb span at least this.
-
-        Climbs in atoms of ``SEGMENT`` laps, retuning ``K2 = 1/(v M_bar)`` after each
-        (`_adapt_heading`; with ``climb_rule="lap"`` half-lap atoms and `_adapt`); stops when
-        the last 1.25 laps turned a full circle over readings that hardly change (the plane fit
-        of that lap below 15% of the steepest slope met on the way): the limit cycle."""
-        kind = "max" if up else "min"
-        prim = "ascend" if up else "descend"
-        self._recent_M = []
-        self._held = self._dither = 0
-        self._fits = []
-        self._g_last = None
-        seg = SEGMENT if self.climb_rule == "heading" else 0.5
-        M_bar = 0.9 * self.M if math.isfinite(self.M) else 1.0
-        if self._g0 is not None and self.climb_rule == "heading":  # fresh from `acquire`: turn the short way
-            M_bar = gain_ratio(angle_from(self.r.pose[2], (1.0 if up else -1.0) * self._g0), DITHER[0]) * self.M
-        self._g0 = None
-        M_max = self.M if math.isfinite(self.M) else 0.0
-        start_path = self.path
-        limit = max_path if max_path is not None else math.inf
-        lap = 2.0 * math.pi / self.K1a
-        buf: list = []
-        ringing = 0
-        while True:
-            left = limit - (self.path - start_path)
-            if self.done or left <= 2 * self.v * self.r.dt:
-                return "budget", None
-            inside = self.r.domain.contains_xy(*self.r.pose[:2])
-            until = ["left_domain"] if inside else []  # from outside (a previous climb left): come back in
-            known = self.known_xy(kind)
-            if known:
-                until.append(near_any(known, 2.5 * self.rho))
-            part = self._segment(prim, M_bar, until, min(seg * lap, left / self.v), note or f"climb {kind}")
-            if part is None:
-                return "budget", None
-            buf.append(part)
-            x, y, _ = part.final
-            if not self.r.domain.contains_xy(x, y):
-                if inside or self.path - start_path > self.r.domain.diagonal:
-                    return "edge", None
-                continue
-            if known and min(math.hypot(x - a, y - b) for a, b in known) < 2.6 * self.rho:
-                j = int(np.argmin([math.hypot(x - a, y - b) for a, b in known]))
-                return "known", self.known(kind)[j]
-            ring = recent(buf, 1.25 * lap)
-            circling = ring is not None and abs(ring[2][-1] - ring[2][0]) >= 2 * math.pi
-            cx = cy = rr = math.nan
-            if circling:
-                i0 = int(np.flatnonzero(np.abs(ring[2] - ring[2][-1]) >= 2 * math.pi)[-1])
-                cx, cy, rr, _ = fit_circle(ring[0][i0:])
-            if circling and rr <= 2.5 * self.rho:
-                M = math.nan  # on the limit cycle: keep the gains (Corollary 3), let the ring settle
-            elif self.climb_rule == "heading":
-                M_bar, M, M_max = self._adapt_heading(buf, M_bar, M_max, 1.0 if up else -1.0)
-            else:
-                M_bar, M, M_max = self._adapt(buf, M_bar, M_max, 1.0 if up else -1.0)
-            if not circling:
-                continue
-            P, Yr, th, t = ring
-            g, spread = gradient_fit(P[i0:], Yr[i0:], at=(cx, cy))
-            slope = float(np.hypot(*g))
-            small = rr <= 2.5 * self.rho
-            back = max(1, round(0.5 / seg))  # the atoms of the last half lap
-            prev = recent(buf[:-back], 1.05 * lap) if len(buf) > back else None
-            steady = False
-            if prev is not None and abs(prev[2][-1] - prev[2][0]) >= 2 * math.pi:
-                j0 = int(np.flatnonzero(np.abs(prev[2] - prev[2][-1]) >= 2 * math.pi)[-1])
-                c1, c0 = fit_circle(P[i0:]), fit_circle(prev[0][j0:])
-                steady = math.hypot(c1[0] - c0[0], c1[1] - c0[1]) < STEADY * self.rho
-            ringing = ringing + 1 if small else 0
-            settled = steady or ringing * seg >= MAX_RING_LAPS
-            if M_max > 0 and slope < 0.15 * M_max and settled and small:
-                verdict, e, lam = judge_ring(buf, up=up, slope=slope, rho=self.rho,
-                                             noise_std=self.r.sensor.noise_std, y_range=self.y_hi - self.y_lo,
-                                             M_top=self.M_top, min_rise=min_rise, t=self.r.t,
-                                             label=note or f"climb {kind}")  # fmt: skip
-                if verdict == "flat":
-                    return "flat", None
-                if verdict == "wait":
-                    continue
-                if math.isfinite(lam):
-                    self.M = max(lam * self.rho, self.m_floor)  # the slope on the ring: to leave it
-                f = Found(e, self.path)
-                self.known(kind).append(f)
-                return "new", f
-            if self._flat(M_max) and steady:
-                return "flat", None  # circling on readings that never rose: a plateau, not an extremum
-
+        """Ascend (descend) to an extremum with the scout's gain rule: `Climb.run`."""
+        return Climb(self, self.gains).run(up, max_path=max_path, note=note, min_rise=min_rise)
 
 def new_scout(field, *, start, domain, budget, diagonals: float, vehicle, sensor, seed, rho, estimator,
               **scout) -> tuple[Box, Robot, Scout]:

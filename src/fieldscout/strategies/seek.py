@@ -10,7 +10,7 @@ of radius rho and a turn up the fitted gradient (`Scout.calibrate`, as `reconnoi
 `map_isoline` start). Then climb in atoms of 1/8 lap, retuning the gain after each
 (`Scout.climb`, the heading rule), until the robot rings on the limit cycle and the ring's
 centre is claimed (Corollary 3). With ``catch_falls`` (the default) the heading rule also
-catches the slope falling away under the law (`ClimbGains._slope_falls_away`: where the path
+catches the slope falling away under the law (`HeadingGains.falls_away`: where the path
 bends onto a ridge or nears a top), which otherwise takes the robot round a loop.
 
 The lap and its turn cost ``2 pi rho`` and on average another ``pi rho``, the arc and its turn
