@@ -107,6 +107,36 @@ def test_every_plan_that_parses_can_be_walked(kind):
         assert compile_plan(plan).nodes.shape[0] >= 2
 
 
+def _repeats_as_json(n: int) -> dict:
+    """A plan of ``n`` nested repeats around one atom, as `to_dict` writes it (no text)."""
+    node = {"type": "atom", "primitive": "ascend", "args": [], "until": None, "within": {"type": "num", "value": 1.0}}
+    for _ in range(n):
+        node = {"type": "repeat", "count": {"type": "num", "value": 2.0}, "body": [node], "until": None,
+                "within": None}  # fmt: skip
+    return {"version": 1, "body": [node]}
+
+
+@pytest.mark.parametrize("n", [MAX_NESTING + 1, 300])
+def test_a_json_plan_nested_deeper_than_the_text_may_be_is_refused(n):
+    """The one nesting limit holds for plans read from JSON too: `parse` refuses the same plan as
+    text, and deeper than that `repr` and the other walkers fail (RecursionError at 300)."""
+    import json
+
+    data = _repeats_as_json(n)
+    with pytest.raises(MissionSyntaxError, match="nested too deeply"):
+        mdl.parse("repeat 2 {" * n + "ascend within 1" + "}" * n)
+    for read in (lambda: mdl.from_dict(data), lambda: mdl.from_json(json.dumps(data))):
+        with pytest.raises(MissionError, match=f"nested more than {MAX_NESTING} levels"):
+            read()
+
+
+def test_a_json_plan_as_deep_as_the_text_may_be_is_read():
+    n = _deepest(NESTINGS["repeats"])
+    plan = mdl.from_dict(_repeats_as_json(n))
+    assert plan == mdl.parse("repeat 2 {" * n + "ascend within 1" + "}" * n)
+    assert repr(plan).startswith("Plan(") and mdl.parse(mdl.format(plan)) == plan
+
+
 @pytest.mark.parametrize("kind", NESTINGS)
 @pytest.mark.parametrize("n", [MAX_NESTING + 1, 600, 20_000])
 def test_too_deep_is_a_syntax_error_where_it_gets_too_deep(kind, n):

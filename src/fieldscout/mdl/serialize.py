@@ -29,7 +29,7 @@ from __future__ import annotations
 import json
 import math
 
-from ..errors import MissionError
+from ..errors import MissionError, MissionSyntaxError
 from . import ast as A
 from ._syntax import source_line
 
@@ -266,7 +266,28 @@ def from_dict(data) -> A.Plan:
                 raise _Bad(key, f"expected a string, got {_what(v)}")
     except _Bad as bad:
         raise MissionError(f"bad mission JSON at {bad.path}: {bad.problem}") from None
-    return A.Plan(body, source=source, file=file)
+    plan = A.Plan(body, source=source, file=file)
+    _within_nesting_limit(plan)
+    return plan
+
+
+def _within_nesting_limit(plan: A.Plan) -> None:
+    """Refuse a plan nested deeper than `parse` lets text be (the one limit, counted by the
+    parser on the plan's canonical text), so every tool that walks a plan can follow it."""
+    from .formatter import format as format_plan
+    from .parser import MAX_NESTING, parse
+
+    try:
+        parse(format_plan(plan))
+        return
+    except MissionError as exc:  # a syntax error, or a value text cannot hold (NaN)
+        if not isinstance(exc, MissionSyntaxError) or "nested too deeply" not in exc.message:
+            return  # not a question of depth; the plan's own checks report it where it is used
+    except RecursionError:
+        pass
+    raise MissionError(f"the mission JSON is nested more than {MAX_NESTING} levels deep (each block, repeat, "
+                       "operator, call and parenthesis is one), deeper than mission text may be; name a part "
+                       "with let, or split the mission")  # fmt: skip
 
 
 def from_json(text: str | bytes) -> A.Plan:
