@@ -17,8 +17,7 @@ PACKAGES = ["fieldscout", "fieldscout.mdl", "fieldscout.fields", "fieldscout.str
 #: public names still without an example (to be given one; never to grow)
 WITHOUT_EXAMPLE = {
     "fieldscout": {"BatchResult"},
-    "fieldscout.strategies": {"raster", "GPSamplerParams", "chemotaxis", "extremum_seeking", "sliding_mode_isoline",
-                              "StrategyResult"},
+    "fieldscout.strategies": {"GPSamplerParams"},  # strategies/gp_sampler.py is being reworked (issue 14)
     "fieldscout.mapping": {"Posterior"},  # mapping/posterior.py is being reworked (issue 14)
 }  # fmt: skip
 

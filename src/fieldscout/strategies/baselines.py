@@ -99,7 +99,52 @@ class RunAndTumble(Controller):
 def chemotaxis(field, *, start, domain=None, budget: float, vehicle=None, sensor=None, seed=None,
                tumble_rate: float = 1.0, gain: float = 2.0, memory: float = 1.0,
                turn_rate: float | None = None) -> StrategyResult:
-    """Run and tumble for ``budget`` of path (see the module doc)."""
+    """Run and tumble for ``budget`` of path and claim the mean position of the last quarter of
+    the path as a maximum (see the module doc).
+
+    Parameters
+    ----------
+    field : Field
+        The field, read only through the sensor.
+    start : (float, float, float)
+        The start pose ``(x, y, theta)``.
+    domain, vehicle, sensor, seed
+        As for every strategy (`fieldscout.strategies`; docs/mapping.md).
+    budget : float
+        The path to travel: the run goes on for all of it.
+    tumble_rate : float
+        ``lambda0``, the tumbles per second on level readings.
+    gain : float
+        How strongly a rising (normalised) reading lengthens the runs.
+    memory : float
+        Seconds over which the reading's change is taken.
+    turn_rate : float, optional
+        The tumbles' turn rate (default the vehicle's top turn rate, or ``2 pi`` without one).
+
+    Returns
+    -------
+    StrategyResult
+        ``maxima`` with the one claim (none when the robot stopped on no data),
+        ``reason="budget"``, and the settings in ``params``.
+
+    Raises
+    ------
+    fieldscout.errors.ConfigurationError
+        A budget that is not a positive path length, a bad start, vehicle or sensor.
+
+    Examples
+    --------
+    On the radial Gaussian (top at the origin), from 1.4 away, the claim lands near the top and
+    the path is the budget:
+
+    >>> import numpy as np
+    >>> import fieldscout as fs
+    >>> from fieldscout.strategies import chemotaxis
+    >>> r = chemotaxis(fs.fields.load("radial-gaussian"), start=(1.0, 1.0, 0.0), budget=100.0,
+    ...                vehicle=fs.Unicycle(speed=0.5, max_turn_rate=8.0), seed=0)
+    >>> r.reason, round(r.path_length, 6), bool(np.hypot(*r.maxima[0]) < 0.2)
+    ('budget', 100.0, True)
+    """
     box = Box.of(domain) or field.bounds
     robot = Robot(field, start, vehicle=vehicle, sensor=sensor, domain=box, budget=budget, seed=seed)
     wt = turn_rate or (robot.vehicle.max_turn_rate or 2.0 * math.pi)
@@ -145,7 +190,8 @@ def extremum_seeking(field, *, start, domain=None, budget: float, vehicle=None, 
                      frequency: float | None = None, amplitude: float | None = None, gain: float | None = None,
                      washout: float | None = None, normalize: bool = True, minimize: bool = False,
                      phase: float = -0.5 * math.pi) -> StrategyResult:
-    """Cochran & Krstic's source seeking for ``budget`` of path (see the module doc).
+    """Cochran & Krstic's source seeking for ``budget`` of path; claims the centre of a circle
+    fitted to the last quarter of the path (see the module doc).
 
     Defaults (no knowledge of the field): ``frequency w = min(12, top turn rate / 2)`` rad/s,
     ``amplitude a = 1`` rad, ``gain c = 0.75 w``, both cut so that ``a w + c`` stays within the
@@ -155,6 +201,52 @@ def extremum_seeking(field, *, start, domain=None, budget: float, vehicle=None, 
     vehicle's position, where the dither shows in the reading a quarter period later
     (``-cos(w t)``), so the demodulating signal is shifted to match (with ``phase=0`` the
     averaged steering vanishes and the vehicle wanders off).
+
+    Parameters
+    ----------
+    field : Field
+        The field, read only through the sensor.
+    start : (float, float, float)
+        The start pose ``(x, y, theta)``.
+    domain, vehicle, sensor, seed
+        As for every strategy (`fieldscout.strategies`; docs/mapping.md).
+    budget : float
+        The path to travel: the run goes on for all of it.
+    frequency, amplitude, gain, washout : float, optional
+        ``w`` (rad/s), ``a`` (rad), ``c`` and ``h`` (1/s) of the law; defaults above.
+    normalize : bool
+        Divide the washed-out reading by its running RMS (``c`` is then a turn rate).
+    minimize : bool
+        Seek a minimum (the claim goes to ``minima``).
+    phase : float
+        The demodulation's phase shift.
+
+    Returns
+    -------
+    StrategyResult
+        ``maxima`` (or ``minima``) with the one claim (none when the robot stopped on no data),
+        ``reason="budget"``, and ``params`` with the law's ``frequency``, ``amplitude``,
+        ``gain``, ``washout`` and ``normalize``.
+
+    Raises
+    ------
+    fieldscout.errors.ConfigurationError
+        A budget that is not a positive path length, a bad start, vehicle or sensor.
+
+    Examples
+    --------
+    With a top turn rate of 8: ``w = 4``, ``a = min(1, 0.5 x 8 / 4) = 1``, ``c = min(0.75 x 4,
+    8 - 4) = 3``, ``h = 0.4``; the robot ends circling the radial Gaussian's top, the origin:
+
+    >>> import numpy as np
+    >>> import fieldscout as fs
+    >>> from fieldscout.strategies import extremum_seeking
+    >>> r = extremum_seeking(fs.fields.load("radial-gaussian"), start=(1.0, 1.0, 0.0), budget=60.0,
+    ...                      vehicle=fs.Unicycle(speed=0.5, max_turn_rate=8.0), seed=0)
+    >>> r.params
+    {'frequency': 4.0, 'amplitude': 1.0, 'gain': 3.0, 'washout': 0.4, 'normalize': True}
+    >>> r.reason, bool(np.hypot(*r.maxima[0]) < 0.1)
+    ('budget', True)
     """
     box = Box.of(domain) or field.bounds
     robot = Robot(field, start, vehicle=vehicle, sensor=sensor, domain=box, budget=budget, seed=seed)
@@ -206,8 +298,59 @@ class SlidingMode(Controller):
 def sliding_mode_isoline(field, *, start, level: float, domain=None, budget: float, vehicle=None, sensor=None,
                          seed=None, turn_rate: float | None = None, chi: float = 1.0, estimator=None,
                          acquire_tol: float | None = None, close_tol: float | None = None) -> StrategyResult:
-    """Track the isoline ``f = level`` with the sliding-mode law (see the module doc); ``turn_rate``
-    ``W`` defaults to the vehicle's top turn rate (or ``4 v`` per unit length)."""
+    """Track the isoline ``f = level`` with the sliding-mode law, from the approach until the path
+    is back where it reached the level (see the module doc).
+
+    Parameters
+    ----------
+    field : Field
+        The field, read only through the sensor.
+    start : (float, float, float)
+        The start pose ``(x, y, theta)``.
+    level : float
+        The isoline's value ``fd``.
+    domain, vehicle, sensor, seed
+        As for every strategy (`fieldscout.strategies`; docs/mapping.md).
+    budget : float
+        The most path of the two parts together (the approach and the isoline).
+    turn_rate : float, optional
+        ``W``, the law's turn rate (default the vehicle's top turn rate, or ``4 v`` per unit
+        length without one).
+    chi : float
+        The weight of ``Y - fd`` against ``Y'`` in the switching function.
+    estimator : optional
+        The derivative filter of ``Y'`` (default `fieldscout.BackwardDifference`).
+    acquire_tol : float, optional
+        The level is reached when ``|Y - fd|`` is below this (default 1% of ``|fd|``).
+    close_tol : float, optional
+        The loop is closed back within this of where it began (default ``4 v / W``).
+
+    Returns
+    -------
+    StrategyResult
+        No extrema; the followed isoline in ``map.isolines``; ``reason`` ``"complete"`` (closed)
+        or ``"budget"``; ``params`` with ``level``, ``turn_rate``, ``chi`` and
+        ``acquired_path`` (the approach's path).
+
+    Raises
+    ------
+    fieldscout.errors.ConfigurationError
+        A budget that is not a positive path length, a bad start, vehicle or sensor.
+
+    Examples
+    --------
+    The radial Gaussian ``exp(-r^2 / 2)`` is 0.5 on the circle ``r = sqrt(2 ln 2) = 1.1774``:
+
+    >>> import math
+    >>> import numpy as np
+    >>> import fieldscout as fs
+    >>> from fieldscout.strategies import sliding_mode_isoline
+    >>> r = sliding_mode_isoline(fs.fields.load("radial-gaussian"), start=(1.5, 0.0, math.pi / 2), level=0.5,
+    ...                          budget=20.0, vehicle=fs.Unicycle(speed=0.5, max_turn_rate=4.0), seed=0)
+    >>> iso = r.map.isolines[0]
+    >>> r.reason, iso.closed, round(float(np.hypot(*iso.points.T).mean()), 2), round(math.sqrt(2 * math.log(2)), 2)
+    ('complete', True, 1.18, 1.18)
+    """
     box = Box.of(domain) or field.bounds
     robot = Robot(field, start, vehicle=vehicle, sensor=sensor, domain=box, budget=budget, seed=seed)
     W = turn_rate or (robot.vehicle.max_turn_rate or 4.0 * robot.speed)

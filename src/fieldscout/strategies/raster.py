@@ -30,13 +30,16 @@ import math
 
 import numpy as np
 
-from ..errors import ConfigurationError
+from ..errors import ConfigurationError, did_you_mean
 from ..fields import Box
 from ..mapping import build_map, edge_extrema, grid_extrema
 from .result import StrategyResult
 from .robot import Robot
 
 __all__ = ["raster", "raster_schedule"]
+
+#: the reconstructions the claims may come from (`fieldscout.mapping.reconstruct`)
+METHODS = ("rbf", "gp")
 
 
 def raster_schedule(box: Box, spacing: float, speed: float, turn_radius: float,
@@ -86,13 +89,69 @@ def _per_period(segs, dt: float) -> np.ndarray:
 def raster(field, *, domain=None, spacing: float, start=None, vehicle=None, sensor=None, seed=None,
            budget: float | None = None, min_prominence: float | None = None, grid: int | None = None,
            method: str = "rbf", offset: float = 0.5, turns_inside: bool = False) -> StrategyResult:
-    """Scan ``domain`` in lanes ``spacing`` apart (see the module doc).
+    """Scan ``domain`` in lanes ``spacing`` apart and claim the extrema of the reconstruction
+    (see the module doc).
 
-    ``start`` is accepted for a uniform interface and ignored: the scan starts at its own
-    corner. ``budget`` cuts the scan short. ``offset`` places the first lane ``offset x
-    spacing`` above the lower edge (0.5: the coverage is complete with a swath of ``spacing``).
-    The scan steers by no reading, so it runs over no data (those readings are NaN, gaps in the
-    map); ``reason`` is ``"complete"`` or ``"budget"`` (cut short).
+    The scan steers by no reading, so it also runs over no data (those readings are NaN, gaps
+    in the map). ``reason`` is ``"complete"`` (the whole scan) or ``"budget"`` (cut short).
+
+    Parameters
+    ----------
+    field : Field
+        The field, read only through the sensor.
+    domain : Box or (float, float, float, float), optional
+        The region to scan (default: the field's bounds).
+    spacing : float
+        The distance between lanes (> 0).
+    start : (float, float, float), optional
+        Accepted for the strategies' common interface and ignored: the scan starts at its own
+        corner (the lower-left end of the first lane, heading +x).
+    vehicle, sensor, seed
+        As for every strategy (`fieldscout.strategies`; docs/mapping.md).
+    budget : float, optional
+        The most path to travel; default the whole planned scan.
+    min_prominence : float, optional
+        The least persistence of a claimed extremum (default 2% of the range read).
+    grid : int, optional
+        Nodes per side of the reconstruction (default from the domain's size over ``spacing``,
+        81 to 401).
+    method : {"rbf", "gp"}
+        The reconstruction (`fieldscout.mapping.reconstruct`).
+    offset : float
+        The first lane lies ``offset x spacing`` above the lower edge, in (0, 1]; 0.5 makes the
+        coverage complete with a swath of ``spacing``.
+    turns_inside : bool
+        Shorten the lanes so that the turns stay inside the domain (default: turn beyond it).
+
+    Returns
+    -------
+    StrategyResult
+        ``maxima`` and ``minima`` (each claimed at the end of the scan: ``found_at`` is the
+        path length), ``on_edge`` (which claims lie on the domain's edge) and in ``params``
+        ``"spacing"``, ``"offset"`` and ``"planned_path"`` (the whole scan's length).
+
+    Raises
+    ------
+    fieldscout.errors.ConfigurationError
+        ``spacing`` not positive, ``offset`` outside (0, 1], an unknown ``method``, a domain too
+        narrow for the vehicle's turns, or a bad vehicle, sensor or budget.
+
+    Examples
+    --------
+    Four lanes of length 4 and three turns of a quarter circle of radius ``R = v / omega_max
+    = 0.125``, a straight ``spacing - 2 R`` and a quarter circle; the top of the radial Gaussian
+    is at the origin:
+
+    >>> import math
+    >>> import numpy as np
+    >>> import fieldscout as fs
+    >>> from fieldscout.strategies import raster
+    >>> r = raster(fs.fields.load("radial-gaussian"), domain=(-2, 2, -2, 2), spacing=1.0,
+    ...            vehicle=fs.Unicycle(speed=0.5, max_turn_rate=4.0))
+    >>> round(r.params["planned_path"], 4), round(4 * 4 + 3 * (math.pi * 0.125 + 1 - 2 * 0.125), 4)
+    (19.4281, 19.4281)
+    >>> r.reason, len(r.maxima), bool(np.hypot(*r.maxima[0]) < 1e-3), bool(r.on_edge["max"][0])
+    ('complete', 1, True, False)
     """
     from ..vehicle import Unicycle
 
@@ -102,6 +161,9 @@ def raster(field, *, domain=None, spacing: float, start=None, vehicle=None, sens
         raise ConfigurationError(f"spacing must be positive, got {spacing!r}")
     if not (0.0 < offset <= 1.0):
         raise ConfigurationError(f"offset must be in (0, 1], got {offset!r}")
+    if method not in METHODS:  # before the scan, not after it
+        raise ConfigurationError(f"method must be one of {', '.join(map(repr, METHODS))}, got {method!r}"
+                                 f"{did_you_mean(str(method), METHODS)}")
     segs, pose0 = raster_schedule(box, spacing, vehicle.speed, vehicle.min_turn_radius, offset, turns_inside)
     total = sum(d for d, _ in segs) * vehicle.speed
     robot = Robot(field, pose0, vehicle=vehicle, sensor=sensor, domain=box,

@@ -46,6 +46,41 @@ class StrategyResult:
     ``reason`` says in one word why the run ended, one of `REASONS`: ``"complete"``,
     ``"budget"``, ``"no_data"``, ``"edge"``, ``"flat"``, ``"open"``, ``"unreached"``,
     ``"stuck"``, ``"gain"``; ``message`` says it in a sentence for a person.
+
+    Attributes
+    ----------
+    name : str
+        The strategy (``"raster"``, ``"seek_extremum"``...).
+    maxima, minima : numpy.ndarray
+        ``(n, 2)`` claimed extrema.
+    path_length, duration : float
+        The path travelled and the time it took.
+    trajectory : Trajectory
+        The whole run, all moves joined.
+    map : Map
+        `fieldscout.mapping.build_map` of ``trajectory``.
+    log : list of dict
+        The decisions, one a move.
+    found_at : dict
+        ``{"max": ..., "min": ...}``: the path at which each claim was first made.
+    params : dict
+        What the strategy used and found (each strategy's docstring lists its keys).
+    reason, message : str
+        Why the run ended: a word of `REASONS` and a sentence.
+    on_edge : dict or None
+        Per claim, whether it lies on the domain's edge (reconstruction claimers only).
+
+    Examples
+    --------
+    >>> import fieldscout as fs
+    >>> from fieldscout.strategies import StrategyResult, extremum_seeking
+    >>> from fieldscout.strategies.result import REASONS
+    >>> r = extremum_seeking(fs.fields.load("radial-gaussian"), start=(1.0, 1.0, 0.0), budget=20.0,
+    ...                      vehicle=fs.Unicycle(speed=0.5, max_turn_rate=8.0), seed=0)
+    >>> isinstance(r, StrategyResult), r.name, r.reason in REASONS, r.maxima.shape
+    (True, 'extremum_seeking', True, (1, 2))
+    >>> r.found_at["max"].tolist() == [r.path_length], r.path_length, r.duration   # at constant speed 0.5
+    (True, 20.0, 40.0)
     """
 
     name: str
