@@ -30,6 +30,22 @@ __all__ = ["GainRule", "HeadingGains", "LapGains", "CLIMB_RULES", "rule_named", 
 
 #: when the law held its designed climb rate, the slope is taken to be at least this times M_bar
 HELD_GROW = 1.3
+#: [of the designed rate v M_bar] a climb rate within this of it is the law holding its design
+HELD_TOLERANCE = 0.35
+#: [of the slope fitted] the lap rule's gain is made for this share of the slope: under it the
+#: law has an equilibrium (cos phi = M_bar / M < 1) with a margin for the fit's error
+UNDER = 0.9
+#: [rho] within this of a known extremum the lap rule reads the slope against the distance from
+#: it (the gradient turns with the bearing from it there, and a plane fit blurs it)
+NEAR_EXTREMUM = 10.0
+#: an atom that turned more than this (radians) on a circle wider than WIDE_ORBIT rho is an
+#: orbit along an isoline: the gain was made for too gentle a slope
+ORBIT_TURN = 0.75 * math.pi
+WIDE_ORBIT = 2.5
+#: least spread (minor/major ratio of the headings) for the lap rule's plane fit
+LAP_SPREAD = 0.1
+#: the lap rule's growth of M_bar per atom without a usable fit (the law held its heading)
+LAP_RAISE = 1.25
 #: the gain rules by name, as `seek_extremum(climb_rule=...)` takes them
 CLIMB_RULES = ("heading", "lap")
 #: climb atoms, as a fraction of a lap of the ring (``2 pi / K1``): short, so that a robot
@@ -84,7 +100,7 @@ def held_rate(part, v: float, M_bar: float, sign: float) -> bool:
     if ok.sum() <= 4 or part.duration <= 0:
         return False
     rate = float(np.polyfit(part.t[ok], part.Y[ok], 1)[0]) * sign
-    return abs(rate - v * M_bar) < 0.35 * v * M_bar
+    return abs(rate - v * M_bar) < HELD_TOLERANCE * v * M_bar
 
 
 class GainRule(ABC):
@@ -152,7 +168,7 @@ class LapGains(GainRule):
         ext = [f.xy for f in scout.maxima + scout.minima]
         c = min(ext, key=lambda q: math.hypot(*(q - here))) if ext else None
         M = math.nan
-        if c is not None and math.hypot(*(c - here)) < 10.0 * scout.rho:
+        if c is not None and math.hypot(*(c - here)) < NEAR_EXTREMUM * scout.rho:
             P1, Y1 = buf[-1].points, buf[-1].Y
             d = np.hypot(P1[:, 0] - c[0], P1[:, 1] - c[1])
             ok = np.isfinite(Y1)
@@ -162,26 +178,26 @@ class LapGains(GainRule):
                 M = abs(float(coef[1]))
         if not math.isfinite(M):
             th = buf[-1].theta
-            if abs(th[-1] - th[0]) > 0.75 * math.pi and fit_circle(buf[-1].points)[2] > 2.5 * scout.rho:
+            if abs(th[-1] - th[0]) > ORBIT_TURN and fit_circle(buf[-1].points)[2] > WIDE_ORBIT * scout.rho:
                 # orbiting wide at a nearly constant reading: the gain was made for too gentle a
                 # slope (the law then creeps along the isoline); the orbit hides the slope
                 return 2.0 * M_bar, math.nan, M_max
             g, spread = gradient_fit(P, Y, at=here)
-            if spread > 0.1:
+            if spread > LAP_SPREAD:
                 M = float(np.hypot(*g))
         if held:
-            M = max(M if math.isfinite(M) else 0.0, HELD_GROW * M_bar / 0.9)
+            M = max(M if math.isfinite(M) else 0.0, HELD_GROW * M_bar / UNDER)
         if math.isfinite(M):
             # robust to noisy fits (noisy sensors): the median of the last three estimates; and at
             # most a factor of two per segment
             self._recent_M = (self._recent_M + [M])[-3:]
             if scout.r.sensor.noise_std > 0 and len(self._recent_M) == 3:
                 M = float(np.median(self._recent_M))
-            M = min(max(M, 0.5 * M_bar / 0.9), 2.0 * M_bar / 0.9)
+            M = min(max(M, 0.5 * M_bar / UNDER), 2.0 * M_bar / UNDER)
             scout.M = M
             scout.M_top = max(scout.M_top, M)
-            return max(0.9 * M, scout.m_floor), M, max(M_max, M)
-        return 1.25 * M_bar, math.nan, M_max
+            return max(UNDER * M, scout.m_floor), M, max(M_max, M)
+        return LAP_RAISE * M_bar, math.nan, M_max
 
 
 class HeadingGains(GainRule):
