@@ -97,3 +97,28 @@ def test_fixed_contour_on_radial_gaussian(speed):
     # Corollary 1: it follows the level 0.5 biased by v^2 kappa_f / K1 = -v^2 / (K1 r)
     r = np.hypot(path[:, 0], path[:, 1]).mean()
     assert level == pytest.approx(0.5 - speed**2 / (2 * r), abs=0.01)
+
+
+def test_hills_peaks_finds_and_reports_every_peak(tmp_path):
+    """`fieldscout run examples/hills_peaks.toml`, as written, finds each maximum of hills once
+    (robots on one peak count once) and says how many, in its printout and in summary.json; each
+    true maximum (mapping.critical_points) lies within the stated bound of a claim."""
+    import json
+    import math
+
+    from cli_helpers import run as run_cli
+    from fieldscout.mapping import critical_points
+
+    out = tmp_path / "peaks"
+    result = run_cli("run", EXAMPLES / "hills_peaks.toml", "--out", out, "--no-pictures")
+    assert result.exit_code == 0, result.output
+    tops = [(x, y) for x, y, kind, *_ in critical_points(load("hills")) if kind == "max"]
+    found = json.loads((out / "summary.json").read_text())["map"]
+    assert found["maxima"] == len(tops) == 7 and found["minima"] == 0
+    (said,) = [ln for ln in result.stdout.splitlines() if ln.startswith("map: ")]
+    assert said.startswith(f"map: {len(tops)} maxima and 0 minima found")
+    assert f"\n{said}\n" in (EXAMPLES.parent / "docs" / "cli.md").read_text()  # the run's example output there
+    claims = [e for e in found["extrema"] if e["kind"] == "max"]
+    assert len(claims) >= len(tops)  # one per robot that ringed a top
+    for x, y in tops:  # every top is claimed, within the bound a claim states
+        assert min(math.hypot(e["x"] - x, e["y"] - y) - e["radius_bound"] for e in claims) <= 0
