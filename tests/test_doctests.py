@@ -31,6 +31,8 @@ MODULES = [
     "fieldscout.fields.grid",
     "fieldscout.fields.harmonic",
     "fieldscout.fields.mixture",
+    "fieldscout.fields.moving",
+    "fieldscout.fields.plume",
     "fieldscout.fields.radial",
     "fieldscout.fields.random",
     "fieldscout.fields.readers",

@@ -1,4 +1,4 @@
-"""Scalar fields: analytic models, real rasters, a catalogue, and their geometry."""
+"""Scalar fields: analytic models, real rasters, a catalogue, their geometry, and fields that move."""
 
 from ._base import Box, Field, as_points
 from ._persistence import grid_persistence
@@ -10,6 +10,8 @@ from .geometry import Geometry, geometry, heading_angle, wrap_angle
 from .grid import GridField
 from .harmonic import Harmonic
 from .mixture import GaussianMixture
+from .moving import Advected, MovingField, Pulsing, Rotating, Snapshot
+from .plume import Puff
 from .radial import ExpressionProfile, Gaussian, InverseQuadratic, Profile, Quadratic, Radial
 from .random import DEFAULT_DOMAIN, random_field, random_suite
 from .readers import from_xarray, open
@@ -23,6 +25,12 @@ __all__ = [
     "heading_angle",
     "wrap_angle",
     "GaussianMixture",
+    "MovingField",
+    "Snapshot",
+    "Advected",
+    "Rotating",
+    "Pulsing",
+    "Puff",
     "Radial",
     "Profile",
     "Gaussian",

@@ -139,6 +139,12 @@ class Field(ABC):
     Subclasses implement ``bounds``, ``value``, ``gradient`` and ``hessian``; the simulators
     read a field through ``value_at`` (one robot) and ``value`` (a block of robots).
 
+    Time: a field that changes in time (`fieldscout.fields.MovingField`, an `Expression` in
+    ``t``) has ``time_varying`` True and takes the time ``t`` as a keyword of ``value``,
+    ``gradient``, ``hessian``, ``value_at`` and `time_derivative`. A still field has
+    ``time_varying`` False, its methods take no time, its `time_derivative` is 0 and
+    ``at(t)`` is the field itself.
+
     Examples
     --------
     >>> import numpy as np
@@ -150,6 +156,8 @@ class Field(ABC):
 
     #: Short human name (catalogue name where there is one).
     name: str = "field"
+    #: Whether the field changes in time (its methods then take ``t``).
+    time_varying: bool = False
 
     @property
     @abstractmethod
@@ -171,6 +179,30 @@ class Field(ABC):
     def value_at(self, x: float, y: float) -> float:
         """The value at one point, as a Python float (the single-robot sensor's hot path)."""
         return float(self.value(np.array([x, y])))
+
+    def time_derivative(self, p, t=0.0) -> np.ndarray:
+        """The exact ``df/dt`` at points ``(..., 2)`` and time ``t``: 0 for a still field.
+
+        Examples
+        --------
+        >>> from fieldscout.fields import load
+        >>> load("bowl").time_derivative([[1.0, 0.0], [0.0, 2.0]])
+        array([0., 0.])
+        """
+        p = as_points(p)
+        return np.zeros(np.broadcast_shapes(p.shape[:-1], np.shape(t)))
+
+    def at(self, t: float) -> Field:
+        """The field frozen at time ``t``, as a still `Field` (a still field returns itself).
+
+        Examples
+        --------
+        >>> from fieldscout.fields import load
+        >>> f = load("bowl")
+        >>> f.at(3.0) is f
+        True
+        """
+        return self
 
     def _block_kernel(self) -> BlockKernel | None:
         """A compiled evaluator for the batch engine, or None (NumPy fallback is used)."""

@@ -47,6 +47,26 @@ def block(x, y, out):
         out[j] = point(x[j], y[j])
 '''
 
+# a formula in x, y and t (a moving field): the time of the period is one more argument
+_TEMPLATE_T = '''\
+# fieldscout generated field kernel (format {version}); do not edit.
+# formula: {formula}
+import math
+
+import numba
+
+
+@numba.njit(cache=True, nogil=True, error_model="numpy")
+def point(x, y, t):
+    return float({code})
+
+
+@numba.njit(cache=True, nogil=True, error_model="numpy")
+def block(x, y, out, t):
+    for j in range(x.size):
+        out[j] = point(x[j], y[j], t)
+'''
+
 
 def cache_dir() -> Path:
     """Where generated kernel modules are written."""
@@ -84,30 +104,35 @@ def load_generated_module(source: str) -> ModuleType:
 
 
 def expression_source(expr, symbols, formula: str = "") -> str:
-    """The module source of the kernel for ``expr`` in ``symbols = (x, y)``.
+    """The module source of the kernel for ``expr`` in ``symbols = (x, y)`` or ``(x, y, t)``.
 
     Raises if sympy cannot print some part of the expression as plain ``math`` code.
     """
     import sympy as sp
     from sympy.printing.pycode import PythonCodePrinter
 
-    x, y = symbols
-    # The template's arguments are called x and y whatever the symbols are called.
-    expr = expr.xreplace({x: sp.Symbol("x", real=True), y: sp.Symbol("y", real=True)})
+    # The template's arguments are called x, y (and t) whatever the symbols are called.
+    names = ("x", "y", "t")[: len(symbols)]
+    expr = expr.xreplace({s: sp.Symbol(n, real=True) for s, n in zip(symbols, names, strict=True)})
     printer = PythonCodePrinter({"strict": True, "fully_qualified_modules": True})
     code = printer.doprint(expr)
-    return _TEMPLATE.format(version=KERNEL_FORMAT, formula=repr(formula), code=code)
+    template = _TEMPLATE_T if len(symbols) == 3 else _TEMPLATE
+    return template.format(version=KERNEL_FORMAT, formula=repr(formula), code=code)
 
 
 class _GeneratedKernel(BlockKernel):
-    def __init__(self, block):
+    def __init__(self, block, timed: bool = False):
         self._block = block
+        self.timed = timed
 
     def bind(self, n: int) -> Evaluator:
         block = self._block
-
-        def evaluate(x, y, out):
-            block(x, y, out)
+        if self.timed:
+            def evaluate(x, y, out, t):
+                block(x, y, out, float(t))
+        else:
+            def evaluate(x, y, out):
+                block(x, y, out)
 
         return evaluate
 
@@ -124,7 +149,7 @@ def expression_kernel(expr, symbols, formula: str = "") -> BlockKernel | None:
         # Compile now, so that a function numba does not support means "no kernel" here
         # rather than an error in the middle of a batch.
         probe = np.zeros(1)
-        module.block(probe, probe.copy(), np.empty(1))
+        module.block(probe, probe.copy(), np.empty(1), *((0.0,) if len(symbols) == 3 else ()))
     except Exception:  # any failure means: use the NumPy fallback
         return None
-    return _GeneratedKernel(module.block)
+    return _GeneratedKernel(module.block, timed=len(symbols) == 3)

@@ -23,9 +23,14 @@ Evaluator = Callable[[np.ndarray, np.ndarray, np.ndarray], None]
 
 
 class BlockKernel:
-    """Factory of evaluators for blocks of at most ``n`` points (each owns its scratch)."""
+    """Factory of evaluators for blocks of at most ``n`` points (each owns its scratch).
+
+    A still field's evaluator is ``evaluate(x, y, out)``; a moving field's (``timed`` True) is
+    ``evaluate(x, y, out, t)``, at the time ``t`` of the period.
+    """
 
     compiled: bool = True
+    timed: bool = False
 
     def bind(self, n: int) -> Evaluator:
         raise NotImplementedError
@@ -186,15 +191,17 @@ class _NumpyKernel(BlockKernel):
 
     def __init__(self, field):
         self.field = field
+        self.timed = bool(field.time_varying)
 
     def bind(self, n: int) -> Evaluator:
         pts = np.empty((n, 2))
+        field, timed = self.field, self.timed
 
-        def evaluate(x, y, out):
+        def evaluate(x, y, out, t=0.0):
             m = x.size
             pts[:m, 0] = x
             pts[:m, 1] = y
-            out[:m] = self.field.value(pts[:m])
+            out[:m] = field.value(pts[:m], t) if timed else field.value(pts[:m])
 
         return evaluate
 

@@ -228,13 +228,17 @@ def _lambdify(args, expr):
 
 
 class Expression(Field):
-    """A field given by a formula in ``x`` and ``y``, e.g. ``Expression("x**2 - y**2")``.
+    """A field given by a formula in ``x``, ``y`` and the time ``t``, e.g. ``Expression("x**2 - y**2")``.
 
     Value, gradient and Hessian are the formula and its exact symbolic derivatives (sympy),
     evaluated by NumPy. Allowed: numbers, ``x``, ``y``, ``pi``, ``e``, arithmetic
     (``+ - * / **``, ``^`` as power) and the functions in `FUNCTIONS`. ``bounds`` is the region
     of interest (default ``[-1, 1]^2``). Where the formula is undefined (``log`` of 0,
     ``sqrt`` of a negative number) the field reads inf/NaN, without warnings.
+
+    A formula that uses ``t`` is a moving field (``time_varying`` True): every method then
+    takes the time ``t`` (default 0), and `time_derivative` is the exact ``df/dt``; a formula
+    without ``t`` is a still field and ignores a ``t`` given to it.
 
     The batch engine gets a numba kernel generated from the formula (`_block_kernel`), cached
     on disk under ``$FIELDSCOUT_CACHE/kernels`` (default ``~/.cache/fieldscout/kernels``).
@@ -245,6 +249,12 @@ class Expression(Field):
     >>> f = Expression("x**2 - y**2", bounds=(-1, 1, -1, 1))
     >>> float(f.value([1.0, 0.5])), f.gradient([1.0, 0.5]), f.hessian([0.0, 0.0]).tolist()
     (0.75, array([ 2., -1.]), [[2.0, 0.0], [0.0, -2.0]])
+
+    A ridge moving along x at 0.5 per second:
+
+    >>> g = Expression("exp(-(x - 0.5*t)**2)", bounds=(-3, 3, -1, 1))
+    >>> g.time_varying, g.value_at(1.0, 0.0, t=2.0), round(float(g.time_derivative([1.5, 0.0], t=2.0)), 6)
+    (True, 1.0, 0.3894)
     """
 
     def __init__(
@@ -257,11 +267,13 @@ class Expression(Field):
     ):
         import sympy as sp
 
-        expr, symbols = parse_formula(formula, allowed=("x", "y"))
-        x, y = symbols["x"], symbols["y"]
+        expr, symbols = parse_formula(formula, allowed=("x", "y", "t"))
+        x, y, t = symbols["x"], symbols["y"], symbols["t"]
         self.formula = formula
         self.expr = expr
-        self.symbols = (x, y)
+        #: whether the formula uses the time ``t``
+        self.time_varying = t in expr.free_symbols
+        self.symbols = (x, y, t) if self.time_varying else (x, y)
         self.name = name
         self.units = units
         self._bounds = Box.of(bounds) or Box(-1.0, 1.0, -1.0, 1.0)
@@ -269,10 +281,13 @@ class Expression(Field):
         #: exact derivatives, as sympy expressions: (fx, fy) and (fxx, fxy, fyy)
         self.gradient_exprs = (fx, fy)
         self.hessian_exprs = (sp.diff(fx, x), sp.diff(fx, y), sp.diff(fy, y))
-        args = (x, y)
+        #: exact ``df/dt`` as a sympy expression (0 for a still formula)
+        self.time_derivative_expr = sp.diff(expr, t)
+        args = self.symbols
         self._f = _lambdify(args, expr)
         self._grad = [_lambdify(args, e) for e in self.gradient_exprs]
         self._hess = [_lambdify(args, e) for e in self.hessian_exprs]
+        self._ft = _lambdify(args, self.time_derivative_expr)
         self._scalar = sp.lambdify(args, expr, modules="math")
         self._kernel = False  # not built yet; None once it failed
 
@@ -280,33 +295,51 @@ class Expression(Field):
     def bounds(self) -> Box:
         return self._bounds
 
-    @staticmethod
-    def _eval(fn, x, y) -> np.ndarray:
+    def _eval(self, fn, x, y, t) -> np.ndarray:
+        shape = x.shape
         with np.errstate(all="ignore"):
-            v = np.asarray(fn(x, y), dtype=float)
+            if self.time_varying:
+                t = np.asarray(t, dtype=float)
+                shape = np.broadcast_shapes(shape, t.shape)
+                v = np.asarray(fn(x, y, t), dtype=float)
+            else:
+                v = np.asarray(fn(x, y), dtype=float)
         # constants (and terms that do not depend on the points) come back as scalars
-        return np.array(np.broadcast_to(v, x.shape), dtype=float)
+        return np.array(np.broadcast_to(v, shape), dtype=float)
 
-    def value(self, p):
+    def value(self, p, t=0.0):
         p = as_points(p)
-        return self._eval(self._f, p[..., 0], p[..., 1])
+        return self._eval(self._f, p[..., 0], p[..., 1], t)
 
-    def value_at(self, x: float, y: float) -> float:
+    def value_at(self, x: float, y: float, t: float = 0.0) -> float:
         try:
+            if self.time_varying:
+                return float(self._scalar(float(x), float(y), float(t)))
             return float(self._scalar(float(x), float(y)))
         except (ValueError, ZeroDivisionError, OverflowError, TypeError):
             # math raises where NumPy returns inf/NaN (log(0), sqrt(-1)); read it NumPy's way
-            return float(self.value(np.array([x, y])))
+            return float(self.value(np.array([x, y]), t))
 
-    def gradient(self, p):
+    def gradient(self, p, t=0.0):
         p = as_points(p)
         x, y = p[..., 0], p[..., 1]
-        return np.stack([self._eval(fn, x, y) for fn in self._grad], axis=-1)
+        return np.stack([self._eval(fn, x, y, t) for fn in self._grad], axis=-1)
 
-    def hessian(self, p):
+    def time_derivative(self, p, t=0.0):
+        p = as_points(p)
+        return self._eval(self._ft, p[..., 0], p[..., 1], t)
+
+    def at(self, t: float) -> Field:
+        if not self.time_varying:
+            return self
+        from .moving import Snapshot
+
+        return Snapshot(self, t)
+
+    def hessian(self, p, t=0.0):
         p = as_points(p)
         x, y = p[..., 0], p[..., 1]
-        fxx, fxy, fyy = (self._eval(fn, x, y) for fn in self._hess)
+        fxx, fxy, fyy = (self._eval(fn, x, y, t) for fn in self._hess)
         row0 = np.stack([fxx, fxy], axis=-1)
         row1 = np.stack([fxy, fyy], axis=-1)
         return np.stack([row0, row1], axis=-2)

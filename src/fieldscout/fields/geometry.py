@@ -36,7 +36,7 @@ class Geometry(NamedTuple):
     """gradient-line curvature ``div(grad g / |grad g|)``, ``grad g = (-fy, fx)``"""
 
 
-def geometry(field: Field, points) -> Geometry:
+def geometry(field: Field, points, t=0.0) -> Geometry:
     """``M, alpha, kappa_f, kappa_g`` of ``field`` at ``points`` (shape ``(..., 2)``).
 
     At critical points (``M = 0``) ``alpha`` is undefined and the curvatures are ``inf``/NaN.
@@ -47,6 +47,8 @@ def geometry(field: Field, points) -> Geometry:
         Any field (its exact gradient and Hessian are used).
     points : array_like
         One point ``(x, y)`` or an array of them, shape ``(..., 2)``.
+    t : float or array_like
+        The time, for a field that changes in time (ignored by a still field).
 
     Returns
     -------
@@ -64,6 +66,8 @@ def geometry(field: Field, points) -> Geometry:
     (-2.0, 0.0, -1.570796)
     """
     p = as_points(points)
+    if field.time_varying:
+        return frame(field.gradient(p, t), field.hessian(p, t))
     return frame(field.gradient(p), field.hessian(p))
 
 
@@ -80,8 +84,10 @@ def frame(gradient, hessian) -> Geometry:
     return Geometry(M, alpha, kappa_f, kappa_g)
 
 
-def heading_angle(field: Field, points, theta) -> np.ndarray:
+def heading_angle(field: Field, points, theta, t=0.0) -> np.ndarray:
     """``phi = theta - alpha`` wrapped to ``(-pi, pi]``: heading relative to the isoline tangent.
+
+    ``t`` is the time (of each point) for a field that changes in time.
 
     Examples
     --------
@@ -91,7 +97,8 @@ def heading_angle(field: Field, points, theta) -> np.ndarray:
     >>> round(float(heading_angle(Radial(Gaussian()), [0.5, 0.0], 0.0)), 6)
     1.570796
     """
-    g = field.gradient(as_points(points))  # alpha as `frame` has it, without the Hessian
+    p = as_points(points)
+    g = field.gradient(p, t) if field.time_varying else field.gradient(p)  # alpha as `frame` has it
     return wrap_angle(np.asarray(theta, dtype=float) - np.arctan2(g[..., 0], -g[..., 1]))
 
 

@@ -276,7 +276,7 @@ class _Job:
         stack = np.zeros(self.program.max_stack)
         fvals = np.empty(m)
         wv = np.full(m, np.nan)
-        stage = self.kernel.exp_stage()
+        stage = None if self.kernel.timed else self.kernel.exp_stage()
         if stage is not None:  # the field is evaluated inside the kernel, many periods per call
             G = stage
         else:
@@ -304,8 +304,8 @@ class _Job:
             if self.keep_events and len(ev) - ev_n[0] < per_step:  # flush before it could overflow
                 chunks.append(ev[: ev_n[0]].copy())
                 ev_n[0] = 0
-            if stage is None:
-                evaluate(x, y, fvals)
+            if stage is None:  # a moving field is read at the period's time, t = k dt
+                evaluate(x, y, fvals, k * self.dt) if self.kernel.timed else evaluate(x, y, fvals)
                 k1 = k + 1
             else:
                 k1 = min(last, k + PERIODS_PER_CALL)

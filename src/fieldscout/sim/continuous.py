@@ -1,7 +1,8 @@
 """`simulate_continuous`: the continuous-time closed loop of one primitive (reference for theory).
 
 This is the system the paper analyses: the ideal sensor of eq. (2) with the exact derivative
-``Y' = grad f . r'`` (eq. 3), the unicycle of eq. (18) and one law, integrated by
+``Y' = grad f . r'`` (eq. 3; plus ``df/dt`` on a field that changes in time), the unicycle of
+eq. (18) and one law, integrated by
 ``scipy.integrate.solve_ivp`` (DOP853, tight tolerances). There is no sampling, no derivative
 filter and no zero-order hold, so the discrete engines (`simulate`) converge to it as the
 sensor rate grows.
@@ -82,7 +83,7 @@ def simulate_continuous(
     ``sample_rate`` samples per second (default: twice `simulate`'s default sensor rate at that
     speed, 100 on the catalogue fields) (``t = 0, 1/rate, ...``, dense output of the integrator) in a
     `Trajectory` with the signals of `simulate`: ``Y = f`` (the ideal sensor), ``ydot`` the
-    exact ``grad f . r'``, ``omega`` the law's turn rate, ``phi`` the heading relative to the
+    exact ``grad f . r' + df/dt``, ``omega`` the law's turn rate, ``phi`` the heading relative to the
     isoline. The run ends at ``duration`` (``reason="duration"``) or where the path leaves
     ``domain`` (default the field's bounds; ``reason="left_domain"``, last sample on the edge).
     ``rtol``, ``atol`` and ``max_step`` go to ``solve_ivp``; ``atol`` defaults to 1e-12 in the
@@ -109,14 +110,21 @@ def simulate_continuous(
     max_step = _positive("max_step", max_step)
     K1, K2 = primitive.K1, primitive.K2
     heading = primitive.form == "heading"
-    Y0 = field.value_at(x0, y0)
+    timed = field.time_varying  # a moving field: Y' gains df/dt
+
+    def value(x, y, t):
+        return field.value_at(x, y, t) if timed else field.value_at(x, y)
+
+    Y0 = value(x0, y0, 0.0)
     fd = Y0 if not isinstance(primitive, FollowIsoline) or primitive.level is None else primitive.level
     kind = primitive.kind
     sgn = -1.0 if kind == "ascend" else 1.0  # omega = K1 (1 + sgn K2 Y')
 
-    def value_grad(x, y):
+    def value_grad(x, y, t):
         p = np.array([x, y])
-        return field.value_at(x, y), field.gradient(p)
+        if timed:
+            return field.value_at(x, y, t), field.gradient(p, t), float(field.time_derivative(p, t))
+        return field.value_at(x, y), field.gradient(p), 0.0
 
     def omega_of(Y, ydot):
         if kind == "follow":
@@ -130,7 +138,7 @@ def simulate_continuous(
 
     if heading:
         def rhs(t, s):
-            Y = field.value_at(s[0], s[1])
+            Y = value(s[0], s[1], t)
             th = theta_of(t, s, Y)
             d = [v * math.cos(th), v * math.sin(th)]
             return d + [Y - fd] if kind == "follow" else d
@@ -138,9 +146,9 @@ def simulate_continuous(
         s0 = [x0, y0, 0.0] if kind == "follow" else [x0, y0]
     else:
         def rhs(t, s):
-            Y, g = value_grad(s[0], s[1])
+            Y, g, ft = value_grad(s[0], s[1], t)
             c, sn = math.cos(s[2]), math.sin(s[2])
-            return [v * c, v * sn, omega_of(Y, v * (g[0] * c + g[1] * sn))]
+            return [v * c, v * sn, omega_of(Y, v * (g[0] * c + g[1] * sn) + ft)]
 
         s0 = [x0, y0, th0]
     atol = _positive("atol", atol) if atol is not None else _scaled_atol(field, box, len(s0), heading)
@@ -171,13 +179,15 @@ def simulate_continuous(
             reason = "left_domain"
             message = f"left the domain {box.as_tuple()} at ({se[0]:.6g}, {se[1]:.6g})"
     pts = S[:2].T
-    Y = field.value(pts)
-    g = field.gradient(pts)
+    Y = field.value(pts, ts) if timed else field.value(pts)
+    g = field.gradient(pts, ts) if timed else field.gradient(pts)
     theta = np.array([theta_of(t, s, y) for t, s, y in zip(ts, S.T, Y, strict=True)]) if heading else S[2]
     ydot = v * (g[:, 0] * np.cos(theta) + g[:, 1] * np.sin(theta))
+    if timed:
+        ydot = ydot + field.time_derivative(pts, ts)
     omega = K1 / v * (Y - fd) + K2 / v * ydot if kind == "follow" else K1 * (1.0 + sgn * K2 * ydot)
     with np.errstate(invalid="ignore", divide="ignore"):
-        phi = heading_angle(field, pts, theta)
+        phi = heading_angle(field, pts, theta, ts)
     m = len(ts)
     return Trajectory(
         t=ts, x=S[0].copy(), y=S[1].copy(), theta=np.asarray(theta, dtype=float), Y=Y,

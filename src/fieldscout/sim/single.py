@@ -157,12 +157,13 @@ def _run(field, exe, stream, box, on_exit, on_no_data, n, dt, v, wmax, x, y, th,
     """The periods of `simulate`; fills ``bufs`` (grown in place) and returns ``(last, reason, message)``."""
     reason, message = "duration", ""
     last = n
+    timed = field.time_varying  # a moving field is read at the sample's time
     for k in range(n + 1):
         if k == len(bufs[0]):
             bufs[:] = _grow(bufs, n + 1, rate)
         rec, atom, received = bufs
         t = k * dt
-        f = field.value_at(x, y)
+        f = field.value_at(x, y, t) if timed else field.value_at(x, y)
         reading = stream.read(f)
         cmd = exe.step(t, reading, (x, y, th))
         rec[k, :7] = (t, x, y, th, np.nan if reading is None else reading, f, exe.derivative)
@@ -194,7 +195,7 @@ def _trajectory(field, exe, vehicle, sensor, box, rec, atom, received, last, rea
     rec = rec[: last + 1]
     pts = rec[:, 1:3]
     with np.errstate(invalid="ignore", divide="ignore"):
-        phi = heading_angle(field, pts, rec[:, 3])
+        phi = heading_angle(field, pts, rec[:, 3], rec[:, 0])
     return Trajectory(
         t=rec[:, 0], x=rec[:, 1], y=rec[:, 2], theta=rec[:, 3], Y=rec[:, 4],
         received=received[: last + 1], f=rec[:, 5], phi=phi, ydot=rec[:, 6], omega=rec[:, 7],

@@ -222,7 +222,7 @@ class BatchResult:
         t = keep["sample"] * self.dt
         pts = np.column_stack([keep["x"], keep["y"]])
         phi = (
-            heading_angle(self.field_obj, pts, keep["theta"])
+            heading_angle(self.field_obj, pts, keep["theta"], t)
             if phi and self.field_obj is not None
             else np.full(len(t), np.nan)
         )
