@@ -63,6 +63,7 @@ MODULES = [
     "fieldscout.strategies.seek",
     "fieldscout.theory.ascent",
     "fieldscout.theory.bias",
+    "fieldscout.theory.moving",
     "fieldscout.theory.recommend",
     "fieldscout.theory.regions",
     "fieldscout.theory.tube",

@@ -8,12 +8,25 @@
 - Theorem 3 / eq. (29) (ascent rate): `ascent_gains`.
 - Bounds over a region of a known field: `bounds`, `LevelBand`.
 - Gains for a known field: `recommend_isoline_gains`, `recommend_ascent_gains`.
+- Fields that move: `reading_rate`, `normal_speed`, the isoline law round a drifting extremum
+  (`loop_period_factor`, `isoline_loop_offset`, `drifting_isoline`) and the ascent law behind a
+  drifting peak (`ascent_drift`).
 
 See ``docs/theory.md`` for a guide, and for where our derivation differs from the paper.
 """
 
 from .ascent import AscentGains, ascent_gains, ascent_K2, ascent_limit_radius, to_paper_angle
 from .bias import IsolineBias, isoline_bias, isoline_equilibrium_radius, isoline_stability_K2
+from .moving import (
+    AscentDrift,
+    DriftingIsoline,
+    ascent_drift,
+    drifting_isoline,
+    isoline_loop_offset,
+    loop_period_factor,
+    normal_speed,
+    reading_rate,
+)
 from .recommend import (
     AscentRecommendation,
     IsolineRecommendation,
@@ -26,25 +39,33 @@ from .tube import C1, C2, IsolineTube, isoline_tube, p_lambda_min, p_matrix, p_p
 __all__ = [
     "C1",
     "C2",
+    "AscentDrift",
     "AscentGains",
     "AscentRecommendation",
     "Bounds",
+    "DriftingIsoline",
     "IsolineBias",
     "IsolineRecommendation",
     "IsolineTube",
     "LevelBand",
     "ascent_K2",
+    "ascent_drift",
     "ascent_gains",
     "ascent_limit_radius",
     "bounds",
+    "drifting_isoline",
     "invariants",
     "isoline_bias",
+    "isoline_loop_offset",
     "isoline_equilibrium_radius",
     "isoline_stability_K2",
     "isoline_tube",
+    "loop_period_factor",
+    "normal_speed",
     "p_lambda_min",
     "p_matrix",
     "p_positive_definite",
+    "reading_rate",
     "recommend_ascent_gains",
     "recommend_isoline_gains",
     "to_paper_angle",
