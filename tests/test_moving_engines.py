@@ -7,11 +7,11 @@ import math
 
 import numpy as np
 import pytest
-from test_batch_parity import STARTS, assert_same
 
 import fieldscout as fs
+from fieldscout.fields import Advected, Expression, MovingField, Puff, Pulsing, Rotating, load
 from fieldscout.sim import simulate_continuous
-from fieldscout.fields import Advected, Expression, MovingField, Pulsing, Puff, Rotating, load
+from test_batch_parity import STARTS, assert_same
 
 HILLS = load("hills")
 FIELDS = {

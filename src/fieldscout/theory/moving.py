@@ -133,7 +133,9 @@ def isoline_loop_offset(period: float, K1: float, speed: float, *, around: str =
 def _radial(owner: str, fld) -> Radial:
     base = getattr(fld, "base", fld)  # an Advected radial field: its still profile
     if not isinstance(base, Radial):
-        raise ConfigurationError(f"{owner}: give a fieldscout.fields.Radial (the still field), got {type(fld).__name__}")
+        raise ConfigurationError(
+            f"{owner}: give a fieldscout.fields.Radial (the still field), got {type(fld).__name__}"
+        )
     return base
 
 
