@@ -16,7 +16,6 @@ PACKAGES = ["fieldscout", "fieldscout.mdl", "fieldscout.fields", "fieldscout.str
 
 #: public names still without an example (to be given one; never to grow)
 WITHOUT_EXAMPLE = {
-    "fieldscout": {"BatchResult"},
     "fieldscout.strategies": {"GPSamplerParams"},  # strategies/gp_sampler.py is being reworked (issue 14)
     "fieldscout.mapping": {"Posterior"},  # mapping/posterior.py is being reworked (issue 14)
 }  # fmt: skip

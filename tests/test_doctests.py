@@ -67,6 +67,7 @@ MODULES = [
     "fieldscout.theory.recommend",
     "fieldscout.theory.regions",
     "fieldscout.theory.tube",
+    "fieldscout.trajectory.batch",
     "fieldscout.trajectory.events",
     "fieldscout.trajectory.single",
 ]

@@ -38,6 +38,24 @@ class BatchResult:
 
     Arrays have one entry (row) per robot: ``starts``/``final`` ``(N, 3)`` poses,
     ``reason_code``, ``stop_sample``, ``last_reading``, ``last_f``...
+
+    Examples
+    --------
+    Two robots on the 0.5 isoline of the radial Gaussian, started a half turn apart: the field
+    is symmetric under a half turn, so their final poses are too; at speed 1 each travels the
+    whole 5 s:
+
+    >>> import numpy as np
+    >>> import fieldscout as fs
+    >>> starts = np.array([[1.2, 0.0, np.pi / 2], [-1.2, 0.0, -np.pi / 2]])
+    >>> res = fs.simulate_batch(fs.fields.load("radial-gaussian"), fs.FollowIsoline(level=0.5, K1=4, K2=2),
+    ...                         starts=starts, duration=5, threads=1, record="all")
+    >>> len(res), list(res.reason), res.path_length.tolist()
+    (2, ['duration', 'duration'], [5.0, 5.0])
+    >>> bool(np.allclose(res.final[0, :2], -res.final[1, :2], rtol=0, atol=1e-12))
+    True
+    >>> res.trajectory(1).final == tuple(res.final[1])    # one robot's samples, as `simulate` gives them
+    True
     """
 
     starts: np.ndarray
