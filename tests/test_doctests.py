@@ -42,6 +42,7 @@ MODULES = [
     "fieldscout.mapping.isolines",
     "fieldscout.mapping.map",
     "fieldscout.mapping.metrics",
+    "fieldscout.mapping.moving",
     "fieldscout.mapping.reconstruct",
     "fieldscout.mapping.topology",
     "fieldscout.mdl.builder",

@@ -10,6 +10,7 @@ from .grid_extrema import edge_extrema, grid_extrema
 from .isolines import MappedIsoline, distinct_isolines
 from .map import Map, build_map
 from .metrics import critical_points, isoline_hausdorff, match, persistence, swath_coverage, true_contours
+from .moving import crossings, level_set_distance
 from .posterior import Posterior
 from .reconstruct import GridMap, Samples, reconstruct
 from .topology import Cell, Topology, build_topology
@@ -39,4 +40,6 @@ __all__ = [
     "persistence",
     "match",
     "swath_coverage",
+    "level_set_distance",
+    "crossings",
 ]
