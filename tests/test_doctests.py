@@ -19,6 +19,7 @@ MODULES = [
     "fieldscout.vehicle",
     "fieldscout.envs.contour_tracking",
     "fieldscout.envs.policies",
+    "fieldscout.envs.reconnaissance",
     "fieldscout.envs.source_seeking",
     "fieldscout.envs.vector",
     "fieldscout.fields._base",

@@ -3,13 +3,15 @@
 Importing this package registers the environments with Gymnasium:
 
 - ``"fieldscout/SourceSeeking-v0"`` (`SourceSeekingEnv`): reach the field's highest point;
-- ``"fieldscout/ContourTracking-v0"`` (`ContourTrackingEnv`): travel along an isoline.
+- ``"fieldscout/ContourTracking-v0"`` (`ContourTrackingEnv`): travel along an isoline;
+- ``"fieldscout/Reconnaissance-v0"`` (`ReconnaissanceEnv`): find every significant maximum,
+  choosing the next mission atom (a discrete action run until its interrupt).
 
-``gymnasium.make_vec(id, num_envs=N, field=...)`` gives their vector forms
+``gymnasium.make_vec(id, num_envs=N, field=...)`` gives the vector forms of the first two
 (`SourceSeekingVectorEnv`, `ContourTrackingVectorEnv`): N robots on one field stepped in one
 compiled call of `fieldscout.sim.UnicycleBatch`.
 
-Both observe only what a robot has (the recent readings, optionally its odometry), act by the
+The first two observe only what a robot has (the recent readings, optionally its odometry), act by the
 turn rate, and step in the discrete time of `fieldscout.simulate`. `fieldscout.envs.policies`
 holds the paper's laws as reference policies.
 """
@@ -19,10 +21,12 @@ from __future__ import annotations
 import gymnasium as gym
 
 from .contour_tracking import ContourTrackingEnv
+from .reconnaissance import ReconnaissanceEnv
 from .source_seeking import SourceSeekingEnv
 from .vector import ContourTrackingVectorEnv, SourceSeekingVectorEnv
 
-__all__ = ["SourceSeekingEnv", "ContourTrackingEnv", "SourceSeekingVectorEnv", "ContourTrackingVectorEnv", "ENV_IDS"]
+__all__ = ["SourceSeekingEnv", "ContourTrackingEnv", "ReconnaissanceEnv", "SourceSeekingVectorEnv",
+           "ContourTrackingVectorEnv", "ENV_IDS"]
 
 #: the registered ids and their entry points (scalar, vector)
 ENV_IDS = {
@@ -30,6 +34,7 @@ ENV_IDS = {
                                     "fieldscout.envs.vector:SourceSeekingVectorEnv"),
     "fieldscout/ContourTracking-v0": ("fieldscout.envs.contour_tracking:ContourTrackingEnv",
                                       "fieldscout.envs.vector:ContourTrackingVectorEnv"),
+    "fieldscout/Reconnaissance-v0": ("fieldscout.envs.reconnaissance:ReconnaissanceEnv", None),
 }
 
 for _id, (_entry, _vector) in ENV_IDS.items():
