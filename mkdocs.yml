@@ -23,6 +23,7 @@ nav:
       - Theory: theory.md
       - The paper's figures: figures.md
       - On a real robot: robot.md
+      - Learning environments: envs.md
   - Design and development:
       - Design: design.md
       - Developers: dev.md
