@@ -22,7 +22,6 @@ import math
 import numpy as np
 
 from ..fields import Box, Field, grid_persistence, truth
-from .grid_extrema import grid_extrema  # noqa: F401  (its home was here; callers import it from both)
 
 __all__ = [
     "true_contours",
@@ -30,7 +29,6 @@ __all__ = [
     "critical_points",
     "match",
     "swath_coverage",
-    "grid_extrema",
     "persistence",
 ]
 
