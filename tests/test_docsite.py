@@ -21,7 +21,7 @@ import yaml
 
 ROOT = Path(__file__).resolve().parents[1]
 DOCS = ROOT / "docs"
-#: the API pages (docs/api/NAME.md) and the package each documents
+#: the API pages (one under docs/api/ per key) and the package each documents
 API_PAGES = {"fieldscout": "fieldscout", "mdl": "fieldscout.mdl", "fields": "fieldscout.fields",
              "strategies": "fieldscout.strategies", "mapping": "fieldscout.mapping",
              "theory": "fieldscout.theory"}  # fmt: skip
