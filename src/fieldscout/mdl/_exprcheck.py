@@ -13,6 +13,7 @@ from dataclasses import dataclass, field
 from ..errors import did_you_mean
 from ..primitives import PRIMITIVE_CLASSES
 from . import ast as A
+from .formatter import format_number
 
 NUM, BOOL, STR = "number", "condition", "string"
 
@@ -295,8 +296,6 @@ class ExprChecker:
 
 
 def _show(v: float) -> str:
-    from .formatter import format_number
-
     try:
         return format_number(v)
     except Exception:  # noqa: BLE001 - NaN
