@@ -34,9 +34,7 @@ LAYER_OF = {name: i for i, (_, names) in enumerate(LAYERS) for name in names}
 #: imports of another package's private module, each a debt to pay with a public interface
 PRIVATE_REACH_INS = {
     ("sim.batch", "fields._kernels"),
-    ("sim.batch", "mdl._state"),
     ("sim._batch_kernel", "fields._kernels"),
-    ("sim._batch_kernel", "mdl._state"),
     ("sweeps.spec", "scenario._errors"),
 }
 
@@ -108,5 +106,5 @@ def test_private_modules_of_other_packages_are_reached_only_where_recorded():
 
 
 def test_the_check_sees_deferred_and_private_imports():
-    text = "import fieldscout.sim\ndef f():\n    from ..strategies import raster\n    from ..mdl import _state\n"
-    assert imports_of(text, ("fields", "probe")) == {"sim", "strategies", "strategies.raster", "mdl", "mdl._state"}
+    text = "import fieldscout.sim\ndef f():\n    from ..strategies import raster\n    from ..mdl import _syntax\n"
+    assert imports_of(text, ("fields", "probe")) == {"sim", "strategies", "strategies.raster", "mdl", "mdl._syntax"}

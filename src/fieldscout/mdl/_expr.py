@@ -7,7 +7,7 @@ import math
 import numba as nb
 import numpy as np
 
-from ._state import (
+from .program import (  # fmt: skip
     _JIT,
     FR_BASE,
     FR_DIST,
@@ -25,10 +25,6 @@ from ._state import (
     L_MI,
     L_P_BASE,
     MK_SIZE,
-    PS_OUT,
-    PS_SIZE,
-)
-from ._tables import (  # fmt: skip
     OP_ABS,
     OP_ADD,
     OP_AND,
@@ -54,6 +50,8 @@ from ._tables import (  # fmt: skip
     OP_START,
     OP_SUB,
     OP_VAR,
+    PS_OUT,
+    PS_SIZE,
 )  # fmt: skip
 
 

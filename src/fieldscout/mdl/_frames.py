@@ -12,7 +12,7 @@ import numba as nb
 import numpy as np
 
 from ._expr import _eval_cold
-from ._state import (  # fmt: skip
+from .program import (  # fmt: skip  # fmt: skip
     _JIT,
     DONE,
     ERR_COUNT,
@@ -57,26 +57,15 @@ from ._state import (  # fmt: skip
     I_ERRNODE,
     I_K,
     I_STATUS,
+    K_ATOM,
+    K_MARK,
+    K_REPEAT,
     L_FRI,
     L_M_BASE,
     L_MI,
     L_P_BASE,
     MAX_REPEAT,
     MK_SIZE,
-    PS_A,
-    PS_B,
-    PS_C,
-    PS_D,
-    PS_OUT,
-    PS_SIZE,
-    R_COMPLETE,
-    R_CUT,
-    R_NONE,
-)
-from ._tables import (  # fmt: skip
-    K_ATOM,
-    K_MARK,
-    K_REPEAT,
     N_COUNT,
     N_FIRST,
     N_K1,
@@ -93,6 +82,15 @@ from ._tables import (  # fmt: skip
     PR_ARG1,
     PR_CLOSED,
     PR_KIND,
+    PS_A,
+    PS_B,
+    PS_C,
+    PS_D,
+    PS_OUT,
+    PS_SIZE,
+    R_COMPLETE,
+    R_CUT,
+    R_NONE,
 )
 
 # numba compiles a compiled function once per distinct argument *types* at each call from another

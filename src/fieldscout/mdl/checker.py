@@ -14,8 +14,8 @@ from ..errors import MissionError
 from ..primitives import PRIMITIVE_CLASSES
 from . import ast as A
 from ._exprcheck import BOOL, NUM, PRIMITIVES, Ctx, ExprChecker, _show, hint
-from ._state import MAX_REPEAT
 from ._syntax import keyword_name_before, name_after, source_line
+from .program import MAX_REPEAT
 
 __all__ = ["check", "validate"]
 

@@ -9,7 +9,8 @@ import numpy as np
 from ..errors import MissionError, did_you_mean
 from ..primitives import FORMS, PRIMITIVE_NAMES, primitive_defaults
 from . import ast
-from ._tables import (  # fmt: skip
+from .checker import validate
+from .program import (  # fmt: skip
     _BINARY,
     _BINARY_FUNCS,
     _UNARY_FUNCS,
@@ -57,8 +58,10 @@ from ._tables import (  # fmt: skip
     PR_NODE,
     PR_STALLED,
     VAR_INDEX,
+    Program,
+    _const_eval,
+    _error,
 )
-from .program import Program, _const_eval, _error
 
 
 class _Compiler:
@@ -296,7 +299,7 @@ class _Compiler:
 
 
 def compile_plan(plan: ast.Plan) -> Program:
-    """Compile a plan (validated first when the checker is available).
+    """Compile a plan (checked first: `validate` raises its first problem).
 
     Examples
     --------
@@ -305,12 +308,7 @@ def compile_plan(plan: ast.Plan) -> Program:
     >>> prog.labels, prog.param_names
     (['plan', 'follow (line 2)'], ['g'])
     """
-    try:
-        from .checker import validate
-    except ImportError:  # pragma: no cover - the checker ships with the package
-        validate = None
-    if validate is not None:
-        validate(plan)
+    validate(plan)
     c = _Compiler(plan)
     c.new_node(K_BLOCK, -1, 0, "plan")
     c.body(plan.body, 0, 1)

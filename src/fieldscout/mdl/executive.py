@@ -27,12 +27,11 @@ from ..estimators import BackwardDifference, Estimator
 from ..fields import Box
 from ..primitives import FOLLOW, PRIMITIVE_NAMES, Command
 from ..trajectory.events import EVENT_KINDS, LAW_FORMS, Event
-from . import _state as st
+from . import program as st
 from . import runtime as rt
-from ._tables import K_ATOM, N_FORM, N_KIND, N_PRIM
 from .compiler import compile_plan
 from .mission import as_plan
-from .program import Program
+from .program import K_ATOM, N_FORM, N_KIND, N_PRIM, Program
 
 __all__ = ["Executive", "Event", "END_REASONS", "STOP_REASONS", "ERROR_TEXT", "describe_error"]
 

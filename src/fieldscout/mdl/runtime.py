@@ -26,11 +26,13 @@ from ..estimators import filter_push
 from ..primitives import FOLLOW, HEADING, heading_law, rate_law
 from ._expr import _eval
 from ._frames import _end_frames, _event, _fail, _run_until_atom
-from ._state import (  # fmt: skip
+from .program import (  # fmt: skip  # fmt: skip
     _JIT,
     CMD_HEADING,
     CMD_NONE,
     CMD_OMEGA,
+    DIR_DOWN,
+    DIR_UP,
     DONE,
     ERR_COMMAND,
     EV_ERROR,
@@ -74,6 +76,14 @@ from ._state import (  # fmt: skip
     L_FRI,
     L_P_BASE,
     L_WIN,
+    N_FORM,
+    N_P0,
+    N_P1,
+    N_PRIM,
+    N_UNTIL,
+    PR_CLOSED,
+    PR_DIR,
+    PR_KIND,
     PS_A,
     PS_B,
     PS_C,
@@ -87,18 +97,6 @@ from ._state import (  # fmt: skip
     R_WITHIN,
     RUNNING,
     TIME_EPS,
-)
-from ._tables import (  # fmt: skip
-    DIR_DOWN,
-    DIR_UP,
-    N_FORM,
-    N_P0,
-    N_P1,
-    N_PRIM,
-    N_UNTIL,
-    PR_CLOSED,
-    PR_DIR,
-    PR_KIND,
 )
 
 

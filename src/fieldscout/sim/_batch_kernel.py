@@ -16,7 +16,7 @@ import numpy as np
 
 from .._vmath import SINCOS_LIMIT, sincos_reduced
 from ..fields._kernels import gauss_values
-from ..mdl import _state as st
+from ..mdl import program as st
 from ..mdl import runtime as rt
 from ..sensor import apply_sensor_model
 from ..vehicle import STRAIGHT_EPS, arc_step_cached, clip_turn_rate

@@ -24,7 +24,7 @@ from ..errors import ConfigurationError, RunInterrupted
 from ..estimators import BackwardDifference, Estimator
 from ..fields import Box, Field
 from ..fields._kernels import numpy_kernel
-from ..mdl import _state as st
+from ..mdl import program as st
 from ..mdl.compiler import compile_plan
 from ..mdl.executive import ERROR_TEXT
 from ..mdl.mission import as_plan
