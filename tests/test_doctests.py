@@ -51,7 +51,6 @@ MODULES = [
     "fieldscout.mdl.compiler",
     "fieldscout.mdl.executive",
     "fieldscout.mdl.formatter",
-    "fieldscout.mdl.mission",
     "fieldscout.mdl.parser",
     "fieldscout.mdl.program",
     "fieldscout.mdl.serialize",

@@ -36,9 +36,8 @@ from .builder import (
 )
 from .checker import check, validate
 from .compiler import compile_plan
-from .executive import Event, Executive
+from .executive import Event, Executive, as_plan
 from .formatter import format, format_expr
-from .mission import as_plan
 from .parser import parse, parse_expression, parse_file
 from .program import Program
 from .serialize import from_dict, from_json, to_dict, to_json

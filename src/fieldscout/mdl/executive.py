@@ -13,27 +13,32 @@ calls `Executive.step`, and sends the returned command to its motors::
         sleep_until_next_period()
 
 `fieldscout.simulate` drives exactly this object; the batch engine runs the same compiled
-runtime (``runtime.robot_step``) for many robots at once.
+runtime (``runtime.robot_step``) for many robots at once. Both take a mission as anything
+`as_plan` accepts: mission text, a ``.mdl`` path, a plan or a primitive.
 """
 
 from __future__ import annotations
 
 import math
+import os
+from pathlib import Path
 
 import numpy as np
 
-from ..errors import ConfigurationError
+from ..errors import ConfigurationError, MissionError
 from ..estimators import BackwardDifference, Estimator
 from ..fields import Box
-from ..primitives import FOLLOW, PRIMITIVE_NAMES, Command
+from ..primitives import FOLLOW, PRIMITIVE_NAMES, Command, Primitive
 from ..trajectory.events import EVENT_KINDS, LAW_FORMS, Event
+from . import ast
 from . import program as st
 from . import runtime as rt
 from .compiler import compile_plan
-from .mission import as_plan
+from .parser import parse, parse_file
 from .program import K_ATOM, N_FORM, N_KIND, N_PRIM, Program
 
-__all__ = ["Executive", "Event", "END_REASONS", "STOP_REASONS", "ERROR_TEXT", "describe_error"]
+__all__ = ["Executive", "Event", "as_plan", "primitive_plan", "END_REASONS", "STOP_REASONS", "ERROR_TEXT",
+           "describe_error"]
 
 END_REASONS = ("", "until", "within", "complete", "cut", "stopped")
 #: how a run ended (codes of ``robot_halt``'s reason)
@@ -95,6 +100,61 @@ def events_from_array(program: Program, ev: np.ndarray) -> list[Event]:
                       K1=float(row[st.EV_K1]), K2=float(row[st.EV_K2]))  # fmt: skip
         out.append(e)
     return out
+
+
+def primitive_plan(p: Primitive) -> ast.Plan:
+    """A one-atom plan for a primitive; its parameters become ``let`` constants so that a
+    batch can override them per robot (``level``, ``K1``, ``K2``)."""
+    body: list[ast.Stmt] = []
+    args: list[tuple[str, ast.Expr]] = []
+    for name, value in p.params().items():
+        if value is None:
+            continue
+        if isinstance(value, str):
+            args.append((name, ast.Str(value)))
+        else:
+            body.append(ast.Let(name, ast.Num(float(value))))
+            args.append((name, ast.Name(name)))
+    body.append(ast.Atom(p.kind, tuple(args)))
+    return ast.Plan(tuple(body))
+
+
+def as_plan(mission) -> ast.Plan:
+    """Accept a `Plan`, a statement (an `Atom`, a `Block`...), a primitive, mission text, or
+    the path of a ``.mdl`` file.
+
+    Examples
+    --------
+    A primitive becomes a one-atom plan with its parameters as ``let`` constants:
+
+    >>> import fieldscout as fs
+    >>> from fieldscout import mdl
+    >>> p = mdl.as_plan(fs.Ascend(K1=2))
+    >>> print(mdl.format(p), end="")
+    let K1 = 2
+    let K2 = 1
+    ascend(K1=K1, K2=K2, form="rate")
+    >>> mdl.as_plan("ascend(K1=2) within 3") == mdl.parse("ascend(K1=2) within 3")
+    True
+    """
+    if isinstance(mission, ast.Plan):
+        return mission
+    if isinstance(mission, Primitive):
+        return primitive_plan(mission)
+    if isinstance(mission, ast.Stmt):
+        return ast.Plan((mission,))
+    if isinstance(mission, Path) or (
+        isinstance(mission, str) and mission.endswith(".mdl") and "\n" not in mission
+    ):
+        if not os.path.exists(mission):
+            raise MissionError(f"mission file {str(mission)!r} does not exist")
+        return parse_file(mission)
+    if isinstance(mission, str):
+        return parse(mission)
+    raise MissionError(
+        f"a mission is mission text, a .mdl path, a Plan or a primitive "
+        f"(FollowIsoline, Ascend, Descend); got {type(mission).__name__}"
+    )
 
 
 class Executive:

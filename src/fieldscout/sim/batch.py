@@ -24,10 +24,9 @@ from ..errors import ConfigurationError, RunInterrupted
 from ..estimators import BackwardDifference, Estimator
 from ..fields import Box, Field
 from ..fields._kernels import numpy_kernel
+from ..mdl import as_plan, compile_plan
 from ..mdl import program as st
-from ..mdl.compiler import compile_plan
 from ..mdl.executive import ERROR_TEXT
-from ..mdl.mission import as_plan
 from ..sensor import PointSensor
 from ..trajectory.batch import NOT_RUN, BatchResult, final_table
 from ..trajectory.samples import _MemorySamples, _ParquetSamples
