@@ -32,6 +32,8 @@ import math
 from ..errors import MissionError, MissionSyntaxError
 from . import ast as A
 from ._syntax import source_line
+from .formatter import format as format_plan
+from .parser import MAX_NESTING, parse
 
 __all__ = ["SCHEMA_VERSION", "to_dict", "from_dict", "to_json", "from_json"]
 
@@ -274,9 +276,6 @@ def from_dict(data) -> A.Plan:
 def _within_nesting_limit(plan: A.Plan) -> None:
     """Refuse a plan nested deeper than `parse` lets text be (the one limit, counted by the
     parser on the plan's canonical text), so every tool that walks a plan can follow it."""
-    from .formatter import format as format_plan
-    from .parser import MAX_NESTING, parse
-
     try:
         parse(format_plan(plan))
         return
