@@ -10,6 +10,9 @@ seconds:
 
 - isoline law: `FollowIsoline(level=0.3, K1=6, K2=3)` (rate form), started on the level set;
   its contour points are its samples after the first 10 s;
+- sliding mode: `strategies.baselines.SlidingMode` (Matveev, Teimoori and Savkin's switching
+  law, ``omega = W sign(Y' + chi (Y - fd))``, ``W = 4 v``, ``chi = 1``), driven here at each
+  sample's time from the same start; its contour points are its samples after 10 s;
 - raster: a lawnmower of lanes 0.5 apart along x over the puff's path; its contour points are
   the level's crossings along its track (linear interpolation between samples).
 
@@ -43,6 +46,23 @@ def isoline_points(f: Puff, duration: float):
                      vehicle=fs.Unicycle(speed=SPEED), sensor=fs.PointSensor(rate=RATE), duration=duration)
     keep = tr.t >= 10.0
     return tr.points[keep], tr.t[keep], tr.reason
+
+
+def sliding_points(f: Puff, duration: float):
+    from fieldscout.strategies.baselines import SlidingMode
+    from fieldscout.vehicle import arc_step
+
+    dt = 1.0 / RATE
+    ctl = SlidingMode(dt, fs.BackwardDifference(), level=LEVEL, W=4.0 * SPEED, chi=1.0)
+    x, y, th = f.level_radius(LEVEL, 0.0), 0.0, math.pi / 2
+    rows = []
+    for k in range(int(round(duration * RATE)) + 1):
+        t = k * dt
+        rows.append((t, x, y))
+        x, y, th = arc_step(x, y, th, ctl.step(t, f.value_at(x, y, t), (x, y, th)), SPEED, dt)
+    rec = np.array(rows)
+    keep = rec[:, 0] >= 10.0
+    return rec[keep, 1:], rec[keep, 0]
 
 
 def raster_path(box, spacing: float, duration: float):
@@ -91,6 +111,8 @@ def main():
         f = plume(u)
         p, t, reason = isoline_points(f, T)
         rows = [("isoline", judge(f, p, t, T))]
+        p, t = sliding_points(f, T)
+        rows.append(("sliding", judge(f, p, t, T)))
         p, t = raster_points(f, T)
         rows.append(("raster", judge(f, p, t, T)))
         for name, r in rows:
