@@ -97,6 +97,44 @@ def test_the_output_of_another_command_is_refused(scenario_file, tmp_path):
     assert_clean_failure(run("demo", "--out", out), 1, "not an earlier output of `fieldscout demo`")
 
 
+def test_a_run_killed_while_writing_leaves_a_whole_output(tmp_path):
+    """``kill -9`` of ``fieldscout run`` at random moments while it writes: the output folder is
+    still one whole, unedited output (a rerun needs no --force); the next run clears the dead
+    runs' hidden staging folders."""
+    import numpy as np
+
+    from fieldscout.cli._folder import _changed
+
+    scenario = tmp_path / "s.toml"
+    scenario.write_text(SCENARIO.replace("start = [1.0, 0.5, 0.0]", "[run.starts]\nkind = \"ring\"\nn = 60\n"
+                                         "radius = 1.2\n"))  # fmt: skip
+    out = tmp_path / "out"
+    cmd = [sys.executable, "-c", "from fieldscout.cli import main; main()", "run", str(scenario), "--out", str(out),
+           "--no-pictures", "--duration", "2"]  # fmt: skip
+    subprocess.run(cmd, capture_output=True, check=True, timeout=600)
+    killed = 0
+    for seed in range(2):
+        proc = subprocess.Popen(cmd, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+        stage = tmp_path / f".out.partial-{proc.pid}"
+        t0 = time.monotonic()
+        while not stage.exists() and proc.poll() is None and time.monotonic() - t0 < 600:
+            time.sleep(0.01)
+        time.sleep(float(np.random.default_rng(seed).uniform(0.0, 0.5)))
+        if proc.poll() is None:
+            os.kill(proc.pid, signal.SIGKILL)
+            killed += 1
+        proc.wait(30)
+        summary = json.loads((out / "summary.json").read_text())
+        assert summary["robots"] == 60 and all(os.path.exists(f) for f in summary["files"])
+        assert _changed(out, "run") == []  # one whole output of `run`, as it wrote it
+    assert killed >= 1
+    staged = [p.name for p in tmp_path.iterdir() if ".partial-" in p.name]
+    result = run("run", scenario, "--out", out, "--no-pictures", "--duration", "1")
+    assert result.exit_code == 0, result.output
+    assert json.loads((out / "summary.json").read_text())["duration"] == 1
+    assert not [p for p in tmp_path.iterdir() if ".partial-" in p.name or ".old-" in p.name], staged
+
+
 def test_ctrl_c_writes_what_was_measured_and_exits_130(tmp_path):
     scenario = tmp_path / "long.toml"
     scenario.write_text(SCENARIO.replace("duration = 4", "duration = 1e6").replace(

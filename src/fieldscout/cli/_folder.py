@@ -5,7 +5,8 @@ when complete, replacing the previous output of the same command. `MARKER` recor
 and each file's size and time; a folder whose files were changed, added or removed since (an
 edited ``scenario.toml``, say) is no longer such an output. A non-empty folder that is not one
 is refused unless ``--force``. A run killed while
-writing leaves the old folder as it was (and the hidden partial folder beside it). A previous
+writing leaves the old folder as it was (and the hidden partial folder beside it, which the
+next run into that folder deletes). A previous
 output that cannot be deleted whole (a file in it that may not be removed) is left in a hidden
 ``.NAME.old-PID`` folder beside the new one, and the command says so.
 """
@@ -80,6 +81,7 @@ def staged_output(folder: Path, command: str):
     parent = folder.parent
     try:
         parent.mkdir(parents=True, exist_ok=True)
+        _clear_dead_stages(folder)
         stage = parent / f".{folder.name}.partial-{os.getpid()}"
         shutil.rmtree(stage, ignore_errors=True)
         stage.mkdir()
@@ -92,6 +94,27 @@ def staged_output(folder: Path, command: str):
     except BaseException:
         shutil.rmtree(stage, ignore_errors=True)
         raise
+
+
+def _alive(pid: int) -> bool:
+    try:
+        os.kill(pid, 0)
+    except ProcessLookupError:
+        return False
+    except OSError:  # someone else's process
+        return True
+    return True
+
+
+def _clear_dead_stages(folder: Path) -> None:
+    """Delete the staging folders runs killed while writing left beside ``folder`` (their
+    process is gone); a previous output moved aside is deleted only once ``folder`` exists
+    (otherwise it is the only copy)."""
+    for kind in ("partial", "old"):
+        for p in folder.parent.glob(f".{folder.name}.{kind}-*"):
+            pid = p.name.rsplit("-", 1)[1]
+            if p.is_dir() and pid.isdigit() and not _alive(int(pid)) and (kind == "partial" or folder.is_dir()):
+                shutil.rmtree(p, ignore_errors=True)
 
 
 def _publish(stage: Path, folder: Path, command: str) -> None:
