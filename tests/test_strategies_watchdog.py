@@ -68,10 +68,9 @@ def _moves(result) -> np.ndarray:
     return np.diff(np.r_[0.0, ends])
 
 
-def _check(result, budget: float):
+def _check(result, budget: float, step: float = VEHICLE.speed * SENSOR.dt):
     assert result.reason in REASONS, result.reason
     assert isinstance(result.message, str) and len(result.message) > 10
-    step = VEHICLE.speed * SENSOR.dt
     assert result.path_length <= budget + step + 1e-9
     assert result.trajectory.path_length <= budget + 2 * step
     still = _moves(result) < 1e-12
@@ -149,3 +148,14 @@ def test_a_climb_that_runs_into_a_hole_stops_there_and_says_where():
     ok = seek_extremum(GridField(np.exp(-(X**2 + Y**2) / 1.0), x=xs, y=xs), start=(-1.6, 0.0, 0.0), budget=30.0,
                        vehicle=VEHICLE, sensor=SENSOR, seed=1, rho=0.12)  # fmt: skip
     assert ok.reason == "complete" and np.hypot(*ok.maxima[0]) < 0.1
+
+
+@pytest.mark.slow
+def test_reconnoitre_on_the_dem_ends_at_its_edge_within_its_budget():
+    """The DEM run that once spun for ever: a climb on `jacksboro` from (11.5, 11) ends a few
+    millimetres outside the raster's node extent, where every later move returns at once."""
+    from fieldscout.fields import load
+
+    vehicle = fs.Unicycle(speed=0.1, max_turn_rate=2)
+    r = reconnoitre(load("jacksboro"), start=(11.5, 11, 0), vehicle=vehicle, budget=400)
+    _check(r, 400.0, step=vehicle.speed * float(r.trajectory.t[1] - r.trajectory.t[0]))
