@@ -16,9 +16,10 @@ seconds:
 - raster: a lawnmower of lanes 0.5 apart along x over the puff's path; its contour points are
   the level's crossings along its track (linear interpolation between samples).
 
-Each contour point is judged against the true level set at its own time
-(`mapping.level_set_distance`), and, for contrast, against the level set frozen at the end of
-the run (what comparing with one still contour would say). Also printed: how often each method
+Each contour point is judged against the true level set at its own time (the exact distance
+to the puff's circle; `mapping.level_set_distance` agrees to 1e-3 within 0.2 of it), and, for
+contrast, against the level set frozen at the end of the run (what comparing with one still
+contour would say). Also printed: how often each method
 sees the contour (points per second) and the longest gap between sightings.
 """
 
@@ -91,9 +92,19 @@ def raster_points(f: Puff, duration: float):
     return crossings(f.value(p, t), p, t, LEVEL)
 
 
+def edge_distance(f: Puff, p, t) -> np.ndarray:
+    """Exact distance to the puff's edge (a circle) at the times ``t``."""
+    t = np.broadcast_to(np.asarray(t, dtype=float), (len(p),))
+    c = np.asarray(f.center) + t[:, None] * np.asarray(f.wind)
+    r = np.array([f.level_radius(LEVEL, tt) for tt in t])
+    return np.abs(np.hypot(*(p - c).T) - r)
+
+
 def judge(f: Puff, p, t, duration: float) -> dict:
-    own = level_set_distance(f, LEVEL, p, t)
-    frozen = level_set_distance(f, LEVEL, p, np.full(len(t), duration))
+    own = edge_distance(f, p, t)
+    near = own < 0.2  # Newton's distance is first order: check it where it applies
+    assert np.allclose(level_set_distance(f, LEVEL, p[near], t[near]), own[near], atol=1e-3)
+    frozen = edge_distance(f, p, duration)
     gaps = np.diff(np.concatenate([[0.0], np.sort(t), [duration]]))
     return {"n": len(t), "own_median": float(np.nanmedian(own)), "own_p95": float(np.nanpercentile(own, 95)),
             "frozen_median": float(np.nanmedian(frozen)), "per_s": len(t) / duration, "max_gap": float(gaps.max())}
