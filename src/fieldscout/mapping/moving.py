@@ -16,8 +16,10 @@ def level_set_distance(field: Field, level: float, points, times=0.0, *, steps: 
 
     Each point goes by Newton steps along the gradient (of the field at its own time) onto the
     level set, and the distance is how far it went: exact on straight contours, and to within
-    ``d^2 kappa / 2`` on a contour of curvature ``kappa`` at distance ``d``. A point whose
-    Newton path leaves the level set's basin (a flat place, a critical point) gets NaN.
+    ``d^2 kappa / 2`` on a contour of curvature ``kappa`` at distance ``d``. It is meant for
+    points near the level set (a tracked path, a mapped isoline): from far away, where the
+    field is flat, the Newton path may land on another part of the level set, and a point
+    whose path does not reach it (a flat place, a critical point) gets NaN.
 
     Parameters
     ----------
