@@ -34,6 +34,7 @@ MODULES = [
     "fieldscout.fields.mixture",
     "fieldscout.fields.moving",
     "fieldscout.fields.plume",
+    "fieldscout.fields.series",
     "fieldscout.fields.radial",
     "fieldscout.fields.random",
     "fieldscout.fields.readers",

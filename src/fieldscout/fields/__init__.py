@@ -15,6 +15,7 @@ from .plume import Puff
 from .radial import ExpressionProfile, Gaussian, InverseQuadratic, Profile, Quadratic, Radial
 from .random import DEFAULT_DOMAIN, random_field, random_suite
 from .readers import from_xarray, open
+from .series import GridSeries
 
 __all__ = [
     "Box",
@@ -31,6 +32,7 @@ __all__ = [
     "Rotating",
     "Pulsing",
     "Puff",
+    "GridSeries",
     "Radial",
     "Profile",
     "Gaussian",
