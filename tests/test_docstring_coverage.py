@@ -15,10 +15,7 @@ PACKAGES = ["fieldscout", "fieldscout.mdl", "fieldscout.fields", "fieldscout.str
             "fieldscout.theory"]  # fmt: skip
 
 #: public names still without an example (to be given one; never to grow)
-WITHOUT_EXAMPLE = {
-    "fieldscout.strategies": {"GPSamplerParams"},  # strategies/gp_sampler.py is being reworked (issue 14)
-    "fieldscout.mapping": {"Posterior"},  # mapping/posterior.py is being reworked (issue 14)
-}  # fmt: skip
+WITHOUT_EXAMPLE: dict[str, set[str]] = {}
 
 #: examples the suite does not run: minutes of strategy, or files and clusters they would need
 NOT_RUN = {"reconnoitre", "gp_adaptive", "load_batch", "sweep", "load_sweep"}
@@ -46,5 +43,6 @@ def test_new_public_names_come_with_an_example():
 
 def test_every_example_of_a_public_name_is_run():
     unrun = {(p, n, obj.__module__) for p, n, obj in public_objects()
-             if has_example(obj) and n not in NOT_RUN and obj.__module__ not in MODULES}  # fmt: skip
+             if has_example(obj) and n not in NOT_RUN and obj.__module__ not in MODULES
+             and f"{obj.__module__}:{n}" not in MODULES}  # fmt: skip
     assert not unrun, "add these modules to tests/test_doctests.py MODULES"

@@ -45,6 +45,7 @@ MODULES = [
     "fieldscout.mapping.map",
     "fieldscout.mapping.metrics",
     "fieldscout.mapping.moving",
+    "fieldscout.mapping.posterior",
     "fieldscout.mapping.reconstruct",
     "fieldscout.mapping.topology",
     "fieldscout.mdl.builder",
@@ -63,6 +64,7 @@ MODULES = [
     "fieldscout.strategies.raster",
     "fieldscout.strategies.result",
     "fieldscout.strategies.seek",
+    "fieldscout.strategies.gp_sampler:GPSamplerParams",  # (not gp_adaptive's: minutes of sampling)
     "fieldscout.theory.ascent",
     "fieldscout.theory.bias",
     "fieldscout.theory.moving",
@@ -79,8 +81,10 @@ FLAGS = doctest.ELLIPSIS | doctest.NORMALIZE_WHITESPACE
 
 @pytest.mark.parametrize("name", MODULES)
 def test_docstring_examples_run(name):
-    module = importlib.import_module(name)
-    tests = [t for t in doctest.DocTestFinder().find(module, name) if t.examples]
+    modname, _, obj = name.partition(":")  # "module:Name": that name's examples only
+    module = importlib.import_module(modname)
+    target = getattr(module, obj) if obj else module
+    tests = [t for t in doctest.DocTestFinder().find(target, name, module=module) if t.examples]
     assert tests, f"{name} has no docstring examples"
     out: list[str] = []
     runner = doctest.DocTestRunner(optionflags=FLAGS)

@@ -55,7 +55,30 @@ CELLS_PER_DIAGONAL = 300.0
 
 @dataclass(frozen=True)
 class Posterior:
-    """A Gaussian-process posterior of a field's readings over ``box``."""
+    """A Gaussian-process posterior of a field's readings over ``box``.
+
+    `fit` conditions a kernel on the readings (hyperparameters fitted by scikit-learn on at most
+    ``FIT_POINTS`` of them, the posterior on up to ``MAX_POINTS``); `predict` gives the mean and
+    standard deviation anywhere, `grid` on a lattice of the box (a `GridMap` with ``std``).
+
+    Examples
+    --------
+    Readings of the radial Gaussian ``exp(-r^2/2)`` on a lattice of its box; the posterior's
+    mean at the top, between the readings, is the field's value 1, and its standard deviation
+    far smaller than the field's range:
+
+    >>> import numpy as np
+    >>> from fieldscout.fields import load
+    >>> from fieldscout.mapping import Posterior, Samples
+    >>> f = load("radial-gaussian")
+    >>> b = f.bounds
+    >>> X, Y = np.meshgrid(np.linspace(b.xmin, b.xmax, 15), np.linspace(b.ymin, b.ymax, 15))
+    >>> P = np.column_stack([X.ravel(), Y.ravel()]) + 0.01  # (no reading on the top itself)
+    >>> post = Posterior.fit(Samples(P, f.value(P), np.arange(len(P), dtype=float)), b)
+    >>> mean, sd = post.predict(np.array([[0.0, 0.0]]))
+    >>> bool(abs(mean[0] - 1.0) < 0.01 and sd[0] < 0.01)
+    True
+    """
 
     box: Box
     kernel: object

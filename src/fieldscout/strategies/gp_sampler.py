@@ -59,7 +59,21 @@ __all__ = ["gp_adaptive", "GPSamplerParams"]
 
 @dataclass(frozen=True)
 class GPSamplerParams:
-    """The sampler's settings (lengths in domain diagonals, values in the prior std ``s``)."""
+    """The sampler's settings (lengths in domain diagonals, values in the prior std ``s``).
+
+    Examples
+    --------
+    The defaults, and one setting changed (the settings are frozen: `dataclasses.replace` or
+    keyword overrides of `gp_adaptive` make another):
+
+    >>> from dataclasses import replace
+    >>> from fieldscout.strategies import GPSamplerParams
+    >>> p = GPSamplerParams()
+    >>> p.beta, p.grid
+    (2.0, 41)
+    >>> replace(p, beta=3.0).beta
+    3.0
+    """
 
     beta: float = 2.0  # weight of the posterior std in the UCB (exploration)
     distance_weight: float = 1.0  # acquisition lost per diagonal of travel (how far a waypoint may be)
