@@ -4,6 +4,19 @@ Front end: ``parse``/``parse_file``/``parse_expression`` (text -> `ast.Plan`), `
 (plan -> canonical text), ``to_json``/``from_json``, ``check``/``validate`` (semantic errors),
 and a Python builder (``follow(level=Y).until(closed)``, ``repeat(3, ...)``, ``plan(...)``).
 The language is described in docs/language.md.
+
+The package, room by room (the public names of each are re-exported here):
+
+- the syntax: ``parser`` (text -> tree, on the grammar ``grammar.lark``) and ``_syntax``
+  (positions in the text, syntax errors in words);
+- the tree, ``ast``, and its other spellings: ``formatter`` (canonical text), ``serialize``
+  (JSON), ``builder`` (Python);
+- the checker: ``checker`` (statements) and ``_exprcheck`` (expressions);
+- the compiler: ``compiler`` (tree -> tables) and ``program`` (the `Program`'s tables, their
+  codes, and the `Layout` of a robot's state);
+- the virtual machine: ``runtime`` (``robot_step``, ``robot_halt`` and the frames) and ``_expr``
+  (the expression stack machine);
+- the ``executive``: `Executive` runs one robot's mission; `as_plan` reads any mission.
 """
 
 from . import ast
