@@ -135,3 +135,38 @@ def test_a_batch_keeping_every_other_sample_maps_each_peak_once():
     for top in tops:
         e = min(peaks, key=lambda e: math.hypot(e.x - top[0], e.y - top[1]))
         assert math.hypot(e.x - top[0], e.y - top[1]) <= e.radius_bound
+
+
+def test_a_ring_whose_centre_still_drifts_is_not_converged_and_its_bound_covers_the_drift():
+    """An ascent stopped while its ring still creeps toward the top: the lap centres approach the
+    top (0, 0) geometrically, by a factor q per lap (the lap-to-lap contraction near a maximum),
+    and the last lap's centre is farther from the top than its radius. The claim must say so
+    (not converged) and its bound must reach the top: the rest of the series the last moves make,
+    ``d_1 q / (1 - q)``, is exactly the distance still to go."""
+    rho, q, laps, c0 = 0.1, 0.75, 3.2, np.array([0.5, 0.0])
+    s = np.linspace(0.0, 2 * math.pi * laps, int(80 * laps))
+    centre = c0[None, :] * q ** (s / (2 * math.pi))[:, None]
+    ring = centre + rho * np.column_stack([np.cos(s), np.sin(s)])
+    approach = np.column_stack([np.full(60, ring[0, 0]), np.linspace(-3.0, 0.0, 60, endpoint=False)])
+    P = np.vstack([approach, ring])
+    theta = np.concatenate([np.full(60, math.pi / 2), s + math.pi / 2])
+    Y = 1.0 - 0.5 * np.sum(P**2, axis=1)  # a quadratic maximum at the origin
+    e = extremum_from_samples(P, Y, theta, np.arange(len(P), dtype=float), "max", expected_radius=rho)
+    off = math.hypot(e.x, e.y)
+    assert off > e.ring_radius + 2 * e.residual  # the ring alone does not hold the top
+    assert not e.converged
+    assert off <= e.radius_bound <= off + 2 * rho  # the drift's tail covers it, and not by much
+    assert e.sigma >= off - rho
+
+
+def test_a_settled_ring_is_converged_with_the_ring_bound():
+    """The same ring without drift (q = 0 after the approach): converged, bound rho + 2 rms."""
+    rho, laps = 0.1, 3.2
+    s = np.linspace(0.0, 2 * math.pi * laps, int(80 * laps))
+    ring = rho * np.column_stack([np.cos(s), np.sin(s)])
+    approach = np.column_stack([np.full(60, rho), np.linspace(-3.0, 0.0, 60, endpoint=False)])
+    P = np.vstack([approach, ring])
+    theta = np.concatenate([np.full(60, math.pi / 2), s + math.pi / 2])
+    Y = 1.0 - 0.5 * np.sum(P**2, axis=1)
+    e = extremum_from_samples(P, Y, theta, np.arange(len(P), dtype=float), "max", expected_radius=rho)
+    assert e.converged and e.radius_bound == pytest.approx(rho + 2 * e.residual) and math.hypot(e.x, e.y) < 1e-9

@@ -17,7 +17,14 @@ Uncertainty of the centre (``sigma``) combines
   so this errs on the safe side).
 
 ``radius_bound = rho + 2 rms`` is a hard bound: a ring along which the reading is (nearly)
-constant encloses the extremum. An activation whose last lap does not look like a limit cycle
+constant encloses the extremum. That holds once the ring has settled (Corollary 3); a climb
+stopped (``stalled``) while its ring still creeps toward the top does not hold it. So the laps
+before the last one (those of the same size) are fitted too: when their centres move by more
+than a fit's scatter, the claim is ``converged=False`` and its bound (and ``sigma``) grows by
+the distance the centre may still go. Near the extremum the lap-to-lap map of the centre is a
+contraction, so the moves ``d_2, d_1`` (last) shrink by ``q = d_1 / d_2`` per lap and the rest
+of their series is ``d_1 q / (1 - q)``; with one move, or moves not shrinking, the bound grows
+by the whole distance the centre moved over those laps. An activation whose last lap does not look like a limit cycle
 (see `extremum_from_activation`) gives no extremum; one that stopped on its ring before a full lap
 gives one from the arc it ran, ``converged=False``, its bound widened by the part of the ring not
 seen (`extremum_from_arc`); under half a ring, none. (``converged=False`` marks inferred
@@ -52,8 +59,8 @@ class Extremum:
     >>> up = fs.simulate(F, "ascend(K1=4, K2=2) within 30", start=(2.0, 1.0, 0.0), duration=30,
     ...                  vehicle=fs.Unicycle(speed=0.5))
     >>> e = build_map(up).extrema[0]
-    >>> e.kind, round(e.x, 2), round(e.y, 2), round(e.sigma, 3), e.converged
-    ('max', 0.03, 0.01, 0.024, True)
+    >>> e.kind, round(e.x, 2), round(e.y, 2), round(e.sigma, 3), e.converged  # still creeping to (0, 0)
+    ('max', 0.03, 0.01, 0.036, False)
     """
 
     x: float
@@ -64,7 +71,8 @@ class Extremum:
     sigma: float
     """1-sigma-like uncertainty of the position (see the module doc)"""
     radius_bound: float
-    """the extremum lies within this distance of ``(x, y)`` (ring radius + 2 rms)"""
+    """the extremum lies within this distance of ``(x, y)`` (ring radius + 2 rms, plus the
+    drift still to come of a ring not settled; see the module doc)"""
     ring_radius: float = math.nan
     residual: float = math.nan
     converged: bool = True
@@ -186,7 +194,9 @@ def extremum_from_samples(P, Y, theta, t, kind: str, *, expected_radius: float |
     """The extremum a climb (``kind="max"``) or descent (``"min"``) ended around: the circle fit
     of its last lap, or None when it never turned a full lap or (``check``) the lap does not
     look like a limit cycle (round to 15%, radius within [0.4, 2.5] x ``expected_radius``,
-    readings along the lap varying by less than a quarter of the climb's rise)."""
+    readings along the lap varying by less than a quarter of the climb's rise). With
+    ``check``, a ring whose centre still moves from lap to lap is ``converged=False`` with its
+    bound widened by the drift to come (see the module doc)."""
     P = np.asarray(P, dtype=float)
     Y = np.asarray(Y, dtype=float)
     th = np.asarray(theta, dtype=float)
@@ -208,9 +218,41 @@ def extremum_from_samples(P, Y, theta, t, kind: str, *, expected_radius: float |
     rise = sign * (ymean - y_start)
     if check and not _is_ring(r, rms, dY, rise, expected_radius or r, noise):
         return None
-    sigma = float(math.hypot(rms, _offset(P, Y, a, cx, cy, r, ymean, dY, sign)))
-    return Extremum(cx, cy, kind, ymean, sigma, r + 2.0 * rms, ring_radius=r, residual=rms, converged=True,
-                    t=float(t[-1]), samples=(a, len(P)), prominence=rise)  # fmt: skip
+    drift = _drift(P, th, a, (cx, cy), rms, rise, noise) if check else 0.0
+    sigma = float(math.sqrt(rms**2 + _offset(P, Y, a, cx, cy, r, ymean, dY, sign) ** 2 + drift**2))
+    return Extremum(cx, cy, kind, ymean, sigma, r + 2.0 * rms + drift, ring_radius=r, residual=rms,
+                    converged=drift == 0.0, t=float(t[-1]), samples=(a, len(P)), prominence=rise)  # fmt: skip
+
+
+def _drift(P, th, a, c, rms, rise, noise) -> float:
+    """How much farther the ring's centre ``c`` (of the lap from sample ``a``) may still move: 0
+    when the laps before it (those that look like the same ring) have the same centre, to within
+    what the fit's noise moves it; otherwise the rest of the geometric series the centre's moves
+    ``d_1`` (last), ``d_2`` (the one before) make, ``d_1 q / (1 - q)`` with ``q = d_1 / d_2``,
+    or, with one move or a centre not slowing (``q >= 1``), the whole distance it moved over
+    the laps (see the module doc)."""
+    centres, ends = [np.asarray(c, dtype=float)], a
+    r0 = None
+    while len(centres) < 3:
+        s = _last_lap(th[: ends + 1])
+        if s < 0:
+            break
+        cx, cy, r, rms_k = fit_circle(P[s : ends + 1])
+        r0 = r0 or float(np.hypot(*(P[a:] - centres[0]).T).mean())
+        move = float(np.hypot(cx - centres[-1][0], cy - centres[-1][1]))
+        if not _is_ring(r, max(rms_k - move, 0.0), 0.0, rise, r0, noise):  # the same ring, drifting
+            break
+        centres.append(np.array([cx, cy]))
+        ends = s
+    moves = [float(np.hypot(*(u - v))) for u, v in zip(centres[:-1], centres[1:], strict=True)]
+    n = max(len(P) - a, 1)
+    still = 3.0 * (rms + noise) * math.sqrt(2.0 / n) + 1e-9 * (r0 or 1.0)  # a fit's centre scatter
+    if not moves or moves[0] <= still:
+        return 0.0
+    if len(moves) > 1 and moves[0] < moves[1]:
+        q = moves[0] / moves[1]
+        return moves[0] * q / (1.0 - q)
+    return float(sum(moves))
 
 
 def extremum_from_arc(P, Y, theta, t, kind: str, *, expected_radius: float | None = None,
