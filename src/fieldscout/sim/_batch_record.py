@@ -101,3 +101,16 @@ class SampleBuffer:
         where = f"robots {self.first}-{self.first + self.m - 1} at t = {(self.row0 + rows) * self.every * self.dt:g} s"
         self.memory.take(f.nbytes + i.nbytes, where)
         self.kept.append((f, i))
+
+
+def block_outcome(out, starts: np.ndarray, speeds: np.ndarray) -> dict[str, np.ndarray]:
+    """The per-robot columns of a finished block ``out`` (robots ``out["a"]:out["b"]``): start,
+    final pose, why and when it stopped, last reading and atom, error, speed."""
+    a, b, lf, li = out["a"], out["b"], out["last_f"], out["last_i"]
+    return {
+        "x0": starts[a:b, 0], "y0": starts[a:b, 1], "theta0": starts[a:b, 2],
+        "x": lf[:, bk.LS_X], "y": lf[:, bk.LS_Y], "theta": lf[:, bk.LS_TH], "reason_code": li[:, bk.LI_STOP],
+        "stop_sample": li[:, bk.LI_SAMPLE], "last_reading": lf[:, bk.LS_READ], "last_f": lf[:, bk.LS_F],
+        "last_atom": li[:, bk.LI_ATOM], "err_code": li[:, bk.LI_ERR], "err_node": li[:, bk.LI_ERRNODE],
+        "err_value": lf[:, bk.LS_ERRVAL], "speed": speeds[a:b],
+    }  # fmt: skip

@@ -44,7 +44,7 @@ from ._batch_io import (
     write_json_atomic,
     write_table_atomic,
 )
-from ._batch_record import MemoryBudget, SampleBuffer
+from ._batch_record import MemoryBudget, SampleBuffer, block_outcome
 from .single import _frame_meta
 
 __all__ = ["simulate_batch", "RECORD_MODES"]
@@ -54,10 +54,6 @@ NOISE_CHUNK = 512
 #: periods per compiled call when the field is evaluated in the kernel (Gaussian fields): the
 #: call returns to Python (and takes the GIL) only this often
 PERIODS_PER_CALL = 128
-
-
-
-
 
 
 def simulate_batch(
@@ -334,14 +330,7 @@ class _Job:
 
     # --- assembling ---------------------------------------------------------------------------
     def _outcome(self, out) -> dict[str, np.ndarray]:
-        a, b, lf, li = out["a"], out["b"], out["last_f"], out["last_i"]
-        return {
-            "x0": self.starts[a:b, 0], "y0": self.starts[a:b, 1], "theta0": self.starts[a:b, 2],
-            "x": lf[:, bk.LS_X], "y": lf[:, bk.LS_Y], "theta": lf[:, bk.LS_TH], "reason_code": li[:, bk.LI_STOP],
-            "stop_sample": li[:, bk.LI_SAMPLE], "last_reading": lf[:, bk.LS_READ], "last_f": lf[:, bk.LS_F],
-            "last_atom": li[:, bk.LI_ATOM], "err_code": li[:, bk.LI_ERR], "err_node": li[:, bk.LI_ERRNODE],
-            "err_value": lf[:, bk.LS_ERRVAL], "speed": self.speeds[a:b],
-        }  # fmt: skip
+        return block_outcome(out, self.starts, self.speeds)
 
     def _store(self, res: BatchResult, out, events: list):
         if out is None:
