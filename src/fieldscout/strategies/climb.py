@@ -43,11 +43,10 @@ class Found:
 
     extremum: Extremum
     path: float
-    parent_level: float | None = None
-    """the level of the isoline from which the climb that found it started (counter-probes)"""
 
     @property
     def xy(self):
+        """The extremum's position ``(x, y)``."""
         return self.extremum.xy
 
 
