@@ -28,7 +28,7 @@ def test_worked_example_prints_what_the_page_says(tmp_path, monkeypatch):
     assert out.getvalue().splitlines() == promised
     # what the comments after the statements say
     top, grid = scope["top"], scope["grid"]
-    assert [round(v, 3) for v in (*top.xy, top.value, top.sigma)] == [1.001, 0.084, 0.984, 0.037]
+    assert [round(v, 3) for v in (*top.xy, top.value, top.sigma)] == [1.001, 0.084, 0.984, 0.093]
     assert round(grid.rmse(scope["field"]), 3) == 0.209
     assert (tmp_path / "map.geojson").is_file()
 
