@@ -140,10 +140,6 @@ def test_ctrl_c_writes_what_was_measured_and_exits_130(tmp_path):
     scenario.write_text(SCENARIO.replace("duration = 4", "duration = 1e6").replace(
         'text = "ascend(K1=2, K2=20) until stalled(window=4) within 300"', 'text = "follow(level=0.5, K1=2, K2=2)"'))
     out = tmp_path / "out"
-    # the same command for a moment first, so that every kernel the run and its writing use is
-    # compiled and cached (on a fresh machine that takes minutes: a Ctrl-C must not land in it)
-    warm = run("run", scenario, "--out", tmp_path / "warm", "--duration", "0.5", "--quiet")
-    assert warm.exit_code == 0, warm.output
     # the child loads the compiled kernels first, says so, then runs the command as `fieldscout run` would
     script = ("import sys, fieldscout as fs\n"
               "from fieldscout.cli import main\n"
@@ -151,8 +147,11 @@ def test_ctrl_c_writes_what_was_measured_and_exits_130(tmp_path):
               "print('ready', flush=True)\n"
               "sys.argv = ['fieldscout', 'run', sys.argv[1], '--out', sys.argv[2], '--quiet']\n"
               "main()\n")  # fmt: skip
+    # as from a terminal, Ctrl-C's default action: a pytest-xdist worker ignores SIGINT, and a
+    # child that inherits that never sees the signal (Python then installs no KeyboardInterrupt)
     proc = subprocess.Popen([sys.executable, "-c", script, str(scenario), str(out)], stdout=subprocess.PIPE,
-                            stderr=subprocess.PIPE, text=True)  # fmt: skip
+                            stderr=subprocess.PIPE, text=True,
+                            preexec_fn=lambda: signal.signal(signal.SIGINT, signal.SIG_DFL))  # fmt: skip
     try:
         assert proc.stdout.readline().strip() == "ready", proc.communicate()
         time.sleep(1.0)
