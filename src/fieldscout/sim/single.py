@@ -8,6 +8,7 @@ into a command; the unicycle holds the resulting turn rate for one period along 
 from __future__ import annotations
 
 import math
+import numbers
 
 import numpy as np
 
@@ -60,6 +61,7 @@ def simulate(
     params: dict[str, float] | None = None,
     on_exit: str = "stop",
     on_no_data: str = "stop",
+    start_time: float = 0.0,
 ) -> Trajectory:
     """Run ``mission`` for one robot on ``field``.
 
@@ -82,6 +84,11 @@ def simulate(
     on_exit, on_no_data
         ``"stop"`` (default) ends the run when the robot leaves the domain / reads NaN;
         ``"continue"`` lets the mission go on (its ``left_domain``/``no_data`` interrupts see it).
+    start_time
+        The field's clock at the first sample: a field that changes in time is read at
+        ``start_time + t``, with ``t`` the trajectory's time, which counts from 0 as the
+        mission's clock does (a run that continues an earlier one passes the time already
+        elapsed). A still field ignores it.
 
     Returns
     -------
@@ -118,6 +125,10 @@ def simulate(
     estimator = estimator if estimator is not None else BackwardDifference()
     _check_common(field, vehicle, sensor, estimator, on_exit, on_no_data)
     x, y, th = check_start(start)
+    real = isinstance(start_time, numbers.Real) and not isinstance(start_time, bool)
+    t_field = float(start_time) if real else math.nan
+    if not math.isfinite(t_field):
+        raise ConfigurationError(f"start_time must be a finite number of seconds, got {start_time!r}")
     dt = sensor.dt
     n = resolve_steps(duration, sensor.rate)
     exe = Executive(mission, speed=vehicle.speed, period=dt, estimator=estimator, domain=box, params=params)
@@ -132,7 +143,7 @@ def simulate(
     bufs = [rec, atom, received]
     try:
         last, reason, message = _run(field, exe, stream, box, on_exit, on_no_data, n, dt, v, wmax, x, y, th, bufs,
-                                     sensor.rate)  # fmt: skip
+                                     sensor.rate, t_field)  # fmt: skip
     except KeyboardInterrupt:
         # keep every sample recorded before the signal (a row is written in one step)
         k = int(np.count_nonzero(np.isfinite(bufs[0][:, 0])))
@@ -146,14 +157,14 @@ def simulate(
     else:
         interrupted = False
     rec, atom, received = bufs
-    traj = _trajectory(field, exe, vehicle, sensor, box, rec, atom, received, last, reason, message)
+    traj = _trajectory(field, exe, vehicle, sensor, box, rec, atom, received, last, reason, message, t_field)
     traj.meta["defaults"] = robot.meta()
     if interrupted:
         raise RunInterrupted(traj, message)
     return traj
 
 
-def _run(field, exe, stream, box, on_exit, on_no_data, n, dt, v, wmax, x, y, th, bufs, rate):
+def _run(field, exe, stream, box, on_exit, on_no_data, n, dt, v, wmax, x, y, th, bufs, rate, t_field):
     """The periods of `simulate`; fills ``bufs`` (grown in place) and returns ``(last, reason, message)``."""
     reason, message = "duration", ""
     last = n
@@ -163,7 +174,7 @@ def _run(field, exe, stream, box, on_exit, on_no_data, n, dt, v, wmax, x, y, th,
             bufs[:] = _grow(bufs, n + 1, rate)
         rec, atom, received = bufs
         t = k * dt
-        f = field.value_at(x, y, t) if timed else field.value_at(x, y)
+        f = field.value_at(x, y, t_field + t) if timed else field.value_at(x, y)
         reading = stream.read(f)
         cmd = exe.step(t, reading, (x, y, th))
         rec[k, :7] = (t, x, y, th, np.nan if reading is None else reading, f, exe.derivative)
@@ -190,12 +201,12 @@ def _run(field, exe, stream, box, on_exit, on_no_data, n, dt, v, wmax, x, y, th,
     return last, reason, message
 
 
-def _trajectory(field, exe, vehicle, sensor, box, rec, atom, received, last, reason, message) -> Trajectory:
+def _trajectory(field, exe, vehicle, sensor, box, rec, atom, received, last, reason, message, t_field) -> Trajectory:
     v = vehicle.speed
     rec = rec[: last + 1]
     pts = rec[:, 1:3]
     with np.errstate(invalid="ignore", divide="ignore"):
-        phi = heading_angle(field, pts, rec[:, 3], rec[:, 0])
+        phi = heading_angle(field, pts, rec[:, 3], t_field + rec[:, 0])
     return Trajectory(
         t=rec[:, 0], x=rec[:, 1], y=rec[:, 2], theta=rec[:, 3], Y=rec[:, 4],
         received=received[: last + 1], f=rec[:, 5], phi=phi, ydot=rec[:, 6], omega=rec[:, 7],
@@ -206,7 +217,7 @@ def _trajectory(field, exe, vehicle, sensor, box, rec, atom, received, last, rea
             "speed": v, "max_turn_rate": vehicle.max_turn_rate, "rate": sensor.rate,
             "noise_std": sensor.noise_std, "dropout": sensor.dropout,
             "domain": list(box.as_tuple()), "mission": exe.program.plan.source,
-            **_frame_meta(field),
+            **_frame_meta(field), **({"start_time": t_field} if t_field and field.time_varying else {}),
         },
     )  # fmt: skip
 

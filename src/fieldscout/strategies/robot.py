@@ -11,6 +11,8 @@
   exact arc.
 
 Every part gets its own sensor stream, spawned from the strategy's seed (same seed, same run).
+Every part continues the robot's clock: a field that changes in time is read at the time
+already elapsed plus the part's own time, so a later move sees the field as it is then.
 
 The robot also knows when it can go no further, and then refuses every later move (``run`` and
 ``drive`` return None, as when the budget is spent; ``ended`` is true), so no strategy loop can
@@ -160,12 +162,16 @@ class Robot:
     def _in_data(self) -> bool:
         """Whether the field has data at the pose; if not, stop (a closed-loop move cannot steer)."""
         x, y, _ = self.pose
-        if math.isnan(self.field.value_at(x, y)):
+        if math.isnan(self._value_at(x, y, self.t)):
             where = f"reached {self._where()}, after a path of {self.path_length:.4g}," if self.parts else \
                 f"started at {self._where()},"
             self.stop("no_data", f"the robot {where} where the field has no data, so no reading could steer it")
             return False
         return True
+
+    def _value_at(self, x: float, y: float, t: float) -> float:
+        """The field at ``(x, y)`` at the robot's time ``t`` (a still field has no time)."""
+        return self.field.value_at(x, y, t) if self.field.time_varying else self.field.value_at(x, y)
 
     def _sensor(self) -> PointSensor:
         child = np.random.SeedSequence(self._seeds.entropy, spawn_key=(*self._seeds.spawn_key, self._n_parts))
@@ -186,7 +192,7 @@ class Robot:
             return None
         kw = {} if self.estimator is None else {"estimator": self.estimator}
         part = simulate(self.field, mission, start=self.pose, vehicle=self.vehicle, sensor=self._sensor(),
-                        duration=d, domain=self.domain, on_exit="continue", **kw)  # fmt: skip
+                        duration=d, domain=self.domain, on_exit="continue", start_time=self.t, **kw)  # fmt: skip
         return self._add(part, note, steered=True)
 
     def drive(self, controller: Controller, *, within: float, info: dict | None = None, note: str = "",
@@ -214,7 +220,7 @@ class Robot:
                 rows = min(n + 1, 2 * rows)
                 rec, om, got = _grown(rec, rows, np.nan), _grown(om, rows, np.nan), _grown(got, rows, False)
             t = k * dt
-            f = self.field.value_at(x, y)
+            f = self._value_at(x, y, t0 + t)
             r = stream.read(f)
             rec[k] = (t, x, y, th, np.nan if r is None else r, f)
             got[k] = r is not None
@@ -226,7 +232,7 @@ class Robot:
             x, y, th = arc_step(x, y, th, w, v, dt)
         rec, om, got = rec[: last + 1], om[: last + 1], got[: last + 1]
         with np.errstate(invalid="ignore", divide="ignore"):
-            phi = heading_angle(self.field, rec[:, 1:3], rec[:, 3])
+            phi = heading_angle(self.field, rec[:, 1:3], rec[:, 3], t0 + rec[:, 0])
         label = controller.label
         prim = controller.kind if controller.kind in ATOM_PRIMITIVES else ""
         level = (info or {}).get("level") if prim == "follow" else None
@@ -252,12 +258,13 @@ class Robot:
         pose = np.empty((n + 1, 3))
         pose[0] = self.pose
         _integrate(pose, w, v, dt)
+        t = np.arange(n + 1) * dt
         with np.errstate(invalid="ignore"):
-            f = np.asarray(self.field.value(pose[:, :2]), dtype=float)
+            f = np.asarray(self.field.value(pose[:, :2], self.t + t) if self.field.time_varying else
+                           self.field.value(pose[:, :2]), dtype=float)  # fmt: skip
         Y, got = self._sensor().stream().read_many(f)
         with np.errstate(invalid="ignore", divide="ignore"):
-            phi = heading_angle(self.field, pose[:, :2], pose[:, 2])
-        t = np.arange(n + 1) * dt
+            phi = heading_angle(self.field, pose[:, :2], pose[:, 2], self.t + t)
         ev = [Event(0.0, 0, "start", 0, label), Event(float(t[-1]), n, "end", 0, label, "complete")]
         part = Trajectory(t=t, x=pose[:, 0], y=pose[:, 1], theta=pose[:, 2], Y=Y, received=got, f=f, phi=phi,
                           ydot=np.full(n + 1, np.nan), omega=np.r_[w, np.nan], atom=np.zeros(n + 1, dtype=np.int64),
