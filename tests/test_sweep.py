@@ -110,6 +110,13 @@ def test_sweep_equals_one_batch_bit_for_bit(grid):
     # readable without fieldscout: a hive-partitioned Parquet dataset, and sweep.json says where things ran
     plain = pd.read_parquet(out / "robots")
     assert len(plain) == 80 and {"point", "K1", "sensor.noise_std", "robot", "path_length"} <= set(plain.columns)
+    import dask.dataframe as dd
+
+    lazy = dd.read_parquet(out / "robots").compute(scheduler="sync")
+    lazy = lazy.assign(point=lazy["point"].astype(int)).sort_values(["point", "robot"])
+    assert sorted(set(lazy["point"])) == [0, 1, 2, 3]
+    ours = data.robots.sort_values(["point", "robot"])
+    assert np.array_equal(lazy["x"].to_numpy(), ours["x"].to_numpy()) and list(lazy["K1"]) == list(ours["K1"])
     info = json.loads((out / "sweep.json").read_text())
     pids = {t["pid"] for t in info["tasks"].values()}
     assert len(info["tasks"]) == 12 and info["complete"] and os.getpid() not in pids
