@@ -235,3 +235,47 @@ start = [0.0, 0.0, 0.0]
     w, e, s, n = data["lonlat_box"]
     assert w == pytest.approx(-84.3, abs=2e-3) and n == pytest.approx(36.3, abs=2e-3)
     assert_clean_failure(run("fields", "show", tmp_path / "dem.tif", "--band", "3", "--no-picture"), 1, "band")
+
+
+def _write_sxm(path, nx, ny, width, height, channels, scan_dir="up"):
+    """A Nanonis .sxm scan as the controller writes it: a text header, then \\x1a\\x04 and each
+    channel's forward and backward images as big-endian float32, lines in acquisition order
+    (an "up" scan's first line is the bottom one) and backward lines right to left."""
+    head = [":NANONIS_VERSION:", "2", ":SCANIT_TYPE:", "              FLOAT            MSBFIRST",
+            ":SCAN_PIXELS:", f"       {nx}       {ny}", ":SCAN_TIME:", "1.000E+0 1.000E+0",
+            ":SCAN_RANGE:", f"{width:.6E} {height:.6E}", ":SCAN_OFFSET:", "0.000E+0 0.000E+0",
+            ":SCAN_ANGLE:", "0.000E+0", ":SCAN_DIR:", scan_dir, ":BIAS:", "1.000E-1", ":ACQ_TIME:", "6.0E+1",
+            ":DATA_INFO:", "\tChannel\tName\tUnit\tDirection\tCalibration\tOffset"]  # fmt: skip
+    head += [f"\t{14 + k}\t{name}\t{unit}\tboth\t1.000E+0\t0.000E+0"
+             for k, (name, (unit, _)) in enumerate(channels.items())]  # fmt: skip
+    head += ["", ":SCANIT_END:", "", "", ""]
+    with open(path, "wb") as fh:
+        fh.write("\n".join(head).encode() + b"\x1a\x04")
+        for _, top_down in channels.values():  # each channel's image as seen, row 0 the top
+            stored = top_down[::-1] if scan_dir == "up" else top_down
+            fh.write(np.asarray(stored, ">f4").tobytes() + np.asarray(stored[:, ::-1], ">f4").tobytes())
+
+
+@pytest.mark.parametrize("scan_dir", ["up", "down"])
+def test_nanonis_scan_orientation_directions_and_units(tmp_path, scan_dir):
+    pytest.importorskip("nanonispy2")
+    seen = _smooth(12, 20)  # row 0 the top of the picture, column 0 the left
+    path = tmp_path / "scan.sxm"
+    _write_sxm(path, 20, 12, 40e-9, 24e-9, {"Z": ("m", seen * 1e-11), "Current": ("A", seen * 1e-13)}, scan_dir)
+    f = fields.open(path)
+    assert f.name == "Z" and f.xy_units == "nm" and f.units == "nm"
+    assert f.bounds.xmin == pytest.approx(1.0) and f.bounds.xmax == pytest.approx(39.0)
+    assert f.y[0] == pytest.approx(1.0) and f.y[-1] == pytest.approx(23.0)
+    # the top-left pixel of the picture is at the smallest x and the largest y, whichever way it was scanned
+    for j, i in ((0, 0), (0, 19), (11, 0), (5, 13)):
+        assert f.value(np.array([f.x[i], f.y[11 - j]])) == pytest.approx(seen[j, i] * 1e-2, rel=1e-6)
+    # the backward image is the same surface scanned right to left: the same field
+    b = fields.open(path, variable="Z backward")
+    np.testing.assert_allclose(b.values, f.values, rtol=1e-6)
+    c = fields.open(path, variable="Current")
+    assert c.units == "pA" and c.value(np.array([f.x[0], f.y[-1]])) == pytest.approx(seen[0, 0] * 0.1, rel=1e-6)
+    with pytest.raises(FieldError, match="did you mean 'Current'"):
+        fields.open(path, variable="Curent")
+    path.write_bytes(path.read_bytes()[:-100])  # cut short
+    with pytest.raises(FieldError, match="not a Nanonis scan"):
+        fields.open(path)

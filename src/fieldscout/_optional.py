@@ -17,7 +17,7 @@ _PACKAGES = {
     "gwyfile": ("gwyfile", "spm"),
     "pyogrio": ("pyogrio", "geo"),
     "folium": ("folium", "geo"),
-    "nanonispy": ("nanonispy", "spm"),
+    "nanonispy2": ("nanonispy2", "spm"),
 }
 
 

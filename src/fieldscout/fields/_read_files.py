@@ -90,13 +90,15 @@ def _unitstr(unit) -> str | None:
 
 
 def read_nanonis(path: Path, *, variable=None) -> RawGrid:
-    """A channel of a Nanonis ``.sxm`` scan through nanonispy (``variable``: ``"Z"`` or
+    """A channel of a Nanonis ``.sxm`` scan through nanonispy2 (``variable``: ``"Z"`` or
     ``"Z backward"``...; default the first channel, forward)."""
-    read = require("nanonispy", "reading Nanonis .sxm files").read
+    require("nanonispy2", "reading Nanonis .sxm files")
+    from nanonispy2 import read
+
     try:
         scan = read.Scan(str(path))
-    except Exception as exc:  # noqa: BLE001 - nanonispy raises plain exceptions on bad files
-        raise FieldError(f"{path}: not a Nanonis scan nanonispy can read ({exc})") from None
+    except Exception as exc:  # noqa: BLE001 - nanonispy2 raises plain exceptions on bad files
+        raise FieldError(f"{path}: not a Nanonis scan nanonispy2 can read ({exc})") from None
     names = [f"{k} {d}" if d != "forward" else k for k, dirs in scan.signals.items() for d in dirs]
     variable = variable or names[0]
     if variable not in names:
@@ -113,8 +115,12 @@ def read_nanonis(path: Path, *, variable=None) -> RawGrid:
     kz, units = si_rescale(units, float(np.nanmax(np.abs(data))) if np.isfinite(data).any() else 1.0)
     xs = (np.arange(nx) + 0.5) * (wx / nx) * kx
     ys = (np.arange(ny) + 0.5) * (wy / ny) * kx
-    if str(h.get("scan_dir", "up")).strip() == "down":  # nanonispy keeps rows in acquisition order
+    # nanonispy2 keeps the file's order, which is the acquisition's: an "up" scan's first line is
+    # the bottom one, a "down" scan's the top one; a backward image runs right to left
+    if str(h.get("scan_dir", "up")).strip() == "down":
         ys = ys[::-1]
+    if direction == "backward":
+        data = data[:, ::-1]
     info = {"file": str(path), "format": "nanonis", "variable": variable}
     return RawGrid(data * kz, xs, ys, units=units, xy_units=xy_unit, name=variable, source=info)
 

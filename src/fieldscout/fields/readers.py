@@ -71,7 +71,7 @@ def open(  # noqa: A001 - the module's entry point, like rasterio.open / xarray.
     ----------
     path : str or Path
         A GeoTIFF or other GDAL raster (rasterio), a NetCDF file (xarray, CF conventions), a
-        Gwyddion ``.gwy`` file (gwyfile), a Nanonis ``.sxm`` scan (nanonispy) or ``.npz``/``.npy``.
+        Gwyddion ``.gwy`` file (gwyfile), a Nanonis ``.sxm`` scan (nanonispy2) or ``.npz``/``.npy``.
     variable : str, optional
         NetCDF variable, or the Gwyddion/Nanonis channel (default: the only grid variable, or
         the first channel).
