@@ -1,8 +1,8 @@
 """The layer picture of docs/design.md holds on the imports, deferred ones included.
 
 An import of ``fieldscout`` code points only at the module's own layer or one listed before it
-in `LAYERS`; a module reaches into another package's private module (``fields._kernels``) only
-where `PRIVATE_REACH_INS` records it as a known debt.
+in `LAYERS`, and never at another package's private module (``fields._codegen`` from ``sim``):
+a layer offers the next ones its public modules.
 """
 
 from __future__ import annotations
@@ -31,21 +31,13 @@ LAYERS = [
 ]
 LAYER_OF = {name: i for i, (_, names) in enumerate(LAYERS) for name in names}
 
-#: imports of another package's private module, each a debt to pay with a public interface
-PRIVATE_REACH_INS = {
-    ("sim.batch", "fields._kernels"),
-    ("sim._batch_kernel", "fields._kernels"),
-    ("sweeps.spec", "scenario._errors"),
-}
-
-
 def module_name(path: Path) -> str:
     parts = path.relative_to(SRC).with_suffix("").parts
     return ".".join(parts[:-1] if parts[-1] == "__init__" and len(parts) > 1 else parts)
 
 
 def imports(path: Path) -> set[str]:
-    """The fieldscout modules ``path`` imports (``"fields._kernels"``), at any depth of its code."""
+    """The fieldscout modules ``path`` imports (``"fields._codegen"``), at any depth of its code."""
     return imports_of(path.read_text(encoding="utf-8"), path.relative_to(SRC).with_suffix("").parts)
 
 
@@ -94,15 +86,30 @@ def test_imports_point_only_down_the_layers():
     assert not upward, "imports pointing up the layers:\n" + "\n".join(sorted(upward))
 
 
-def test_private_modules_of_other_packages_are_reached_only_where_recorded():
+def reach_ins(imported: dict[str, set[str]]) -> set[tuple[str, str]]:
+    """The ``(module, target)`` pairs where ``target`` is a private module of another package."""
     found = set()
-    for mod, targets in all_imports().items():
+    for mod, targets in imported.items():
         for target in targets:
             head, *rest = target.split(".")
-            if rest and rest[-1].startswith("_") and head != mod.split(".")[0]:
+            if any(part.startswith("_") for part in rest) and head != mod.split(".")[0]:
                 found.add((mod, target))
-    assert found - PRIVATE_REACH_INS == set(), "new reach-ins into private modules (give that layer a public interface)"
-    assert PRIVATE_REACH_INS - found == set(), "a recorded reach-in is gone: remove it from PRIVATE_REACH_INS"
+    return found
+
+
+def test_no_module_imports_a_private_module_of_another_package():
+    found = reach_ins(all_imports())
+    assert not found, "imports of another package's private module (give that layer a public interface):\n" + \
+        "\n".join(f"{m} imports {t}" for m, t in sorted(found))
+
+
+def test_reach_ins_are_seen_and_a_package_may_use_its_own_private_modules():
+    imported = {
+        "sim.batch": {"fields", "fields.kernels", "fields._codegen", "sim._batch_kernel", "_vmath"},
+        "sweeps.spec": {"scenario._errors"},
+        "fields.radial": {"fields._codegen"},
+    }
+    assert reach_ins(imported) == {("sim.batch", "fields._codegen"), ("sweeps.spec", "scenario._errors")}
 
 
 def test_the_check_sees_deferred_and_private_imports():

@@ -12,7 +12,7 @@ import numpy as np
 from ..errors import ConfigurationError, FieldError
 
 if TYPE_CHECKING:
-    from ._kernels import BlockKernel
+    from .kernels import BlockKernel
 
 __all__ = ["Box", "Field", "as_points"]
 

@@ -13,7 +13,7 @@ from __future__ import annotations
 import numba as nb
 import numpy as np
 
-from ._kernels import BlockKernel, Evaluator
+from .kernels import BlockKernel, Evaluator
 
 __all__ = ["grid_value", "grid_block", "GridKernel"]
 

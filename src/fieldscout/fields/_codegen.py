@@ -21,7 +21,7 @@ from types import ModuleType
 
 import numpy as np
 
-from ._kernels import BlockKernel, Evaluator
+from .kernels import BlockKernel, Evaluator
 
 __all__ = ["cache_dir", "load_generated_module", "expression_kernel", "expression_source"]
 

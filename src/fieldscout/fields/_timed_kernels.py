@@ -13,7 +13,7 @@ import math
 
 import numpy as np
 
-from ._kernels import BlockKernel, _gauss_block, numpy_kernel
+from .kernels import BlockKernel, _gauss_block, numpy_kernel
 
 __all__ = ["shift_kernel", "rotate_kernel", "pulse_kernel", "TimedKernel"]
 

@@ -15,7 +15,7 @@ import numpy as np
 
 from ..errors import FieldError
 from ._base import Box, Field, as_points
-from ._kernels import BlockKernel, Evaluator
+from .kernels import BlockKernel, Evaluator
 
 __all__ = ["FourierSeries"]
 

@@ -127,9 +127,9 @@ class GaussianMixture(Field):
         return self._terms(p)[2].sum(axis=-1)
 
     def value_at(self, x: float, y: float) -> float:
-        # The batch kernel's formulas, order and exponential (fields._kernels.gauss_value_at):
+        # The batch kernel's formulas, order and exponential (fields.kernels.gauss_value_at):
         # both engines read the same bits.
-        from ._kernels import gauss_value_at, mixture_kernel
+        from .kernels import gauss_value_at, mixture_kernel
 
         stage = self.__dict__.get("_stage")
         if stage is None:
@@ -149,7 +149,7 @@ class GaussianMixture(Field):
         return np.stack([np.stack([hxx, hxy], -1), np.stack([hxy, hyy], -1)], -2)
 
     def _block_kernel(self):
-        from ._kernels import mixture_kernel
+        from .kernels import mixture_kernel
 
         return mixture_kernel(self)
 

@@ -10,7 +10,7 @@ import numpy as np
 from .._vmath import vexp
 from ..errors import ConfigurationError
 from ._base import Box, as_points
-from ._kernels import BlockKernel
+from .kernels import BlockKernel
 from .moving import MovingField, _number, _pair, _times
 
 __all__ = ["Puff"]

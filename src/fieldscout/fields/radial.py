@@ -303,7 +303,7 @@ class Radial(Field):
 
     def value_at(self, x: float, y: float) -> float:
         if isinstance(self.profile, Gaussian):  # the batch kernel's formula and exponential
-            from ._kernels import gauss_value_at, radial_kernel
+            from .kernels import gauss_value_at, radial_kernel
 
             stage = self.__dict__.get("_stage")
             if stage is None:
@@ -329,7 +329,7 @@ class Radial(Field):
         return f2[..., None, None] * uu + g[..., None, None] * (eye - uu)
 
     def _block_kernel(self):
-        from ._kernels import radial_kernel
+        from .kernels import radial_kernel
 
         return radial_kernel(self)
 

@@ -6,8 +6,8 @@ import numpy as np
 
 from ..errors import FieldError
 from ._base import Box, as_points
-from ._kernels import BlockKernel, numpy_kernel
 from .grid import GridField
+from .kernels import BlockKernel, numpy_kernel
 from .moving import MovingField
 
 __all__ = ["GridSeries"]

@@ -36,7 +36,7 @@ from ._toml import string_start_line
 from .models import Grid, RandomStarts, Ring, ScenarioSpec
 from .sources import load_raster
 
-__all__ = ["Scenario", "load", "loads", "ScenarioSpec", "default_record"]
+__all__ = ["Scenario", "load", "loads", "ScenarioSpec", "default_record", "from_validation", "scenario_error"]
 
 #: samples kept in memory for pictures of a batch, over all robots (sets the default stride)
 SAMPLE_BUDGET = 1_000_000

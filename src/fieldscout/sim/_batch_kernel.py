@@ -15,7 +15,7 @@ import numba as nb
 import numpy as np
 
 from .._vmath import SINCOS_LIMIT, sincos_reduced
-from ..fields._kernels import gauss_values
+from ..fields.kernels import gauss_values
 from ..mdl import program as st
 from ..mdl import runtime as rt
 from ..sensor import apply_sensor_model

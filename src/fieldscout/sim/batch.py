@@ -23,7 +23,7 @@ from ..defaults import default_rate
 from ..errors import ConfigurationError, RunInterrupted
 from ..estimators import BackwardDifference, Estimator
 from ..fields import Box, Field
-from ..fields._kernels import numpy_kernel
+from ..fields.kernels import numpy_kernel
 from ..mdl import as_plan, compile_plan
 from ..mdl import program as st
 from ..mdl.executive import ERROR_TEXT

@@ -29,8 +29,7 @@ import numpy as np
 from pydantic import Field, ValidationError, model_validator
 
 from ..errors import ScenarioError, did_you_mean
-from ..scenario import Scenario
-from ..scenario._errors import from_validation, scenario_error
+from ..scenario import Scenario, from_validation, scenario_error
 from ..scenario.models import ScenarioSpec, _Strict
 
 __all__ = ["SweepTable", "Sweep", "Task", "load", "loads", "AXIS_KEYS"]
