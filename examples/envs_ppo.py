@@ -8,7 +8,8 @@ The task: track the 0.5 isoline of ``radial-gaussian`` with a noisy sensor (``no
 for 20 s. PPO (Stable-Baselines3, a 32x32 MLP) learns on 8 environments with the action rescaled
 to [-1, 1] (the vehicle's turn limit) and normalised observations; then the learned policy, the
 isoline law with the gains `IsolinePolicy.for_env` makes, the isoline law with the paper's
-example gains (K1 = 4, K2 = 2) and a robot going straight are scored on the same ``--episodes``
+example gains (K1 = 4, K2 = 2), the `map_isoline` strategy replayed through the action
+(`StrategyPolicy`) and a robot going straight are scored on the same ``--episodes``
 episodes (seeds 1000 on, none of them seen in training). It prints a Markdown table: the mean
 reward per step (1 is travelling along the isoline inside the band all the time) and its spread
 over episodes.
@@ -26,7 +27,7 @@ from stable_baselines3.common.env_util import make_vec_env
 from stable_baselines3.common.vec_env import VecNormalize
 
 import fieldscout.envs  # noqa: F401  (registers the environments)
-from fieldscout.envs.policies import IsolinePolicy, evaluate
+from fieldscout.envs.policies import IsolinePolicy, StrategyPolicy, evaluate
 
 TASK = {"id": "fieldscout/ContourTracking-v0", "field": "radial-gaussian", "level": 0.5, "duration": 20.0,
         "noise_std": 0.002}  # fmt: skip
@@ -59,6 +60,7 @@ def main():
         f"PPO, 32x32 MLP, {a.steps:,} steps": ppo,
         "isoline law, IsolinePolicy.for_env gains": IsolinePolicy.for_env,
         "isoline law, K1 = 4, K2 = 2": lambda env: IsolinePolicy.for_env(env, K1=4.0, K2=2.0),
+        "map_isoline strategy, StrategyPolicy": StrategyPolicy,
         "straight (omega = 0)": lambda env: (lambda obs: np.zeros(1)),
     }
     env = gym.make(**TASK)

@@ -159,12 +159,58 @@ class ReconnaissanceEnv(FieldEnv):
             reason = "duration"
         return self._robs(), float(reward), terminated, truncated, self._rinfo(reason, ACTIONS[a])
 
+    def score_path(self, trajectory) -> dict:
+        """The return this episode gives a path from its start, as if its atoms had made it.
+
+        ``FIND_REWARD`` per significant maximum the path comes within ``FIND_RADIUS D`` of,
+        less ``TIME_COST`` per crossing time, plus ``LEAVE_REWARD`` if it leaves the domain;
+        the path is cut where the episode would end: at the sample that completes the finds
+        (``success``), the first sample outside the domain (``left_domain``) or the budget
+        (``duration``; a path that stops before all of these ends ``stopped``). For a strategy's
+        path (`fieldscout.envs.policies.evaluate_strategy`).
+
+        Parameters
+        ----------
+        trajectory : Trajectory
+            A path (anything with arrays ``t``, ``x``, ``y``), from the episode's start.
+
+        Returns
+        -------
+        dict
+            ``return``, ``found``, ``steps`` (sensor periods up to the cut), ``t`` and ``reason``.
+
+        Examples
+        --------
+        >>> import types
+        >>> import gymnasium as gym
+        >>> import numpy as np
+        >>> import fieldscout.envs
+        >>> env = gym.make("fieldscout/Reconnaissance-v0", field="twin-peaks").unwrapped
+        >>> _ = env.reset(seed=0)
+        >>> t = np.arange(0.0, 4.0, env.dt)   # along y = 0 over both maxima, (-1, 0) and (1, 0)
+        >>> s = env.score_path(types.SimpleNamespace(t=t, x=-2.0 + env.vehicle.speed * t, y=0.0 * t))
+        >>> s["found"], s["reason"]
+        (2, 'success')
+        """
+        ctx = self.episode.context
+        t = np.asarray(trajectory.t, dtype=float) - float(trajectory.t[0])
+        path = np.column_stack([np.asarray(trajectory.x, dtype=float), np.asarray(trajectory.y, dtype=float)])
+        budget = self.max_steps * self.dt
+        end = int(np.searchsorted(t, budget + 0.5 * self.dt)) - 1
+        reason = "duration" if t[end] >= budget - 0.5 * self.dt else "stopped"
+        first = first_visits(path[: end + 1], ctx["maxima"], FIND_RADIUS * ctx["diagonal"])
+        if len(first) and (first >= 0).all():
+            end, reason = int(first.max()), "success"
+        out = np.flatnonzero(~ctx["box"].contains(path[: end + 1]))
+        if len(out):
+            end, reason = int(out[0]), "left_domain"
+        found = int(np.count_nonzero((first >= 0) & (first <= end)))
+        ret = FIND_REWARD * found - TIME_COST * self.vehicle.speed * t[end] / ctx["diagonal"]
+        ret += LEAVE_REWARD if reason == "left_domain" else 0.0
+        return {"return": float(ret), "found": found, "steps": int(end), "t": float(t[end]), "reason": reason}
+
     def _newly_found(self, path: np.ndarray, ctx: dict) -> int:
-        m = ctx["maxima"]
-        if not len(m):
-            return 0
-        near = np.hypot(path[:, None, 0] - m[None, :, 0], path[:, None, 1] - m[None, :, 1]).min(axis=0)
-        hit = (near <= FIND_RADIUS * ctx["diagonal"]) & ~self._found
+        hit = (first_visits(path, ctx["maxima"], FIND_RADIUS * ctx["diagonal"]) >= 0) & ~self._found
         self._found |= hit
         return int(hit.sum())
 
@@ -183,3 +229,11 @@ class ReconnaissanceEnv(FieldEnv):
     def _rinfo(self, reason: str, atom) -> dict:
         return {"pose": (self._x, self._y, self._th), "t": self._t, "reason": reason, "atom": atom,
                 "found": int(self._found.sum()), "maxima": len(self._found)}  # fmt: skip
+
+
+def first_visits(path: np.ndarray, targets: np.ndarray, radius: float) -> np.ndarray:
+    """Index of the first point of ``path`` (``(n, 2)``) within ``radius`` of each target (-1: none)."""
+    if not len(targets) or not len(path):
+        return np.full(len(targets), -1, dtype=np.int64)
+    near = np.hypot(path[:, None, 0] - targets[None, :, 0], path[:, None, 1] - targets[None, :, 1]) <= radius
+    return np.where(near.any(axis=0), near.argmax(axis=0), -1)
