@@ -62,7 +62,7 @@ def _ascending(raw: RawGrid) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
 
 
 def to_field(raw: RawGrid, *, crs=None, source_crs=None, resampling: str = "linear", name: str | None = None,
-             units: str | None = None):
+             units: str | None = None, precision: float | None = None):
     """The `GridField` of ``raw`` in a metric frame (see `fieldscout.fields.open`)."""
     from .grid import GridField
 
@@ -98,7 +98,7 @@ def to_field(raw: RawGrid, *, crs=None, source_crs=None, resampling: str = "line
         out_crs = target
         xy_units = unit_of(target) or xy_units
     return GridField(v, x=x, y=y, name=name or raw.name, units=units or raw.units, xy_units=xy_units,
-                     crs=out_crs, source=info)
+                     crs=out_crs, source=info, precision=precision)
 
 
 def _centre(src, x: np.ndarray, y: np.ndarray) -> tuple[float, float]:

@@ -86,6 +86,14 @@ class GridField(Field):
     (``scipy.interpolate.RectBivariateSpline``, ``kx = ky = 3, s = 0``); gradient and Hessian
     are the spline's exact derivatives.
 
+    ``precision`` declares the values' resolution (the step of a quantised raster: 1 for
+    elevations stored in whole metres). The spline is then FITPACK's smoothing spline whose
+    squared misfits at the nodes sum to at most ``N precision**2 / 12`` (``N`` nodes; the
+    variance of rounding to that step), instead of the one through every node: the steps of
+    the quantisation make no extrema, and an extremum of the spline less prominent than
+    ``precision`` is not in the data (`fieldscout.mapping.critical_points` with
+    ``min_persistence=precision`` leaves those out).
+
     NaN nodes mean *no data*. For the fit they are filled with the value of the nearest valid
     node, but every point whose grid cell has a NaN corner reads NaN (value, gradient and
     Hessian), and so does every point outside the grid. Cells are half-open,
@@ -129,7 +137,13 @@ class GridField(Field):
         xy_units: str | None = None,
         crs=None,
         source: dict | None = None,
+        precision: float | None = None,
     ):
+        if precision is not None:
+            ok = isinstance(precision, (int, float, np.floating, np.integer)) and not isinstance(precision, bool)
+            if not ok or not (np.isfinite(precision) and precision > 0):
+                raise FieldError(f"precision must be a positive number (the values' resolution), got {precision!r}")
+            precision = float(precision)
         v = _real_array("values", values)  # a copy: the field is immutable
         if v.ndim != 2:
             raise FieldError(f"values must be a 2-D array (rows are y), got shape {v.shape}")
@@ -174,7 +188,9 @@ class GridField(Field):
         self.values = _readonly(v)
         self.no_data = _readonly(nan)
         self._bad_cell = _readonly(bad.astype(np.uint8))
-        self._spline = RectBivariateSpline(xs, ys, filled.T, kx=_K, ky=_K, s=0)
+        s = 0.0 if precision is None else v.size * precision**2 / 12.0
+        self._spline = RectBivariateSpline(xs, ys, filled.T, kx=_K, ky=_K, s=s)
+        self.precision = precision
         self.name = name
         self.units = units
         self.xy_units = xy_units
@@ -304,6 +320,8 @@ class GridField(Field):
         units = f" [{self.units}]" if self.units else ""
         xy = f" {self.xy_units}" if self.xy_units else ""
         holes = f", {self.no_data.mean():.1%} no data" if self.no_data.any() else ""
+        if self.precision is not None:
+            holes += f", precision {self.precision:g}" + (f" {self.units}" if self.units else "")
         return (
             f"{self.name}: {ny} x {nx} grid{units} on [{b.xmin:g}, {b.xmax:g}] x "
             f"[{b.ymin:g}, {b.ymax:g}]{xy}{holes}" + (f", CRS {self.crs.name}" if self.crs is not None else "")

@@ -64,6 +64,7 @@ def open(  # noqa: A001 - the module's entry point, like rasterio.open / xarray.
     resampling: str = "linear",
     name: str | None = None,
     units: str | None = None,
+    precision: float | None = None,
 ):
     """Read a 2-D field from a file as a `GridField` in a metric frame.
 
@@ -94,6 +95,10 @@ def open(  # noqa: A001 - the module's entry point, like rasterio.open / xarray.
         the stored values; ``linear`` is bilinear in the source grid).
     name, units : str, optional
         Override the name and the values' unit the file gives.
+    precision : float, optional
+        The values' resolution (a quantised raster's step, e.g. 1 for whole metres): the field
+        is then a smoothing spline that makes no extrema of the quantisation's steps (see
+        `GridField`).
 
     Returns
     -------
@@ -134,11 +139,13 @@ def open(  # noqa: A001 - the module's entry point, like rasterio.open / xarray.
         raw = read_numpy(path, variable=variable)
     if time is not None and fmt != "netcdf":
         raise FieldError(f"{path} is a {fmt} file with no time dimension; leave time out")
-    return to_field(raw, crs=crs, source_crs=source_crs, resampling=resampling, name=name, units=units)
+    return to_field(raw, crs=crs, source_crs=source_crs, resampling=resampling, name=name, units=units,
+                    precision=precision)
 
 
 def from_xarray(da, *, crs=None, source_crs=None, time=None, select: dict | None = None,
-                resampling: str = "linear", name: str | None = None, units: str | None = None):
+                resampling: str = "linear", name: str | None = None, units: str | None = None,
+                precision: float | None = None):
     """A `GridField` from an `xarray.DataArray` (CF attributes, or rioxarray's ``spatial_ref``).
 
     The x and y dimensions are found from their coordinates' ``axis``, ``standard_name`` or
@@ -156,4 +163,5 @@ def from_xarray(da, *, crs=None, source_crs=None, time=None, select: dict | None
     from ._read_xarray import raw_from_xarray
 
     raw = raw_from_xarray(da, time=time, select=select, source={"format": "xarray"})
-    return to_field(raw, crs=crs, source_crs=source_crs, resampling=resampling, name=name, units=units)
+    return to_field(raw, crs=crs, source_crs=source_crs, resampling=resampling, name=name, units=units,
+                    precision=precision)

@@ -126,8 +126,8 @@ class Scenario:
             if fs.values or fs.x or fs.y or fs.extent:
                 raise FieldError("values, x, y and extent are for .npz/.npy rasters; a GeoTIFF or NetCDF file "
                                  "says its own axes (use variable, band, crs)")  # fmt: skip
-            kw = {k: getattr(fs, k) for k in ("variable", "crs", "source_crs", "time", "resampling", "units")
-                  if getattr(fs, k) is not None}  # fmt: skip
+            kw = {k: getattr(fs, k) for k in ("variable", "crs", "source_crs", "time", "resampling", "units",
+                                             "precision") if getattr(fs, k) is not None}  # fmt: skip
             return fields.open(path, band=fs.band or 1, name=fs.label, **kw)
         except (OSError, FieldError, ValueError, MissingDependencyError) as exc:
             why = exc.strerror if isinstance(exc, OSError) and exc.strerror else str(exc)

@@ -74,6 +74,7 @@ class FieldSpec(_Strict):
     source_crs: str | None = None
     time: int | str | None = None
     resampling: Literal["linear", "nearest", "cubic"] | None = None
+    precision: Annotated[float, Field(gt=0, allow_inf_nan=False)] | None = None
     label: str | None = None
     units: str | None = None
     xy_units: str | None = None
@@ -88,7 +89,7 @@ class FieldSpec(_Strict):
                 f"got {given or 'none'}"
             )
         raster_keys = [k for k in ("values", "x", "y", "extent", "variable", "band", "crs", "source_crs", "time",
-                                   "resampling") if getattr(self, k) is not None]  # fmt: skip
+                                   "resampling", "precision") if getattr(self, k) is not None]  # fmt: skip
         if self.file is None and raster_keys:
             raise ValueError(f"{', '.join(raster_keys)} only go with file (a raster)")
         if self.expression is not None and self.bounds is None:

@@ -60,4 +60,5 @@ def load_raster(path: Path, spec):
         raise FieldError("give the axes as arrays in the file or as extent, not both")
     x = np.asarray(x, dtype=float) if x is not None else _axis(z.shape[1], spec.extent, 0)
     y = np.asarray(y, dtype=float) if y is not None else _axis(z.shape[0], spec.extent, 2)
-    return GridField(z, x=x, y=y, name=spec.label or path.stem, units=spec.units, xy_units=spec.xy_units)
+    return GridField(z, x=x, y=y, name=spec.label or path.stem, units=spec.units, xy_units=spec.xy_units,
+                     precision=spec.precision)
