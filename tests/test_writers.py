@@ -138,7 +138,7 @@ def test_parquet_schema_carries_units_and_crs(dem, contour_run, tmp_path):
     assert back.to_xarray()["Y"].attrs["units"] == "m"
 
 
-def test_batch_to_xarray_robot_by_time(dem):
+def test_batch_to_xarray_robot_by_time_and_its_parquet_carries_units_and_crs(dem, tmp_path):
     cx, cy = (float(c) for c in dem.from_lonlat(*HILL))
     starts = np.array([[cx + 2000.0, cy, 0.0], [cx - 2500.0, cy + 500.0, 1.0]])
     res = fs.simulate_batch(dem, "ascend(K1=0.05, K2=2) within 30", starts=starts, duration=30,
@@ -152,3 +152,16 @@ def test_batch_to_xarray_robot_by_time(dem):
         t = res.trajectory(i)
         np.testing.assert_allclose(ds["x"].values[i, : len(t)], t.x)
     assert all("units" in v.attrs for n, v in ds.variables.items() if n != "crs")
+    # the batch's trajectory.parquet, as `fieldscout run` writes it: units per column and the CRS
+    import pyarrow.parquet as pq
+
+    from fieldscout.cli._common import Out
+    from fieldscout.cli._output import write_run
+
+    write_run(res, tmp_path, field=dem, header={}, out=Out(True, False), pictures=False)
+    schema = pq.read_schema(tmp_path / "trajectory.parquet")
+    assert schema.field("x").metadata[b"units"] == b"m" and schema.field("Y").metadata[b"units"] == b"m"
+    assert json.loads(schema.metadata[b"fieldscout.units"])["t"] == "s"
+    assert pyproj.CRS.from_wkt(schema.metadata[b"fieldscout.crs"].decode()).equals(dem.crs)
+    back = pq.read_table(tmp_path / "trajectory.parquet").to_pandas()
+    np.testing.assert_allclose(back[back["robot"] == 1]["x"].to_numpy(), res.trajectory(1).x)
