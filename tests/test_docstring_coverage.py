@@ -1,7 +1,9 @@
 """Which public names have a docstring example, and that each example is run by the tests.
 
 A ratchet: a new public name comes with an example (numpydoc ``Examples`` with ``>>>`` lines),
-and `test_doctests` runs it; a name given one leaves `WITHOUT_EXAMPLE` (the test says so).
+and `test_doctests` runs it; a name given one leaves `WITHOUT_EXAMPLE` (the test says so). A
+constant (``fieldscout.theory.C1``, the builder's ``Y``) has its docstring after its assignment,
+where mkdocstrings reads it, in one of the modules `test_doctests` runs.
 """
 
 from __future__ import annotations
@@ -9,7 +11,7 @@ from __future__ import annotations
 import importlib
 import inspect
 
-from test_doctests import MODULES
+from test_doctests import MODULES, attribute_docstrings
 
 PACKAGES = ["fieldscout", "fieldscout.mdl", "fieldscout.fields", "fieldscout.strategies", "fieldscout.mapping",
             "fieldscout.theory"]  # fmt: skip
@@ -30,12 +32,31 @@ def public_objects():
                 yield package, name, obj
 
 
+def public_constants():
+    for package in PACKAGES:
+        module = importlib.import_module(package)
+        for name in module.__all__:
+            obj = getattr(module, name)
+            if not (inspect.ismodule(obj) or inspect.isclass(obj) or callable(obj)):
+                yield package, name, obj
+
+
+def constant_docstring(name: str, obj) -> str | None:
+    """The attribute docstring of ``name`` in the module of `MODULES` that assigns ``obj`` to it."""
+    for modname in MODULES:
+        module = importlib.import_module(modname.partition(":")[0])
+        if getattr(module, name, None) is obj and name in (docs := attribute_docstrings(module)):
+            return docs[name][0]
+    return None
+
+
 def has_example(obj) -> bool:
     return ">>>" in (inspect.getdoc(obj) or "")
 
 
 def test_new_public_names_come_with_an_example():
     missing = {(p, n) for p, n, obj in public_objects() if not has_example(obj)}
+    missing |= {(p, n) for p, n, obj in public_constants() if ">>>" not in (constant_docstring(n, obj) or "")}
     recorded = {(p, n) for p, names in WITHOUT_EXAMPLE.items() for n in names}
     assert missing - recorded == set(), "public names without a docstring example"
     assert recorded - missing == set(), "these have an example now: remove them from WITHOUT_EXAMPLE"

@@ -36,8 +36,17 @@ from .mixture import GaussianMixture
 __all__ = ["random_field", "random_suite", "parse_random_name", "DEFAULT_DOMAIN", "KINDS",
            "SUITES"]
 
-#: the domain every random field lives on unless told otherwise
 DEFAULT_DOMAIN = Box(-5.0, 5.0, -5.0, 5.0)
+"""The domain every random field lives on unless given another, the square ``[-5, 5]^2``.
+
+Examples
+--------
+>>> from fieldscout import fields
+>>> fields.DEFAULT_DOMAIN
+Box(xmin=-5.0, xmax=5.0, ymin=-5.0, ymax=5.0)
+>>> fields.random_field(0).bounds == fields.DEFAULT_DOMAIN
+True
+"""
 
 KINDS = ("mixture", "gp")
 

@@ -10,7 +10,8 @@ The package, room by room (the public names of each are re-exported here):
 - the syntax: ``parser`` (text -> tree, on the grammar ``grammar.lark``) and ``_syntax``
   (positions in the text, syntax errors in words);
 - the tree, ``ast``, and its other spellings: ``formatter`` (canonical text), ``serialize``
-  (JSON), ``builder`` (Python);
+  (JSON), ``builder`` (Python: statements; their expression terms, ``Y``, ``start``, ``closed``...,
+  in ``_terms``);
 - the checker: ``checker`` (statements) and ``_exprcheck`` (expressions);
 - the compiler: ``compiler`` (tree -> tables) and ``program`` (the `Program`'s tables, their
   codes, and the `Layout` of a robot's state);

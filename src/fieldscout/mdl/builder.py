@@ -26,10 +26,28 @@ from __future__ import annotations
 
 from dataclasses import replace
 
-from ..errors import did_you_mean
 from . import ast as A
+from ._terms import (
+    Y,
+    closed,
+    coerce,
+    distance,
+    elapsed,
+    left_domain,
+    marked,
+    max_,
+    min_,
+    no_data,
+    ref,
+    sqrt,
+    stalled,
+    start,
+    t,
+    theta,
+    x,
+    y,
+)
 from .formatter import format as format_plan
-from .parser import parse_expression
 
 __all__ = [
     "follow", "ascend", "descend", "mark", "let", "repeat", "block", "plan",
@@ -37,151 +55,6 @@ __all__ = [
     "Y", "t", "x", "y", "theta", "elapsed", "distance", "start", "marked", "ref",
     "sqrt", "min_", "max_",
 ]
-
-Y, t, x, y, theta, elapsed, distance = (A.Name(n) for n in A.VARIABLES)
-
-
-def coerce(value) -> A.Expr | None:
-    """Numbers become `Num`, strings are parsed as expressions, expressions pass through."""
-    if value is None:
-        return None
-    if isinstance(value, str):
-        return parse_expression(value)
-    return A.as_operand(value)
-
-
-def ref(name: str) -> A.Name:
-    """A let constant (or any name) in an expression: ``ref("drop")``.
-
-    Examples
-    --------
-    >>> from fieldscout import mdl
-    >>> from fieldscout.mdl import ref
-    >>> mdl.format_expr(2 * ref("drop"))
-    '2 * drop'
-    """
-    return A.Name(name)
-
-
-class _Frame:
-    """``start`` or a mark: ``start.Y``, ``marked("peak").x``."""
-
-    def __init__(self, name: str):
-        self._name = name
-
-    def __getattr__(self, attr: str) -> A.Attr:
-        if attr.startswith("_") or attr not in A.ATTRIBUTES:
-            raise AttributeError(
-                f"{self._name} has no field {attr!r}{did_you_mean(attr, A.ATTRIBUTES)}; "
-                f"fields: {', '.join(A.ATTRIBUTES)}"
-            )
-        return A.Attr(self._name, attr)
-
-    def __repr__(self) -> str:
-        return f"marked({self._name!r})" if self._name != "start" else "start"
-
-
-start = _Frame("start")
-
-
-def marked(name: str) -> _Frame:
-    """The values recorded by ``mark name``: ``marked("peak").Y``.
-
-    Examples
-    --------
-    >>> from fieldscout import mdl
-    >>> from fieldscout.mdl import marked
-    >>> mdl.format_expr(marked("peak").Y - 0.5)
-    'peak.Y - 0.5'
-    """
-    return _Frame(name)
-
-
-class _Predicate:
-    """``closed`` / ``stalled``: use bare (``until(closed)``) or with parameters.
-
-    Examples
-    --------
-    >>> from fieldscout import mdl
-    >>> from fieldscout.mdl import closed, follow, plan, stalled
-    >>> p = plan(follow().until(closed), follow().until(stalled(window=4, eps=0.01)))
-    >>> print(mdl.format(p), end="")
-    follow() until closed
-    follow() until stalled(window=4, eps=0.01)
-    """
-
-    def __init__(self, name: str):
-        self._name = name
-
-    def __call__(self, **params) -> A.Call:
-        return A.Call(self._name, kwargs=tuple((k, coerce(v)) for k, v in params.items()))
-
-    def __mdl_expr__(self) -> A.Call:
-        return A.Call(self._name)
-
-    def __and__(self, o):
-        return self.__mdl_expr__() & o
-
-    def __rand__(self, o):
-        return coerce(o) & self.__mdl_expr__()
-
-    def __or__(self, o):
-        return self.__mdl_expr__() | o
-
-    def __ror__(self, o):
-        return coerce(o) | self.__mdl_expr__()
-
-    def __invert__(self):
-        return ~self.__mdl_expr__()
-
-    def __repr__(self) -> str:
-        return self._name
-
-
-closed = _Predicate("closed")
-stalled = _Predicate("stalled")
-left_domain = A.Call("left_domain")
-no_data = A.Call("no_data")
-
-
-def sqrt(e) -> A.Call:
-    """The language's ``sqrt(e)``.
-
-    Examples
-    --------
-    >>> from fieldscout import mdl
-    >>> from fieldscout.mdl import sqrt, x, y
-    >>> mdl.format_expr(sqrt(x * x + y * y) < 1)
-    'sqrt(x * x + y * y) < 1'
-    """
-    return A.Call("sqrt", (coerce(e),))
-
-
-def min_(a, b) -> A.Call:
-    """The language's ``min(a, b)`` (``min_``: Python's ``min`` is another thing).
-
-    Examples
-    --------
-    >>> from fieldscout import mdl
-    >>> from fieldscout.mdl import Y, min_
-    >>> mdl.format_expr(min_(Y, 1))
-    'min(Y, 1)'
-    """
-    return A.Call("min", (coerce(a), coerce(b)))
-
-
-def max_(a, b) -> A.Call:
-    """The language's ``max(a, b)``.
-
-    Examples
-    --------
-    >>> from fieldscout import mdl
-    >>> from fieldscout.mdl import max_, t
-    >>> mdl.format_expr(max_(t, 2))
-    'max(t, 2)'
-    """
-    return A.Call("max", (coerce(a), coerce(b)))
-
 
 def _cond(value) -> A.Expr | None:
     return coerce(value)

@@ -42,9 +42,37 @@ __all__ = [
     "isoline_tube",
 ]
 
-#: Lyapunov sandwich constants of Theorem 2's proof: c1 |x|^2 <= V <= c2 |x|^2 on |x2| <= pi/2
 C1 = (3.0 - math.sqrt(5.0)) / 4.0
+"""The lower constant of Theorem 2's Lyapunov sandwich, ``C1 |x|^2 <= V(x)`` on ``|x2| <= pi/2``.
+
+``V = x1^2 - x1 x2 + 2 (1 - cos x2)``; with ``2 (1 - cos x2) >= x2^2 / 2`` there, ``C1`` is the
+smaller eigenvalue of ``[[1, -1/2], [-1/2, 1/2]]``, ``(3 - sqrt 5) / 4``.
+
+Examples
+--------
+>>> import numpy as np
+>>> from fieldscout import theory
+>>> rng = np.random.default_rng(0)
+>>> x1, x2 = rng.uniform(-3, 3, 10_000), rng.uniform(-np.pi / 2, np.pi / 2, 10_000)
+>>> V = x1**2 - x1 * x2 + 2 * (1 - np.cos(x2))
+>>> bool(np.all(V >= theory.C1 * (x1**2 + x2**2)) and np.all(V <= theory.C2 * (x1**2 + x2**2)))
+True
+"""
 C2 = 1.5
+"""The upper constant of Theorem 2's Lyapunov sandwich, ``V(x) <= C2 |x|^2``.
+
+``C2`` is the larger eigenvalue of ``[[1, -1/2], [-1/2, 1]]``, the quadratic part of ``V`` at
+``x = 0`` (``2 (1 - cos x2) <= x2^2``); near 0 along ``(1, -1)`` the bound is reached.
+
+Examples
+--------
+>>> import numpy as np
+>>> from fieldscout import theory
+>>> x1, x2 = 1e-4, -1e-4
+>>> V = x1**2 - x1 * x2 + 2 * (1 - np.cos(x2))
+>>> round(float(V / (x1**2 + x2**2)) / theory.C2, 6)
+1.0
+"""
 #: the perturbation constant: |R x| <= sqrt(k (kf^2 + kg^2)) |x|. The paper uses 3; the bound
 #: |[1, -2 s]| <= sqrt(1 + 4 s^2) <= sqrt(5) (s = sin x2 / x2 -> 1 at x2 = 0) needs 5.
 PERTURBATION_CONSTANT = {"paper": 3.0, "rigorous": 5.0}
