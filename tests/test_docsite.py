@@ -1,6 +1,6 @@
 """The documentation site (mkdocs.yml) builds with ``mkdocs build --strict``: a broken link between
 pages, a page left out of the navigation or a docstring mkdocstrings cannot render fails it, and
-its API reference holds every public class and function of the six documented packages.
+its API reference holds every public class, function and constant of the six documented packages.
 
 The site's build takes 20-60 s on the busy 2-core machine (about 10 s of CPU: mkdocstrings reads the
 whole package); the module about 25 s of CPU.
@@ -72,16 +72,17 @@ def test_site_builds_strict_with_every_page(site):
 
 
 @pytest.mark.parametrize("page", sorted(API_PAGES))
-def test_api_page_holds_every_public_class_and_function(site, page):
+def test_api_page_holds_every_public_name(site, page):
     package = API_PAGES[page]
     module = importlib.import_module(package)
     html = (site / "api" / page / "index.html").read_text(encoding="utf-8")
     anchors = set(re.findall(r'id="([\w.]+)"', html))
-    public = [n for n in module.__all__ if inspect.isclass(obj := getattr(module, n)) or inspect.isfunction(obj)]
-    assert public
+    # classes, functions and constants (``mdl.Y``, ``theory.C1``: shown only with a docstring)
+    public = [n for n in module.__all__ if not inspect.ismodule(getattr(module, n))]
+    assert any(inspect.isfunction(getattr(module, n)) for n in public)
     # a function with its module's name (strategies.raster) is shown from its module: the page names it
     missing = [n for n in public if f"{package}.{n}" not in anchors
-               and f"{getattr(module, n).__module__}.{n}" not in anchors]  # fmt: skip
+               and f"{getattr(getattr(module, n), '__module__', package)}.{n}" not in anchors]  # fmt: skip
     assert not missing, f"docs/api/{page}.md does not show {missing}"
     # the numpydoc sections are read as sections, not left as text
     assert 'doc-section-title">Examples' in html

@@ -188,7 +188,26 @@ class _Predicate:
 
 
 closed = _Predicate("closed")
+"""The predicate ``closed``: the robot is back within ``tol`` of where its atom or block started.
+
+Examples
+--------
+>>> from fieldscout import mdl
+>>> from fieldscout.mdl import closed, follow, plan
+>>> print(mdl.format(plan(follow().until(closed), follow().until(closed(tol=0.3)))), end="")
+follow() until closed
+follow() until closed(tol=0.3)
+"""
 stalled = _Predicate("stalled")
+"""The predicate ``stalled``: the reading has not improved by more than ``eps`` for ``window`` s.
+
+Examples
+--------
+>>> from fieldscout import mdl
+>>> from fieldscout.mdl import ascend, plan, stalled
+>>> print(mdl.format(plan(ascend().until(stalled(window=4, eps=0.01)))), end="")
+ascend() until stalled(window=4, eps=0.01)
+"""
 left_domain = A.Call("left_domain")
 """The predicate ``left_domain``: the robot is outside the domain box.
 
