@@ -124,9 +124,11 @@ def test_tracking_reward_is_zero_across_the_isoline_and_one_along_it():
     grad = np.array([[1.0, 0.0], [1.0, 0.0], [1.0, 0.0], [0.0, 0.0]])
     # tangent (cos a, sin a) with a = atan2(f_x, -f_y) = pi/2: along +y, higher values on the right
     theta = np.array([np.pi / 2, 0.0, -np.pi / 2, np.pi / 2])
-    r = ct.tracking_reward(np.full(4, 0.5), grad[:, 0].copy(), grad[:, 1].copy(), theta, 0.5, 0.1)
+    r = ct.tracking_reward(np.full(4, 0.5), grad[:, 0].copy(), grad[:, 1].copy(), theta, np.full(4, 0.5),
+                           np.full(4, 0.1))  # fmt: skip
     np.testing.assert_allclose(r, [1.0, 0.0, 0.0, 0.0], atol=1e-15)
-    half = ct.tracking_reward(np.array([0.55]), np.array([1.0]), np.array([0.0]), theta[:1], 0.5, 0.1)
+    half = ct.tracking_reward(np.array([0.55]), np.array([1.0]), np.array([0.0]), theta[:1], np.array([0.5]),
+                              np.array([0.1]))  # fmt: skip
     assert half[0] == pytest.approx(0.5)
 
 

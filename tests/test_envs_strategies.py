@@ -73,7 +73,8 @@ def test_map_isoline_replayed_through_tracking_runs_again_and_earns_its_path_rew
     e = env.unwrapped
     g = e.field.gradient(np.column_stack([x[1 : n + 1], y[1 : n + 1]]))
     expected = ct.tracking_reward(e.field.value(np.column_stack([x[1 : n + 1], y[1 : n + 1]])), g[:, 0].copy(),
-                                  g[:, 1].copy(), th[1 : n + 1].copy(), 0.5, e.episode.context["band"])  # fmt: skip
+                                  g[:, 1].copy(), th[1 : n + 1].copy(), np.full(n, 0.5),
+                                  np.full(n, e.episode.context["band"]))  # fmt: skip
     np.testing.assert_allclose(R, expected, atol=1e-9, rtol=0)
     assert R.mean() > 0.5  # the mapping atoms travel along the isoline
 

@@ -83,19 +83,26 @@ def scalar_next_step(env_id, kwargs, seeds, policy, steps):
      IsolinePolicy.for_env),
     ("fieldscout/SourceSeeking-v0", {"field": "radial-gaussian", "duration": 1.0, "noise_std": 0.002},
      AscentPolicy.for_env),
+    ("fieldscout/ContourTracking-v0", {"field": "random-mixture", "duration": 0.6, "noise_std": 0.005},
+     IsolinePolicy.for_env),
+    ("fieldscout/SourceSeeking-v0", {"field": "random-mixture", "duration": 1.0, "pose": True},
+     AscentPolicy.for_env),
 ])  # fmt: skip
 def test_vector_env_is_the_scalar_env_robot_by_robot(env_id, kwargs, make_policy):
     n, seed, steps = 4, 11, 110  # two episode ends per robot at least
     envs = gym.make_vec(env_id, num_envs=n, **kwargs)
     assert isinstance(envs.unwrapped, SourceSeekingVectorEnv | ContourTrackingVectorEnv)
     assert envs.metadata["autoreset_mode"] == AutoresetMode.NEXT_STEP
-    policy = make_policy(envs)
     obs, _ = envs.reset(seed=seed)
+    policy = make_policy(envs)  # (on random fields, for sub-environment 0's first field)
     rec = []
     for _ in range(steps):
         obs, r, term, trunc, _ = envs.step(policy(obs))
         rec.append((obs, r, term, trunc))
     ref = scalar_next_step(env_id, kwargs, [seed + i for i in range(n)], policy, steps)
+    if kwargs["field"] == "random-mixture":  # every episode of every robot on its own field
+        names = {e.field.name for e in envs.unwrapped.episodes}
+        assert len(names) == n and all(nm.startswith("random-mixture-") for nm in names)
     ends = 0
     for (o, r, t, u), (o_ref, r_ref, t_ref, u_ref) in zip(rec, ref, strict=True):
         np.testing.assert_allclose(o, o_ref, atol=1e-12, rtol=0)
@@ -106,9 +113,46 @@ def test_vector_env_is_the_scalar_env_robot_by_robot(env_id, kwargs, make_policy
     assert ends >= 2 * n
 
 
-def test_vector_env_needs_one_field():
-    with pytest.raises(ConfigurationError, match="one field"):
-        gym.make_vec("fieldscout/SourceSeeking-v0", num_envs=2, field="random-mixture")
+def test_robots_read_their_own_mixtures_as_their_value_at_does():
+    fields = [fs.fields.random_field(s) for s in range(4)]
+    car, sensor = fs.Unicycle(speed=0.5, max_turn_rate=3.0), fs.PointSensor(rate=20)
+    batch = UnicycleBatch(fields[0], 4, vehicle=car, sensor=sensor, gradient=True)
+    batch.set_fields([1, 2, 3], fields[1:])  # robot 0 keeps the batch's field
+    rng = np.random.default_rng(1)
+    batch.place(np.arange(4), np.column_stack([rng.uniform(-3, 3, (4, 2)), rng.uniform(-3, 3, 4)]), seeds=[0] * 4)
+    assert len({len(f.amplitudes) for f in fields}) > 1  # padded to the most components
+    for _ in range(40):
+        Y, f = batch.step(rng.uniform(-3, 3, 4))
+        for j in range(4):
+            p = np.array([batch.x[j], batch.y[j]])
+            assert f[j] == pytest.approx(fields[j].value_at(*p), abs=1e-14) and Y[j] == f[j]
+            np.testing.assert_allclose([batch.gx[j], batch.gy[j]], fields[j].gradient(p), atol=1e-14, rtol=0)
+    with pytest.raises(ConfigurationError, match="not an anisotropic Gaussian mixture"):
+        batch.set_fields([0], [fs.fields.load("bowl")])
+
+
+def test_vector_env_follows_the_vector_contract():
+    envs = gym.make_vec("fieldscout/SourceSeeking-v0", num_envs=3, field="radial-gaussian", duration=0.3)
+    stats = gym.wrappers.vector.RecordEpisodeStatistics(envs)  # reads autoreset_mode, counts episodes
+    obs, info = stats.reset(seed=0)
+    assert envs.observation_space.contains(obs) and isinstance(info, dict)
+    first = obs.copy()
+    episodes = 0
+    for _ in range(40):
+        out = stats.step(envs.action_space.sample())
+        obs, reward, term, trunc, info = out
+        assert envs.observation_space.contains(obs)
+        assert reward.shape == (3,) and reward.dtype == np.float64 and term.dtype == trunc.dtype == np.bool_
+        episodes += int(np.sum(term | trunc))
+        if "episode" in info:
+            assert info["episode"]["l"][info["_episode"]].max() <= envs.unwrapped.single.max_steps
+    np.testing.assert_array_equal(first, stats.reset(seed=0)[0])  # returned data not reused, seeds repeat
+    assert episodes >= 3
+
+
+def test_vector_env_needs_a_compiled_field():
+    with pytest.raises(ConfigurationError, match="random-mixture"):
+        gym.make_vec("fieldscout/SourceSeeking-v0", num_envs=2, field="random-gp")
     with pytest.raises(ConfigurationError, match="num_envs"):
         SourceSeekingVectorEnv(num_envs=0)
     envs = gym.make_vec("fieldscout/SourceSeeking-v0", num_envs=2, field="hills")

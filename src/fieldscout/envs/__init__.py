@@ -8,8 +8,8 @@ Importing this package registers the environments with Gymnasium:
   choosing the next mission atom (a discrete action run until its interrupt).
 
 ``gymnasium.make_vec(id, num_envs=N, field=...)`` gives the vector forms of the first two
-(`SourceSeekingVectorEnv`, `ContourTrackingVectorEnv`): N robots on one field stepped in one
-compiled call of `fieldscout.sim.UnicycleBatch`.
+(`SourceSeekingVectorEnv`, `ContourTrackingVectorEnv`): N robots (on one field, or each on its
+own random mixture) stepped in one compiled call of `fieldscout.sim.UnicycleBatch`.
 
 The first two observe only what a robot has (the recent readings, optionally its odometry), act by the
 turn rate, and step in the discrete time of `fieldscout.simulate`. `fieldscout.envs.policies`

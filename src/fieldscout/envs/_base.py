@@ -134,10 +134,14 @@ class FieldEnv(gym.Env):
         """Subtracted from the readings in the observation (the level of a tracking task)."""
         return 0.0
 
-    def rewards(self, ctx, f_prev, f, gx, gy, x, y, theta):
+    def reward_params(self, ctx: dict) -> tuple[float, ...]:
+        """The numbers of an episode's context that its reward reads (a column of `rewards`' ``P``)."""
+        raise NotImplementedError
+
+    def rewards(self, P, f_prev, f, gx, gy, x, y, theta):
         """Per-robot ``(reward, terminated)`` arrays of a step to ``(x, y, theta)``, where the
         true value is ``f`` (it was ``f_prev``) and the gradient ``(gx, gy)`` (NaN unless the
-        task `needs_gradient`)."""
+        task `needs_gradient`); ``P[:, j]`` is robot ``j``'s `reward_params`."""
         raise NotImplementedError
 
     needs_gradient = False
@@ -176,6 +180,7 @@ class FieldEnv(gym.Env):
     def reset(self, *, seed=None, options=None):
         super().reset(seed=seed)
         e = self.episode = self.draw(self.np_random)
+        self._P = np.array(self.reward_params(e.context), dtype=float)[:, None]
         self._stream = self.sensor.stream()
         self._x, self._y, self._th = (float(v) for v in e.start)
         self._k = 0
@@ -201,7 +206,7 @@ class FieldEnv(gym.Env):
         self._hist[-1] = self._hist[-2] if nodata else Y
         g = e.field.gradient(np.array([self._x, self._y])) if self.needs_gradient else (math.nan, math.nan)
         one = lambda z: np.array([float(z)])  # noqa: E731
-        r, done = self.rewards(e.context, one(f_prev), one(self._f), one(g[0]), one(g[1]), one(self._x), one(self._y),
+        r, done = self.rewards(self._P, one(f_prev), one(self._f), one(g[0]), one(g[1]), one(self._x), one(self._y),
                                one(self._th))  # fmt: skip
         reward, terminated = float(r[0]), bool(done[0])
         left = not e.field.bounds.contains_xy(self._x, self._y)

@@ -99,19 +99,22 @@ class ContourTrackingEnv(FieldEnv):
     def offset(self, ctx: dict) -> float:
         return ctx["level"]
 
-    def rewards(self, ctx, f_prev, f, gx, gy, x, y, theta):
-        return tracking_reward(f, gx, gy, theta, ctx["level"], ctx["band"]), np.zeros(len(f), dtype=np.bool_)
+    def reward_params(self, ctx: dict) -> tuple[float, ...]:
+        return ctx["level"], ctx["band"]
+
+    def rewards(self, P, f_prev, f, gx, gy, x, y, theta):
+        return tracking_reward(f, gx, gy, theta, P[0], P[1]), np.zeros(len(f), dtype=np.bool_)
 
 
 @nb.njit(cache=True, nogil=True, error_model="numpy")
 def tracking_reward(f, gx, gy, theta, level, band):
     """``max(0, cos phi) max(0, 1 - |f - level| / band)`` for arrays of robots (0 where the
-    gradient ``(gx, gy)`` vanishes)."""
+    gradient ``(gx, gy)`` vanishes; ``level`` and ``band`` one per robot)."""
     out = np.empty(f.size)
     for j in range(f.size):
         M = math.sqrt(gx[j] * gx[j] + gy[j] * gy[j])
         s, c = sincos(theta[j])
         # cos(theta - alpha) with the tangent (cos alpha, sin alpha) = (-f_y, f_x) / M
         cos_phi = (gx[j] * s - gy[j] * c) / M if M > 0 else 0.0
-        out[j] = max(cos_phi, 0.0) * max(1.0 - abs(f[j] - level) / band, 0.0)
+        out[j] = max(cos_phi, 0.0) * max(1.0 - abs(f[j] - level[j]) / band[j], 0.0)
     return out

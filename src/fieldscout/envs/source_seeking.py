@@ -112,20 +112,22 @@ class SourceSeekingEnv(FieldEnv):
                 return np.array([x, y, th])
         raise ConfigurationError("no start found at least MIN_START_DISTANCE from the source inside the margins")
 
-    def rewards(self, ctx, f_prev, f, gx, gy, x, y, theta):
-        sx, sy = ctx["source"]
-        return seeking_reward(f_prev, f, x, y, sx, sy, ctx["capture"], ctx["range"], ctx["time_cost"])
+    def reward_params(self, ctx: dict) -> tuple[float, ...]:
+        return (*ctx["source"], ctx["capture"], ctx["range"], ctx["time_cost"])
+
+    def rewards(self, P, f_prev, f, gx, gy, x, y, theta):
+        return seeking_reward(f_prev, f, x, y, P[0], P[1], P[2], P[3], P[4])
 
 
 @nb.njit(cache=True, nogil=True, error_model="numpy")
 def seeking_reward(f_prev, f, x, y, sx, sy, capture, span, time_cost):
     """``(reward, captured)`` arrays of a step of robots from values ``f_prev`` to ``f`` at
     ``(x, y)``: ``(f - f_prev) / span - time_cost``, plus `CAPTURE_REWARD` within ``capture``
-    of the source ``(sx, sy)``."""
+    of the source ``(sx, sy)`` (all arrays, one entry per robot)."""
     r = np.empty(f.size)
     done = np.empty(f.size, dtype=np.bool_)
     for j in range(f.size):
-        dx, dy = x[j] - sx, y[j] - sy
-        done[j] = math.sqrt(dx * dx + dy * dy) <= capture
-        r[j] = (f[j] - f_prev[j]) / span - time_cost + (CAPTURE_REWARD if done[j] else 0.0)
+        dx, dy = x[j] - sx[j], y[j] - sy[j]
+        done[j] = math.sqrt(dx * dx + dy * dy) <= capture[j]
+        r[j] = (f[j] - f_prev[j]) / span[j] - time_cost[j] + (CAPTURE_REWARD if done[j] else 0.0)
     return r, done

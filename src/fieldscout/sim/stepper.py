@@ -84,6 +84,33 @@ def _gauss_values_grad(G, x, y, m, f, gx, gy):
 
 
 @nb.njit(**_KJIT, inline="always")
+def _own_values_grad(P, x, y, f, gx, gy, want_grad):
+    """`_gauss_value_grad` of anisotropic mixtures, one per robot: component ``i`` of robot ``j``
+    is ``P[:, i, j]`` (``cx, cy, p0, p1, p2, amp``; padding components have ``amp`` 0 and add
+    exactly 0); robots in the inner loops."""
+    m = x.size
+    for j in range(m):
+        f[j] = 0.0
+        gx[j] = 0.0
+        gy[j] = 0.0
+    for i in range(P.shape[1]):
+        cx, cy, p0, p1, p2, amp = P[0, i], P[1, i], P[2, i], P[3, i], P[4, i], P[5, i]
+        for j in range(m):
+            dx = x[j] - cx[j]
+            dy = y[j] - cy[j]
+            e = amp[j] * vexp(-0.5 * (p0[j] * dx * dx + 2.0 * p1[j] * dx * dy + p2[j] * dy * dy))
+            if want_grad:
+                gx[j] -= e * (p0[j] * dx + p1[j] * dy)
+                gy[j] -= e * (p1[j] * dx + p2[j] * dy)
+            f[j] += e
+
+
+@nb.njit(**_KJIT)
+def _own_values(P, x, y, f, gx, gy, want_grad):
+    _own_values_grad(P, x, y, f, gx, gy, want_grad)
+
+
+@nb.njit(**_KJIT, inline="always")
 def _moves(x, y, th, sin_th, cos_th, wv, omega, wmax, speed, dt, applied):
     """Clip and hold each turn rate for ``dt``: the batch engine's vectorised arcs (`arc_moves`,
     the bits of `arc_step`) where they apply, `arc_step_cached` elsewhere."""
@@ -134,6 +161,26 @@ def _step_gauss(S, omega, wmax, dt, G, want_grad, bias, quantum, noise, col):
     else:
         bk.gauss_values(G, S[X], S[Y], S.shape[1], S[F])
     return _read(S, bias, quantum, noise, col)
+
+
+@nb.njit(**_KJIT)
+def _step_own(S, omega, wmax, dt, P, want_grad, bias, quantum, noise, col):
+    """One period of every robot on its own Gaussian mixture: moves, values (and gradient), readings."""
+    _moves(S[X], S[Y], S[TH], S[SIN], S[COS], S[WV], omega, wmax, S[SPEED], dt, S[OMEGA])
+    _own_values_grad(P, S[X], S[Y], S[F], S[GX], S[GY], want_grad)
+    return _read(S, bias, quantum, noise, col)
+
+
+def _own_stage(field) -> np.ndarray:
+    """``(6, K)`` rows ``cx, cy, p0, p1, p2, amp`` of an anisotropic Gaussian mixture's exp stage."""
+    kernel = field._block_kernel() if isinstance(field, Field) else None
+    G = kernel.exp_stage() if kernel is not None else None
+    if G is None or G[0] != 2:
+        name = getattr(field, "name", type(field).__name__)
+        raise ConfigurationError(f"UnicycleBatch.set_fields: {name!r} is not an anisotropic Gaussian mixture "
+                                 "(as fieldscout.fields.random_field(kind='mixture') makes): robots read their own "
+                                 "field only in the compiled step of such mixtures")  # fmt: skip
+    return np.array(G[1:], dtype=float)
 
 
 class UnicycleBatch:
@@ -216,6 +263,7 @@ class UnicycleBatch:
         kernel = field._block_kernel()
         self._G = kernel.exp_stage() if kernel is not None else None
         self._evaluate = kernel.bind(self.n) if kernel is not None and self._G is None else None
+        self._P = None  # robots' own mixtures (`set_fields`), (6, components, n)
 
     @property
     def poses(self) -> np.ndarray:
@@ -246,6 +294,33 @@ class UnicycleBatch:
         self._values(idx)
         return self._take(idx)
 
+    def set_fields(self, index, fields):
+        """Give robots ``index`` their own fields, read from their next `place` on in place of the
+        batch's, in the same compiled step.
+
+        Each must be an anisotropic Gaussian mixture (`fieldscout.fields.random_field` with
+        ``kind="mixture"`` makes them), evaluated with the arithmetic of its ``value_at``. Once
+        one robot has its own field, every robot reads its own: those not given one keep the
+        batch's field, which must then be such a mixture too.
+        """
+        idx = np.atleast_1d(np.asarray(index, dtype=np.int64))
+        if len(fields) != len(idx):
+            raise ConfigurationError(f"UnicycleBatch.set_fields: {len(idx)} robots but {len(fields)} fields")
+        if len(idx) and (idx.min() < 0 or idx.max() >= self.n):
+            raise ConfigurationError(f"UnicycleBatch.set_fields: robot index out of 0..{self.n - 1}: {idx.tolist()}")
+        stages = [_own_stage(f) for f in fields]
+        if self._P is None:  # the others keep the batch's field
+            base = _own_stage(self.field) if np.unique(idx).size < self.n else np.zeros((6, 0))
+            self._P = np.repeat(base[:, :, None], self.n, axis=2)
+        K = max([self._P.shape[1]] + [g.shape[1] for g in stages])
+        if K > self._P.shape[1]:  # more components: pad every robot's with amplitude-0 ones
+            P = np.zeros((6, K, self.n))
+            P[:, : self._P.shape[1]] = self._P
+            self._P = P
+        for j, g in zip(idx.tolist(), stages, strict=True):
+            self._P[:, :, j] = 0.0
+            self._P[:, : g.shape[1], j] = g
+
     def step(self, omega) -> tuple[np.ndarray, np.ndarray]:
         """Hold ``omega`` (rad/s, one per robot; clipped) for one period and read at the new poses.
 
@@ -261,7 +336,10 @@ class UnicycleBatch:
             for j in np.flatnonzero(self._col >= NOISE_CHUNK).tolist():
                 self._refill(j)
         s = self.sensor
-        if self._G is not None:
+        if self._P is not None:
+            self._full = _step_own(self._S, w, self._wmax, self.dt, self._P, self.gradient, s.bias, s.quantum,
+                                   self._noise, self._col)  # fmt: skip
+        elif self._G is not None:
             self._full = _step_gauss(self._S, w, self._wmax, self.dt, self._G, self.gradient, s.bias, s.quantum,
                                      self._noise, self._col)  # fmt: skip
         else:
@@ -280,6 +358,12 @@ class UnicycleBatch:
         """The true values (and gradient) at the current poses of robots ``idx`` (None: all)."""
         sel = slice(None) if idx is None else idx
         x, y = self.x[sel], self.y[sel]
+        if self._P is not None:
+            f, gx, gy = np.empty(len(x)), np.empty(len(x)), np.empty(len(x))
+            _own_values(np.ascontiguousarray(self._P[:, :, sel]), np.ascontiguousarray(x), np.ascontiguousarray(y),
+                        f, gx, gy, self.gradient)  # fmt: skip
+            self.f[sel], self.gx[sel], self.gy[sel] = f, gx, gy
+            return
         if self._G is not None:
             for j in (range(self.n) if idx is None else idx.tolist()):
                 self.f[j], self.gx[j], self.gy[j] = _gauss_value_grad(*self._G, self.x[j], self.y[j], self.gradient)
