@@ -236,6 +236,27 @@ def test_one_process_and_two_give_the_same_dataset(grid, tmp_path):
     pd.testing.assert_frame_equal(a, b, check_exact=True)
 
 
+def test_a_sweep_without_a_client_runs_on_its_own_cluster_and_closes_it(tmp_path, capfd):
+    # the default: a LocalCluster of worker processes with fieldscout's settings, closed at the end
+    psutil = pytest.importorskip("psutil")
+    sw = load_text(sweep_text(n=6, per_task=3, duration=2.0, k1=(2.0,), noise=(0.01,), seeds=(0, 1)), tmp_path)
+    before = {p.pid for p in psutil.Process().children(recursive=True)}
+    report = fs.sweep(sw, out=tmp_path / "out", workers=2, progress=True)
+    assert report.complete and report.ran == 4
+    info = json.loads((tmp_path / "out" / "sweep.json").read_text())
+    assert info["runs"][-1]["workers"] == 2 and {"fieldscout", "numba", "dask", "distributed"} <= set(info["versions"])
+    assert os.getpid() not in {t["pid"] for t in info["tasks"].values()}
+    left = [p for p in psutil.Process().children(recursive=True)  # multiprocessing's resource tracker stays
+            if p.pid not in before and p.is_running() and p.status() != psutil.STATUS_ZOMBIE
+            and "resource_tracker" not in " ".join(p.cmdline())]  # fmt: skip
+    assert not left, [p.cmdline() for p in left]
+    assert "tasks 4/4" in capfd.readouterr().err
+    robots = fs.load_sweep(tmp_path / "out").robots
+    for point, seed in ((0, 0), (1, 1)):
+        want = reference({"seed": seed, "K1": 2.0, "sensor.noise_std": 0.01}, n=6, duration=2.0)
+        assert_point_equals(robots[robots["point"] == point], want)
+
+
 def test_pack_groups_small_tasks_and_keeps_every_worker_busy(tmp_path):
     sw = load_text(sweep_text(n=20, per_task=5, duration=1.0), tmp_path)  # 16 tasks of 5 x 20 steps
     tasks = sw.tasks()
