@@ -122,6 +122,17 @@ def test_sweep_equals_one_batch_bit_for_bit(grid):
     assert len(info["tasks"]) == 12 and info["complete"] and os.getpid() not in pids
 
 
+def test_the_dataset_reads_in_duckdb_as_its_docs_say(grid):
+    duckdb = pytest.importorskip("duckdb")
+    _, _, out = grid
+    got = duckdb.sql(f"SELECT CAST(point AS INTEGER) AS point, robot, x, K1 FROM "
+                     f"read_parquet('{out}/robots/*/*.parquet', hive_partitioning = true) "
+                     "ORDER BY point, robot").df()  # fmt: skip
+    ours = fs.load_sweep(out).robots.sort_values(["point", "robot"])
+    assert list(got["point"]) == list(ours["point"].astype(int)) and len(got) == 80
+    assert np.array_equal(got["x"].to_numpy(), ours["x"].to_numpy()) and list(got["K1"]) == list(ours["K1"])
+
+
 def test_interrupted_sweep_reruns_only_missing_partitions(client, tmp_path):
     sw = load_text(sweep_text(n=12, per_task=6, duration=4.0), tmp_path)
     total = len(sw.tasks())
