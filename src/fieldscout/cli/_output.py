@@ -130,7 +130,7 @@ def draw(result, field, folder: Path, *, level=None, highlight=(), animate: str 
     if animate:
         traj = result if single else result.trajectory(0)
         written.append(viz.animate(traj, field=field, path=folder / animate, fps=fps,
-                                   box=zoom_box(traj, field)))  # fmt: skip
+                                   box=zoom_box(traj, field), highlight=highlight or None))  # fmt: skip
     return written
 
 

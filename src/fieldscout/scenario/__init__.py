@@ -104,9 +104,34 @@ class Scenario:
     # --- the parts ----------------------------------------------------------------------
     @cached_property
     def field(self):
+        """The field, moving as ``[field.motion]`` says if the file has one."""
         from .. import fields
+        from ..errors import ConfigurationError
+
+        base, m = self._source_field(), self.spec.field.motion
+        if m is None:
+            return base
+        try:
+            if m.kind == "advected":
+                return fields.Advected(base, velocity=m.velocity)
+            if m.kind == "rotating":
+                return fields.Rotating(base, rate=m.rate, center=m.center or (0.0, 0.0))
+            return fields.Pulsing(base, amplitude=m.amplitude, period=m.period, phase=m.phase or 0.0)
+        except (ConfigurationError, FieldError) as exc:
+            raise self._err(f"field.motion: {exc}", "field", "motion") from None
+
+    def _source_field(self):
+        from .. import fields
+        from ..errors import ConfigurationError
 
         fs = self.spec.field
+        if fs.puff is not None:
+            p = fs.puff
+            try:
+                return fields.Puff(mass=p.mass, diffusivity=p.diffusivity, wind=p.wind, center=p.center, age=p.age,
+                                   bounds=fs.bounds, name=fs.label or "puff")  # fmt: skip
+            except (ConfigurationError, FieldError) as exc:
+                raise self._err(f"field.puff: {exc}", "field", "puff") from None
         if fs.name is not None:
             try:
                 return fields.load(fs.name)

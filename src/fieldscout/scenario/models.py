@@ -14,6 +14,8 @@ from ..errors import did_you_mean
 __all__ = [
     "ScenarioSpec",
     "FieldSpec",
+    "MotionSpec",
+    "PuffSpec",
     "VehicleSpec",
     "SensorSpec",
     "EstimatorSpec",
@@ -57,10 +59,55 @@ def _check_box(box: BoxT | None, what: str) -> None:
         raise ValueError(f"{what} is [xmin, xmax, ymin, ymax] with xmin < xmax and ymin < ymax, got {list(box)}")
 
 
+#: the keys each kind of motion takes (beside ``kind``)
+MOTION_KEYS = {"advected": ("velocity",), "rotating": ("rate", "center"), "pulsing": ("amplitude", "period", "phase")}
+
+
+class MotionSpec(_Strict):
+    """``[field.motion]``: the field moves, as `fieldscout.fields.Advected` (``velocity``),
+    `Rotating` (``rate``, ``center``) or `Pulsing` (``amplitude``, ``period``, ``phase``)."""
+
+    kind: Literal["advected", "rotating", "pulsing"]
+    velocity: Pair | None = None
+    rate: float | None = None
+    center: Pair | None = None
+    amplitude: float | None = None
+    period: Positive | None = None
+    phase: float | None = None
+
+    @model_validator(mode="after")
+    def _keys(self):
+        takes = MOTION_KEYS[self.kind]
+        wrong = [k for ks in MOTION_KEYS.values() for k in ks if k not in takes and getattr(self, k) is not None]
+        if wrong:
+            verb = "does" if len(wrong) == 1 else "do"
+            raise ValueError(f"{', '.join(wrong)} {verb} not go with kind = {self.kind!r}, "
+                             f"which takes {', '.join(takes)}")
+        needed = {"advected": ("velocity",), "rotating": ("rate",), "pulsing": ("amplitude", "period")}[self.kind]
+        missing = [k for k in needed if getattr(self, k) is None]
+        if missing:
+            raise ValueError(f"kind = {self.kind!r} needs {' and '.join(missing)}")
+        return self
+
+
+class PuffSpec(_Strict):
+    """``[field.puff]``: a Gaussian puff drifting in a uniform wind and spreading
+    (`fieldscout.fields.Puff`)."""
+
+    mass: Positive = 1.0
+    diffusivity: Positive = 0.05
+    wind: Pair = (0.0, 0.0)
+    center: Pair = (0.0, 0.0)
+    age: Positive = 1.0
+
+
 class FieldSpec(_Strict):
-    """``[field]``: a catalogue ``name``, an ``expression`` with ``bounds``, or a raster ``file``."""
+    """``[field]``: a catalogue ``name``, an ``expression`` with ``bounds``, a raster ``file`` or a
+    ``puff``; a ``motion`` makes any of them move."""
 
     name: str | None = None
+    puff: PuffSpec | None = None
+    motion: MotionSpec | None = None
     expression: str | None = None
     bounds: BoxT | None = None
     file: str | None = None
@@ -81,12 +128,12 @@ class FieldSpec(_Strict):
 
     @model_validator(mode="after")
     def _one_source(self):
-        given = [k for k in ("name", "expression", "file") if getattr(self, k) is not None]
+        given = [k for k in ("name", "expression", "file", "puff") if getattr(self, k) is not None]
         if len(given) != 1:
             raise ValueError(
                 "give exactly one of name (a catalogue field, see `fieldscout fields`), expression "
-                f"(a formula in x and y, with bounds) or file (a raster: GeoTIFF, NetCDF, .gwy, .sxm, .npz/.npy); "
-                f"got {given or 'none'}"
+                "(a formula in x, y and the time t, with bounds), file (a raster: GeoTIFF, NetCDF, .gwy, .sxm, "
+                f".npz/.npy) or puff (a drifting Gaussian puff); got {given or 'none'}"
             )
         raster_keys = [k for k in ("values", "x", "y", "extent", "variable", "band", "crs", "source_crs", "time",
                                    "resampling", "precision") if getattr(self, k) is not None]  # fmt: skip
@@ -94,8 +141,8 @@ class FieldSpec(_Strict):
             raise ValueError(f"{', '.join(raster_keys)} only go with file (a raster)")
         if self.expression is not None and self.bounds is None:
             raise ValueError("an expression needs bounds = [xmin, xmax, ymin, ymax]")
-        if self.expression is None and self.bounds is not None:
-            raise ValueError("bounds only go with expression (a raster's box is its axes; use [run] domain)")
+        if self.expression is None and self.puff is None and self.bounds is not None:
+            raise ValueError("bounds only go with expression or puff (a raster's box is its axes; use [run] domain)")
         if self.name is not None and (self.units or self.xy_units or self.label):
             raise ValueError("a catalogue field has its own label and units")
         _check_box(self.bounds, "bounds")
@@ -273,6 +320,8 @@ class ScenarioSpec(_Strict):
 TABLES: dict[tuple[str, ...], type[BaseModel]] = {
     (): ScenarioSpec,
     ("field",): FieldSpec,
+    ("field", "motion"): MotionSpec,
+    ("field", "puff"): PuffSpec,
     ("vehicle",): VehicleSpec,
     ("sensor",): SensorSpec,
     ("estimator",): EstimatorSpec,

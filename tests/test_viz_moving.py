@@ -1,0 +1,90 @@
+"""The animation of a run on a moving field draws the field at each frame's time: a GIF of the
+frames asked for, in which the drifting peak moves across the picture at its constant speed."""
+
+from __future__ import annotations
+
+import math
+
+import matplotlib
+import numpy as np
+import pytest
+
+matplotlib.use("Agg")
+
+import fieldscout as fs  # noqa: E402
+from fieldscout import viz  # noqa: E402
+from fieldscout.fields import Advected, load  # noqa: E402
+from fieldscout.viz.animate import frame_indices  # noqa: E402
+
+U = 0.25  # the peak's speed along x
+
+
+@pytest.fixture(scope="module")
+def drift():
+    f = Advected(load("radial-gaussian"), velocity=(U, 0.0), bounds=(-3, 8, -4, 4))
+    tr = fs.simulate(f, "follow(level=0.5, K1=4, K2=2)", start=(1.2, 0.0, math.pi / 2), duration=20.0,
+                     vehicle=fs.Unicycle(speed=1.0), sensor=fs.PointSensor(rate=10))  # fmt: skip
+    return f, tr
+
+
+def _frames(path):
+    from PIL import Image
+
+    with Image.open(path) as im:
+        out = []
+        for k in range(im.n_frames):
+            im.seek(k)
+            out.append(np.asarray(im.convert("RGB"), dtype=int))
+    return out
+
+
+def test_animation_of_a_moving_field_follows_the_field_in_time(tmp_path, drift):
+    f, tr = drift
+    p = viz.animate(tr, f, tmp_path / "run.gif", fps=10, max_frames=8, dpi=50, highlight=[0.5])
+    frames = _frames(p)
+    assert len(frames) == 8
+    times = tr.t[frame_indices(len(tr), 8)]
+    # the top of the field (viridis' yellow end) is where the peak has drifted to by each frame's time
+    cols, widths = [], []
+    for img in frames:
+        r, g, b = img[..., 0], img[..., 1], img[..., 2]
+        top = (r > 200) & (g > 200) & (b < 90)
+        h = len(img)
+        top[: int(0.35 * h)] = top[int(0.65 * h):] = False  # the peak's rows (y = 0), not the colour bar's top
+        assert top.any()
+        rows, cs = np.nonzero(top)
+        cols.append(cs.mean())
+        # the picture of the field spans the box (11 wide): the run of coloured pixels through the peak
+        line = img[int(round(rows.mean()))]
+        coloured = ~np.all(line > 235, axis=1)
+        c = int(round(cs.mean()))
+        lo, hi = c, c
+        while lo > 0 and coloured[lo - 1]:
+            lo -= 1
+        while hi < len(line) - 1 and coloured[hi + 1]:
+            hi += 1
+        widths.append(hi - lo + 1)
+    cols = np.array(cols)
+    assert np.all(np.diff(cols) > 0)
+    px = np.median(widths) / 11.0  # pixels per unit length
+    slope, icpt = np.polyfit(times, cols, 1)
+    assert slope / px == pytest.approx(U, rel=0.1)  # the peak crosses the picture at its speed
+    assert np.max(np.abs(cols - (slope * times + icpt))) < 0.1 * slope * 20  # at a constant speed
+
+
+def test_the_cli_animates_a_moving_scenario(tmp_path):
+    from PIL import Image
+    from typer.testing import CliRunner
+
+    from fieldscout.cli import app
+
+    sc = tmp_path / "drift.toml"
+    sc.write_text(
+        '[field]\nname = "radial-gaussian"\n[field.motion]\nkind = "advected"\nvelocity = [0.2, 0.0]\n'
+        '[vehicle]\nspeed = 1\n[sensor]\nrate = 10\n[mission]\ntext = "follow(level=0.5, K1=4, K2=2)"\n'
+        '[run]\nduration = 6\nstart = [1.2, 0.0, 1.5708]\n'
+    )
+    res = CliRunner().invoke(app, ["run", str(sc), "--out", str(tmp_path / "o"), "--animate"])
+    assert res.exit_code == 0, res.output
+    with Image.open(tmp_path / "o" / "run.gif") as im:
+        assert im.n_frames == 61  # every sample of 6 s at 10 Hz, under the 300-frame cap
