@@ -57,8 +57,12 @@ def test_scenarios_doc_examples(tmp_path):
     first = scenario.loads(tomls[0], base=ROOT / "examples")  # the jacksboro example, verbatim
     assert first.spec == scenario.load(ROOT / "examples" / "jacksboro_contour.toml").spec
     base = '[field]\nname = "hills"\n[mission]\ntext = "ascend"\n[run]\nduration = 1\n'
+    rest = '[mission]\ntext = "ascend"\n[run]\nduration = 1\nstart = [0.5, 0.0, 0.0]\n'
     for gen in tomls[1:]:
-        assert scenario.loads(base + gen).n_robots > 1
+        if gen.lstrip().startswith("[field]"):  # a field that moves
+            assert scenario.loads(gen + rest).field.time_varying
+        else:  # a generated start set
+            assert scenario.loads(base + gen).n_robots > 1
     (code,) = blocks(text, "python")
     scope: dict = {}
     exec(compile(code.replace("examples/", f"{ROOT}/examples/"), "scenarios.md", "exec"), scope)  # noqa: S102
