@@ -72,6 +72,7 @@ MODULES = [
     "fieldscout.strategies.gp_sampler:GPSamplerParams",  # (not gp_adaptive's: minutes of sampling)
     "fieldscout.theory.ascent",
     "fieldscout.theory.bias",
+    "fieldscout.theory.drift_contour",
     "fieldscout.theory.moving",
     "fieldscout.theory.recommend",
     "fieldscout.theory.regions",

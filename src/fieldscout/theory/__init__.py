@@ -9,14 +9,16 @@
 - Bounds over a region of a known field: `bounds`, `LevelBand`.
 - Gains for a known field: `recommend_isoline_gains`, `recommend_ascent_gains`.
 - Fields that move: `reading_rate`, `normal_speed`, the isoline law round a drifting extremum
-  (`loop_period_factor`, `isoline_loop_offset`, `drifting_isoline`) and the ascent law behind a
-  drifting peak (`ascent_drift`).
+  (`loop_period_factor`, `isoline_loop_offset`, `drifting_isoline`), round a drifting contour
+  of any shape (`contour_loop_period`, `drifting_contour`) and the ascent law behind a drifting
+  peak (`ascent_drift`).
 
 See ``docs/theory.md`` for a guide, and for where our derivation differs from the paper.
 """
 
 from .ascent import AscentGains, ascent_gains, ascent_K2, ascent_limit_radius, to_paper_angle
 from .bias import IsolineBias, isoline_bias, isoline_equilibrium_radius, isoline_stability_K2
+from .drift_contour import DriftingContour, contour_loop_period, drifting_contour
 from .moving import (
     AscentDrift,
     DriftingIsoline,
@@ -43,6 +45,7 @@ __all__ = [
     "AscentGains",
     "AscentRecommendation",
     "Bounds",
+    "DriftingContour",
     "DriftingIsoline",
     "IsolineBias",
     "IsolineRecommendation",
@@ -53,6 +56,8 @@ __all__ = [
     "ascent_gains",
     "ascent_limit_radius",
     "bounds",
+    "contour_loop_period",
+    "drifting_contour",
     "drifting_isoline",
     "invariants",
     "isoline_bias",
