@@ -80,3 +80,24 @@ def test_simulate_start_time_reads_the_field_that_much_later():
 def test_a_bad_start_time_is_named(bad):
     with pytest.raises(ConfigurationError, match="start_time"):
         fs.simulate(FIELD, "ascend(K1=2, K2=2) within 1", start=(1.0, 0.0, 0.0), duration=1.0, start_time=bad)
+
+
+def test_a_strategy_of_several_parts_tracks_a_drifting_edge_at_its_own_time():
+    """sliding_mode_isoline runs an approach and then the isoline, two parts: the second reads the
+    puff where it has drifted to since the start, and keeps to its edge of each sample's time."""
+    from fieldscout.fields import Puff
+    from fieldscout.strategies import sliding_mode_isoline
+
+    mass, K, wind, age, level = 10.0, 0.01, 0.1, 10.0, 0.3
+    f = Puff(mass=mass, diffusivity=K, wind=(wind, 0.0), age=age, bounds=(-4.0, 14.0, -4.0, 4.0))
+    res = sliding_mode_isoline(f, start=(0.5, 0.0, 0.0), level=level, budget=30.0, vehicle=fs.Unicycle(speed=0.5),
+                               sensor=fs.PointSensor(rate=20), seed=1)  # fmt: skip
+    tr = res.trajectory
+    approach = res.params["acquired_path"] / 0.5
+    assert len(tr.labels) == 2 and approach > 2.0  # the isoline part starts seconds after the run
+    keep = tr.t > approach + 5.0
+    t, p = tr.t[keep], tr.points[keep]
+    tau = age + t  # the puff's edge at time t: a circle about (wind t, 0), radius sqrt(4 K tau ln(peak / level))
+    r = np.sqrt(4 * K * tau * np.log(mass / (4 * math.pi * K * tau) / level))
+    d = np.abs(np.hypot(p[:, 0] - wind * t, p[:, 1]) - r)
+    assert np.median(d) < 0.015 and d.max() < 0.05
