@@ -26,6 +26,7 @@ MODULES = [
     "fieldscout.envs.reconnaissance",
     "fieldscout.envs.source_seeking",
     "fieldscout.envs.vector",
+    "fieldscout.envs.vector_recon",
     "fieldscout.fields._base",
     "fieldscout.fields._persistence",
     "fieldscout.fields.catalogue",

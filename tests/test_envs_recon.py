@@ -14,7 +14,7 @@ import numpy as np
 import pytest
 from gymnasium.utils.env_checker import check_env
 
-import fieldscout.envs  # noqa: F401
+import fieldscout.envs
 from fieldscout.envs import reconnaissance as rc
 from fieldscout.errors import ConfigurationError
 
@@ -74,3 +74,42 @@ def test_a_bad_action_is_named():
     env.reset(seed=0)
     with pytest.raises(ConfigurationError, match="action must be 0..3"):
         env.step(7)
+
+
+def test_vector_env_is_the_scalar_env_robot_by_robot():
+    """Each robot's atoms run in `simulate_batch` with the robots that chose the same atom; sub-
+    environment i is the scalar env of seed + i given the same atoms, across episode ends."""
+    n, seed, steps, kw = 3, 5, 8, {"field": "twin-peaks", "noise_std": 0.002, "budget": 15.0}
+    envs = gym.make_vec("fieldscout/Reconnaissance-v0", num_envs=n, **kw)
+    assert isinstance(envs.unwrapped, fieldscout.envs.ReconnaissanceVectorEnv)
+    rng = np.random.default_rng(0)
+    plan = rng.integers(0, len(rc.ACTIONS), (steps, n))
+    plan[0] = [0, 0, 2]  # two robots in one batch call
+    obs, _ = envs.reset(seed=seed)
+    scalars = [make(**{k: v for k, v in kw.items() if k != "field"}) for _ in range(n)]
+    ref = [s.reset(seed=seed + i)[0] for i, s in enumerate(scalars)]
+    np.testing.assert_array_equal(obs, ref)
+    ended, ends = [False] * n, 0
+    for k in range(steps):
+        obs, reward, term, trunc, _ = envs.step(plan[k])
+        for i, s in enumerate(scalars):
+            if ended[i]:
+                o, r, t, u = s.reset()[0], 0.0, False, False
+            else:
+                o, r, t, u, _ = s.step(int(plan[k, i]))
+            ended[i] = t or u
+            ends += int(ended[i])
+            np.testing.assert_allclose(obs[i], o, atol=1e-12, rtol=0)
+            assert reward[i] == pytest.approx(r, abs=1e-12) and (term[i], trunc[i]) == (t, u)
+    assert ends >= n  # every robot's episode ended at least once: the autoreset was exercised
+
+
+def test_vector_env_needs_one_field_and_one_noise_level():
+    with pytest.raises(ConfigurationError, match="one field"):
+        gym.make_vec("fieldscout/Reconnaissance-v0", num_envs=2, field="random-mixture")
+    with pytest.raises(ConfigurationError, match="one number"):
+        gym.make_vec("fieldscout/Reconnaissance-v0", num_envs=2, field="twin-peaks", noise_std=(0.0, 0.01))
+    envs = gym.make_vec("fieldscout/Reconnaissance-v0", num_envs=2, field="twin-peaks")
+    envs.reset(seed=0)
+    with pytest.raises(ConfigurationError, match="2 atoms in 0..3"):
+        envs.step(np.array([0, 9]))

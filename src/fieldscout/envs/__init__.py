@@ -9,7 +9,9 @@ Importing this package registers the environments with Gymnasium:
 
 ``gymnasium.make_vec(id, num_envs=N, field=...)`` gives the vector forms of the first two
 (`SourceSeekingVectorEnv`, `ContourTrackingVectorEnv`): N robots (on one field, or each on its
-own random mixture) stepped in one compiled call of `fieldscout.sim.UnicycleBatch`.
+own random mixture) stepped in one compiled call of `fieldscout.sim.UnicycleBatch`, and of the
+third (`ReconnaissanceVectorEnv`): the robots that chose the same atom run it in one
+`fieldscout.simulate_batch` call.
 
 The first two observe only what a robot has (the recent readings, optionally its odometry), act by the
 turn rate, and step in the discrete time of `fieldscout.simulate`. `fieldscout.envs.policies`
@@ -24,9 +26,10 @@ from .contour_tracking import ContourTrackingEnv
 from .reconnaissance import ReconnaissanceEnv
 from .source_seeking import SourceSeekingEnv
 from .vector import ContourTrackingVectorEnv, SourceSeekingVectorEnv
+from .vector_recon import ReconnaissanceVectorEnv
 
 __all__ = ["SourceSeekingEnv", "ContourTrackingEnv", "ReconnaissanceEnv", "SourceSeekingVectorEnv",
-           "ContourTrackingVectorEnv", "ENV_IDS"]
+           "ContourTrackingVectorEnv", "ReconnaissanceVectorEnv", "ENV_IDS"]
 
 #: the registered ids and their entry points (scalar, vector)
 ENV_IDS = {
@@ -34,7 +37,8 @@ ENV_IDS = {
                                     "fieldscout.envs.vector:SourceSeekingVectorEnv"),
     "fieldscout/ContourTracking-v0": ("fieldscout.envs.contour_tracking:ContourTrackingEnv",
                                       "fieldscout.envs.vector:ContourTrackingVectorEnv"),
-    "fieldscout/Reconnaissance-v0": ("fieldscout.envs.reconnaissance:ReconnaissanceEnv", None),
+    "fieldscout/Reconnaissance-v0": ("fieldscout.envs.reconnaissance:ReconnaissanceEnv",
+                                     "fieldscout.envs.vector_recon:ReconnaissanceVectorEnv"),
 }
 
 for _id, (_entry, _vector) in ENV_IDS.items():

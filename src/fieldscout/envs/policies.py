@@ -304,7 +304,8 @@ def evaluate_strategy(env, seeds, strategy=None, **kwargs) -> dict[str, np.ndarr
     Returns
     -------
     dict
-        Arrays, one entry per seed: ``return``, ``steps``, ``reason``.
+        Arrays, one entry per seed: ``return``, ``steps``, ``reason`` (and in `ReconnaissanceEnv`
+        ``found``, the maxima found).
 
     Examples
     --------
@@ -317,7 +318,7 @@ def evaluate_strategy(env, seeds, strategy=None, **kwargs) -> dict[str, np.ndarr
     """
     if getattr(env.unwrapped.action_space, "shape", None) == (1,):
         return evaluate(env, lambda e: StrategyPolicy(e, strategy, **kwargs), seeds)
-    out = {"return": [], "steps": [], "reason": []}
+    out = {"return": [], "steps": [], "reason": [], "found": []}
     for seed in seeds:
         env.reset(seed=int(seed))
         e = env.unwrapped
@@ -328,4 +329,5 @@ def evaluate_strategy(env, seeds, strategy=None, **kwargs) -> dict[str, np.ndarr
         out["return"].append(score["return"])
         out["steps"].append(score["steps"])
         out["reason"].append(score["reason"])
+        out["found"].append(score["found"])
     return {k: np.asarray(v) for k, v in out.items()}

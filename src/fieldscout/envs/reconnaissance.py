@@ -101,13 +101,12 @@ class ReconnaissanceEnv(FieldEnv):
         climb = f"K1={v / (RING * d)!r}, K2={K2a!r}"
         follow = f"K1={ISOLINE_K1 * v * v / (d * F)!r}, K2={ISOLINE_K2 * d / F!r}"
         stall = f"stalled(window={STALL_WINDOW!r}, eps={STALL_EPS * F!r})"
-        within = ATOM_CROSSINGS * d / v
         ctx.update(
             maxima=truth(field, grid=256).significant("max", SIGNIFICANT).xy.copy(), diagonal=d,
-            missions=(f"ascend({climb}) until {stall} within {within!r}",
-                      f"descend({climb}) until {stall} within {within!r}",
-                      f"follow(level=Y, {follow}) until closed within {within!r}",
-                      f"follow(level=Y - {BELOW * F!r}, {follow}) until closed within {within!r}"),
+            atom_time=ATOM_CROSSINGS * d / v,  # each atom runs ``within T``, T = this or the budget left
+            missions=tuple(f"let T = 1\n{m} within T" for m in (
+                f"ascend({climb}) until {stall}", f"descend({climb}) until {stall}",
+                f"follow(level=Y, {follow}) until closed", f"follow(level=Y - {BELOW * F!r}, {follow}) until closed")),
         )  # fmt: skip
         return ctx
 
@@ -126,16 +125,37 @@ class ReconnaissanceEnv(FieldEnv):
         return self._robs(), self._rinfo("running", None)
 
     def step(self, action):
-        e, ctx = self.episode, self.episode.context
         a = int(action) if isinstance(action, int | np.integer) or np.ndim(action) == 0 else -1
         if not 0 <= a < len(ACTIONS):
             raise ConfigurationError(f"action must be 0..{len(ACTIONS) - 1} ({', '.join(ACTIONS)}), got {action!r}")
+        T = self.atom_time()
+        tr = simulate(self.field, self.episode.context["missions"][a], start=self.atom_start, vehicle=self.vehicle,
+                      sensor=self.atom_sensor().with_seed(self.atom_seed()), params={"T": T},
+                      duration=T + self.dt)  # fmt: skip
+        return self.take(a, tr)
+
+    # --- the pieces of a step (a vector env runs the atoms of many robots in one batch) ----------
+    @property
+    def atom_start(self) -> tuple[float, float, float]:
+        """Where the next atom starts: the robot's pose."""
+        return self._x, self._y, self._th
+
+    def atom_time(self) -> float:
+        """The next atom's longest run: ``ATOM_CROSSINGS`` crossing times, or the budget left."""
+        return min(self.episode.context["atom_time"], max(self.max_steps * self.dt - self._t, self.dt))
+
+    def atom_sensor(self) -> PointSensor:
+        """The episode's sensor, unseeded (`atom_seed` seeds it for the next atom)."""
         s = self._sensor
-        sensor = PointSensor(s.rate, e.noise_std, s.bias, 0.0, s.quantum,
-                             seed=np.random.SeedSequence(e.sensor_seed, spawn_key=(self._atoms,)))  # fmt: skip
-        budget = self.max_steps * self.dt - self._t
-        tr = simulate(e.field, ctx["missions"][a], start=(self._x, self._y, self._th), vehicle=self.vehicle,
-                      sensor=sensor, duration=max(budget, self.dt))  # fmt: skip
+        return PointSensor(s.rate, self.episode.noise_std, s.bias, 0.0, s.quantum)
+
+    def atom_seed(self) -> int:
+        """The next atom's sensor seed: spawned from the episode's by the atom's number."""
+        return int(np.random.SeedSequence(self.episode.sensor_seed, spawn_key=(self._atoms,)).generate_state(1)[0])
+
+    def take(self, a: int, tr):
+        """What `step` returns once the atom ``a`` ran from `atom_start` as ``tr`` (its trajectory)."""
+        ctx = self.episode.context
         self._atoms += 1
         self._t += float(tr.t[-1])
         # the heading wrapped between atoms: the same direction, and a start simulate accepts however long the episode
