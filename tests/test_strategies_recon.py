@@ -15,10 +15,10 @@ from fieldscout.fields.mixture import GaussianMixture
 from fieldscout.mapping import Extremum, Samples, match
 from fieldscout.mapping.posterior import Posterior
 from fieldscout.strategies import StrategyResult, map_isoline, reconnoitre
-from fieldscout.strategies._recon_map import Candidate, certified, room
+from fieldscout.strategies._recon_map import Candidate, certified, read_map, room
 from fieldscout.strategies._recon_map import candidates as _candidates
 from fieldscout.strategies._recon_map import leads as _leads
-from fieldscout.strategies.recon import VARIANTS, ReconState, _confirm_edge
+from fieldscout.strategies.recon import VARIANTS, ReconState, _confirm_edge, _read_around
 from fieldscout.strategies.scout import Found, new_scout
 
 VEH = fs.Unicycle(speed=0.25, max_turn_rate=6.0)
@@ -89,6 +89,21 @@ def test_a_claim_stands_only_where_the_map_proves_an_extremum():
     st, S = _state(TWO, line)
     top = line[np.argmax(TWO.value(line[line[:, 0] < 0.0]))]
     assert not certified(st, top, "max")
+
+
+def test_a_lap_round_a_claim_reads_what_its_proof_needs():
+    # the map of one line across the left bump cannot prove its top; one lap round it (the
+    # robot's own readings only, from its start at the origin) can
+    line = np.column_stack([np.arange(-2.0, 2.0, 0.01), np.full(400, 0.0)])
+    st, S = _state(TWO, line)
+    top = np.array([-0.8, 0.3])
+    assert not certified(st, top, "max")
+    assert _read_around(st, top)
+    lap = S.r.parts[-1].points - top
+    turned = np.unwrap(np.arctan2(lap[:, 1], lap[:, 0]))
+    assert abs(turned[-1] - turned[0]) > 1.9 * math.pi  # round it, not past it on one side
+    read_map(st)
+    assert certified(st, top, "max")
 
 
 def test_the_top_corner_of_a_plane_is_a_candidate_on_the_edge():

@@ -24,7 +24,8 @@ if TYPE_CHECKING:
     from .scout import Scout
 
 __all__ = ["Candidate", "read_map", "candidates", "leads", "room", "explained", "length_scale", "RUNS_PER_LEAD",
-           "LEAD_RADII", "best_of_map", "CLAIM_SD", "certified", "CERTIFY_RADII"]
+           "LEAD_RADII", "best_of_map", "CLAIM_SD", "certified", "CERTIFY_RADII",
+           "CIRCLE_POINTS"]
 
 #: runs through one lead after which it is dropped (a lead the runs do not resolve lies where
 #: the robot cannot read: past the domain's margin, in a no-data hole)

@@ -51,7 +51,17 @@ from ..mapping.extrema import Extremum
 from ..mapping.posterior import Posterior
 from ..mapping.reconstruct import GridMap, Samples
 from ._boundary import arc_of, inside_at
-from ._recon_map import Candidate, best_of_map, candidates, certified, leads, length_scale, read_map
+from ._recon_map import (
+    CERTIFY_RADII,
+    CIRCLE_POINTS,
+    Candidate,
+    best_of_map,
+    candidates,
+    certified,
+    leads,
+    length_scale,
+    read_map,
+)
 from .result import StrategyResult
 from .scout import Found, Scout, new_scout
 
@@ -249,11 +259,37 @@ def _confirm(st: ReconState, c: Candidate) -> None:
 
 def _vet(st: ReconState, f: Found, kind: str) -> None:
     """Keep a climb's claim only if the map, refitted with the ring's readings, proves an
-    extremum there (`certified`): the ascent law also rings on a slope's far tail."""
+    extremum there (`certified`): the ascent law also rings on a slope's far tail. When it does
+    not yet, the robot first reads the circle the proof needs (`_read_around`) and asks again."""
     read_map(st)
+    if st.fitted is not None and not certified(st, f.xy, kind) and _read_around(st, f.xy):
+        read_map(st)
     if st.fitted is not None and not certified(st, f.xy, kind):
         st.scout.known(kind).remove(f)
         st.moves.append({"move": "claim withdrawn", "kind": kind, "path": st.scout.path, "at": f.xy.tolist()})
+
+
+def _read_around(st: ReconState, xy) -> bool:
+    """Read the circle on which `certified` asks the map to fall away from a claim: out from the
+    ring to the middle circle of `CERTIFY_RADII` (at least 2 rho from its centre), then
+    one lap round it (a turn at the steady rate that keeps that radius). Nothing when the circle
+    leaves the domain. Returns whether the lap was run."""
+    S, b = st.scout, st.box
+    R = max(CERTIFY_RADII[1] * length_scale(st), 2.0 * S.rho)
+    a = 2.0 * np.pi * np.arange(CIRCLE_POINTS) / CIRCLE_POINTS
+    if not b.contains(np.asarray(xy) + R * np.column_stack([np.cos(a), np.sin(a)])).all():
+        return False
+    x, y, _ = S.r.pose
+    phi = math.atan2(y - xy[1], x - xy[0])
+    _run_to(st, (xy[0] + R * math.cos(phi), xy[1] + R * math.sin(phi)), note="out to the claim's circle")
+    if S.done:
+        return False
+    x, y, th = S.r.pose
+    d, phi = math.hypot(x - xy[0], y - xy[1]), math.atan2(y - xy[1], x - xy[0])
+    S.face((phi + 0.5 * math.pi - th + math.pi) % (2.0 * math.pi) - math.pi, note="along the claim's circle")
+    S.turn(2.0 * math.pi, rate=S.v / max(d, S.rho), note="round the claim's circle")
+    st.moves.append({"move": "read around", "kind": "claim", "path": S.path, "at": [float(xy[0]), float(xy[1])]})
+    return not S.done
 
 
 def _confirm_edge(st: ReconState, c: Candidate) -> None:
