@@ -61,7 +61,9 @@ def run(name: str, variant: str) -> tuple[list[dict], dict]:
     summary = {"field": name, "variant": variant, "significant": len(sig), "found": found, "claims": len(r.maxima),
                "false": sum(x["false"] for x in rows), "stop": r.reason, "path_total": r.path_length,
                "last_true": last_true, "stop_multiple": r.path_length / last_true if last_true else math.nan,
-               "moves": len(labels), **{f"after: {k}": round(v, 1) for k, v in after.items()}}  # fmt: skip
+               "moves": len(labels), "withdrawn": labels.count("claim withdrawn"),
+               "laps round a claim": labels.count("read around"),
+               **{f"after: {k}": round(v, 1) for k, v in after.items()}}  # fmt: skip
     return rows, summary
 
 
