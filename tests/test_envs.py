@@ -177,3 +177,20 @@ def test_bad_level_field_and_action_are_named():
     env.reset(seed=0)
     with pytest.raises(ConfigurationError, match="finite turn rate"):
         env.step([np.nan])
+
+
+def test_leaving_costs_the_whole_episodes_time_and_one_more():
+    """A robot driven straight out of the domain returns its climb to the edge less the time
+    cost of the whole episode (the steps it had left included) and 1: less than any path that
+    stays, which pays the same time and climbs by more than -1."""
+    env = gym.make("fieldscout/SourceSeeking-v0", field="radial-gaussian")
+    O, R, I = run(env, lambda obs: np.array([0.0]), seed=3)
+    e = env.unwrapped
+    ctx = e.episode.context
+    assert I[-1]["reason"] == "left_domain" and len(R) < e.max_steps
+    climb = (I[-1]["f"] - I[0]["f"]) / ctx["range"]
+    time_cost = ss.TIME_COST * e.vehicle.speed * e.dt / ctx["box"].diagonal
+    assert R.sum() == pytest.approx(climb - e.max_steps * time_cost + ss.LEAVE_REWARD, abs=1e-9)
+    # a path that stays: circling on the spot for the whole episode
+    _, R_stay, I_stay = run(env, lambda obs: np.array([e.vehicle.max_turn_rate]), seed=3)
+    assert I_stay[-1]["reason"] == "duration" and R_stay.sum() > R.sum()

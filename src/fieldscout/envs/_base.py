@@ -146,6 +146,13 @@ class FieldEnv(gym.Env):
 
     needs_gradient = False
     leave_reward = 0.0
+    #: the row of `reward_params` holding the time cost per step, which leaving the domain also
+    #: charges for every step the episode had left (None: no such charge)
+    leave_time_row: int | None = None
+
+    def leave_charge(self, P) -> np.ndarray:
+        """Per robot, what leaving costs for each step left: ``P[leave_time_row]`` or 0."""
+        return P[self.leave_time_row] if self.leave_time_row is not None else np.zeros(P.shape[1])
 
     # --- the episode draw ----------------------------------------------------------------------
     def draw(self, rng: np.random.Generator) -> Episode:
@@ -215,7 +222,7 @@ class FieldEnv(gym.Env):
             reason = "success"
         elif left or nodata:
             reason, terminated = ("left_domain" if left else "no_data"), True
-            reward += self.leave_reward
+            reward += self.leave_reward - float(self.leave_charge(self._P)[0]) * (self.max_steps - self._k)
         truncated = not terminated and self._k >= self.max_steps
         if truncated:
             reason = "duration"

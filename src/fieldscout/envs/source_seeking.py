@@ -21,7 +21,8 @@ __all__ = ["SourceSeekingEnv"]
 CAPTURE_RADIUS = 1 / 50
 #: reward of the step that captures the source (the episode then terminates)
 CAPTURE_REWARD = 1.0
-#: reward of the step that leaves the domain (or reads no data; the episode then terminates)
+#: reward of the step that leaves the domain (or reads no data; the episode then terminates),
+#: besides the time cost of the steps the episode had left, which that step is also charged
 LEAVE_REWARD = -1.0
 #: reward lost per time to cross the domain's diagonal at the vehicle's speed
 TIME_COST = 1.0
@@ -45,15 +46,18 @@ class SourceSeekingEnv(FieldEnv):
 
     Reward of a step from ``r`` to ``r'``: ``(f(r') - f(r)) / range - TIME_COST v dt / D``, plus
     `CAPTURE_REWARD` when ``r'`` is within ``CAPTURE_RADIUS D`` of the source (the global maximum,
-    `fieldscout.fields.truth`), plus `LEAVE_REWARD` when it leaves the domain (``D`` is the
-    domain's diagonal, ``range`` the field's, ``f`` its true value, not the noisy reading). Why:
-    the first term is a potential-based shaping (Ng, Harada & Russell, 1999) of the capture
-    reward, so it speeds learning without changing which policies are optimal, and it telescopes:
-    an episode's sum of it is the climb from start to end, in fractions of the range. The time
-    cost makes the shortest way to the source the best; the leave penalty makes leaving worse
-    than any path that stays (shaping and time cost of a whole episode are above -1 - duration
-    in crossings). Episodes terminate on capture or on leaving the domain, and are truncated
-    after ``duration`` seconds (by default 3 crossing times).
+    `fieldscout.fields.truth`), plus `LEAVE_REWARD` and the time cost of every step the episode
+    had left when it leaves the domain (``D`` is the domain's diagonal, ``range`` the field's,
+    ``f`` its true value, not the noisy reading). Why: the first term is a potential-based
+    shaping (Ng, Harada & Russell, 1999) of the capture reward, so it speeds learning without
+    changing which policies are optimal, and it telescopes: an episode's sum of it is the climb
+    from start to end, in fractions of the range. The time cost makes the shortest way to the
+    source the best. Leaving costs the whole episode's time and `LEAVE_REWARD` more, so it is
+    worse than any path that stays: a path that stays without capture returns its climb less the
+    whole time cost, one that leaves its climb to the edge less the same and 1, and two climbs
+    differ by less than the range. (Without the charge for the steps left, a robot that cannot
+    find the source would do best to leave at once.) Episodes terminate on capture or on leaving
+    the domain, and are truncated after ``duration`` seconds (by default 3 crossing times).
 
     Parameters
     ----------
@@ -90,6 +94,7 @@ class SourceSeekingEnv(FieldEnv):
     """
 
     leave_reward = LEAVE_REWARD
+    leave_time_row = 4  # reward_params' time_cost
 
     def prepare(self, field: Field) -> dict:
         ctx = survey(field)

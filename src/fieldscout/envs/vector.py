@@ -29,12 +29,13 @@ __all__ = ["SourceSeekingVectorEnv", "ContourTrackingVectorEnv"]
 
 
 @nb.njit(cache=True, nogil=True)
-def _finish(Y, x, y, hist, k, box, max_steps, reward, done, leave_reward, terminated, truncated):
+def _finish(Y, x, y, hist, k, box, max_steps, reward, done, leave_reward, charge, terminated, truncated):
     """The rest of a step for every robot, as `FieldEnv.step` does it: the reading history (a
     NaN reading holds the last one), leaving the domain or reading no data (terminated, with
-    ``leave_reward``), the duration (truncated)."""
+    ``leave_reward`` less ``charge`` per step left), the duration (truncated)."""
     n, h = hist.shape
     for j in range(n):
+        k[j] += 1
         nodata = Y[j] != Y[j]
         for c in range(h - 1):
             hist[j, c] = hist[j, c + 1]
@@ -42,9 +43,8 @@ def _finish(Y, x, y, hist, k, box, max_steps, reward, done, leave_reward, termin
             hist[j, h - 1] = Y[j]
         out = nodata or not (box[0] <= x[j] <= box[1] and box[2] <= y[j] <= box[3])
         if out and not done[j]:
-            reward[j] += leave_reward
+            reward[j] += leave_reward - charge[j] * (max_steps - k[j])
         terminated[j] = done[j] or out
-        k[j] += 1
         truncated[j] = not terminated[j] and k[j] >= max_steps
 
 
@@ -110,7 +110,7 @@ class _FieldVectorEnv(gym.vector.VectorEnv):
         reward, done = env.rewards(self._P, self._f_prev, f, b.gx, b.gy, b.x, b.y, b.theta)
         terminated, truncated = np.empty(self.num_envs, dtype=bool), np.empty(self.num_envs, dtype=bool)
         _finish(Y, b.x, b.y, self._hist, self._k, self._box, env.max_steps, reward, done, env.leave_reward,
-                terminated, truncated)  # fmt: skip
+                env.leave_charge(self._P), terminated, truncated)  # fmt: skip
         self._f_prev[:] = f
         if self._ended.any():
             again = np.flatnonzero(self._ended)
