@@ -57,9 +57,12 @@ def one(name: str, setting: dict, budget: float) -> dict:
                         seed=0, params=GPSamplerParams(**setting))  # fmt: skip
     row = _strategy_row(r, fld, t, sig, eps)
     at = np.sort(_first_within(sig, r.maxima, r.found_at["max"], eps))
+    tops = t.of("max").xy  # how far each claim lies from the nearest true maximum, in eps
+    off = [round(float(np.min(np.hypot(*(tops - q).T))) / eps, 2) if len(tops) else None for q in r.maxima]
     return {"field": name, "setting": setting, "budget_diagonals": budget, "significant": len(sig), **row,
-            "found_at": [round(float(a), 1) for a in at], "kernel": r.params["kernel"],
-            "decisions": r.params["decisions"], "seconds": round(time.perf_counter() - t0, 1)}  # fmt: skip
+            "found_at": [round(float(a), 1) for a in at], "claim_off_eps": off,
+            "length_scale": round(float(r.params["length_scale"]), 3), "decisions": r.params["decisions"],
+            "seconds": round(time.perf_counter() - t0, 1)}  # fmt: skip
 
 
 def main(argv=None) -> int:

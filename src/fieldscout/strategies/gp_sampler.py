@@ -1,65 +1,79 @@
-"""`gp_adaptive`: Gaussian-process adaptive sampling, the informative-path-planning baseline.
+"""`gp_adaptive`: Gaussian-process adaptive sampling, the informative-path-planning peer of `reconnoitre`.
 
-The robot keeps a Gaussian-process posterior of its readings (scikit-learn's
-`GaussianProcessRegressor`: a constant times a Matern-5/2 kernel plus white noise, the
-readings standardised, hyperparameters fitted by maximising the marginal likelihood every
-``refit_every`` waypoints and kept fixed in between; the length scale at most ``longest``
-diagonals: fitted to the few readings of the first legs, it runs long, and the posterior then
-claims to know the whole domain). Readings are taken every sample along
-the whole path; the GP keeps one every ``thin`` domain diagonals of path (and at most
-``max_points``, evenly thinned further), so it stays tractable.
+The robot reads the field all along its path and keeps the map `reconnoitre` keeps: the
+Gaussian-process posterior of every reading (`fieldscout.mapping.Posterior`, refitted after
+every leg, its mean and standard deviation on a grid of the domain). It claims and stops by
+that map's rules, at the same risk ``z`` (`GPSamplerParams.z_miss`); only its moves differ: no
+climbs, no rings, one straight pure-pursuit leg to a waypoint per decision. Each decision:
 
-Each decision: the posterior mean ``mu`` and standard deviation ``sd`` on a ``grid`` x
-``grid`` lattice of the domain; the next waypoint maximises the distance-discounted upper
-confidence bound (both terms in units of the GP's prior standard deviation ``s``)::
+1. **Read the map** (`fieldscout.mapping.Posterior.fit`, the previous fit passed on).
+2. **Claim** each candidate (a local extremum of the mean of persistence at least half the
+   least persistence sought ``delta`` and ``z`` standard deviations there, that no claim
+   explains) near the last leg: placed at the extremum of the mean of the posterior of every
+   reading near it (`Posterior.near`), within ``polish`` correlation lengths, and claimed when
+   the map proves an extremum there at the risk ``z`` (its lower bound above its upper bound on
+   a circle around it: `reconnoitre`'s certificate). A candidate the robot was sent to and the
+   map still does not prove is tried; after two tries it counts as explained, as in `reconnoitre`.
+   With ``cross_claims`` the next leg runs across a new claim (`THROUGH`), and the claim is
+   placed again on those readings (dated anew if it moved more than `MOVED`).
+3. **Stop** (``reason == "complete"``) when no candidate is left and the map's ``z``-sigma
+   bounds leave no *room* for an undiscovered extremum of persistence ``delta`` (no *lead*),
+   `reconnoitre`'s rule; else when the budget is spent or the robot cannot go on (`Robot`'s
+   reasons: ``"no_data"``, ``"stuck"``); ``"flat"`` when the readings do not vary.
+4. **Next waypoint**: the grid node of largest distance-discounted upper confidence bound::
 
-    a(x) = (mu(x) - min mu + beta sd(x)) / s - distance_weight * travel(x) / diagonal
+       a(x) = (w(x) (mu(x) - min mu) + beta sd(x)) / range - distance_weight * travel(x) / diagonal
 
-(with local penalisation, after González et al. 2016: within about ``exclusion`` diagonals of
-a claimed maximum the mean term fades, so a found peak stops drawing the robot back and the
-lesser maxima get their turn). ``travel`` is the straight distance plus the arc the vehicle turns through at its minimum
-turn radius to face ``x``. The robot drives there with a pure-pursuit law (turn rate
-``2 v sin(bearing error) / distance``, clipped to the vehicle's limit) with the same
-`Unicycle` and `PointSensor` as every strategy, until within ``reach`` diagonals.
-
-Claims: the local maxima and minima of ``mu`` of persistence at least ``claim_persistence``
-of the range of ``mu``, where ``sd`` is below ``claim_sd`` of ``s``, each polished on the
-posterior of every kept reading within ``near_radius`` lattice cells of a claim (the fit sees
-at most ``max_points`` of them, evenly thinned): inside the domain on a finer lattice around
-it, on the domain's edge (where the gradient of
-``mu`` points out of the box) refined along the edge (`fieldscout.mapping.edge_extrema`;
-``result.on_edge`` says which claims lie on the edge). A claim keeps the place and path at which it was made until the
-posterior's extremum moves more than ``claim_tolerance`` diagonals from it (then it is claimed
-anew there); an extremum that comes back within that distance of a claim made earlier and
-withdrawn since (the mean's bumps come and go as readings arrive) takes that claim's place and
-date (``claim_memory``), so ``found_at`` is the path at which each claimed position was first
-claimed.
-
-It stops by itself (``reason == "complete"``) when ``sd`` is below ``stop_sd`` of ``s``
-everywhere on the lattice, else when the budget is spent (``"budget"``) or the robot cannot go
-on (`Robot`'s own reasons: ``"no_data"``, ``"stuck"``).
+   (``range`` the range read; ``travel`` the straight distance plus the arc turned through at
+   the vehicle's minimum turn radius to face ``x``; ``w`` fades to 0 within reach of a claim,
+   after the local penalisation of González et al. 2016, so a claimed peak stops drawing the
+   robot). With ``focus`` the maximum is taken over the nodes where the map still questions
+   something: where the room is at least ``delta``, or within reach of an open candidate.
+5. **Drive** there with pure pursuit (turn rate ``2 v sin(bearing error) / distance``, clipped
+   to the vehicle's limit), the same `Unicycle` and `PointSensor` as every strategy, until
+   within ``reach`` diagonals; the readings of the whole leg join the map.
 """
 
 from __future__ import annotations
 
 import math
-import warnings
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 
 import numpy as np
 
-from ..errors import ConfigurationError
+from ..errors import ConfigurationError, did_you_mean
 from ..fields import Box
-from ..mapping import build_map, edge_extrema, grid_extrema
+from ..mapping import build_map
+from ..mapping.extrema import Extremum
+from ._recon_map import best_of_map, candidates, certified, leads, length_scale, reach, read_map
+from .climb import Found
+from .recon import FIND, ReconState, Settings
 from .result import StrategyResult
-from .robot import Controller, Robot
+from .robot import Controller
+from .scout import new_scout
 
 __all__ = ["gp_adaptive", "GPSamplerParams"]
+
+#: [domain diagonals] path budget when none is given (the benchmark's)
+BUDGET_DIAGONALS = 60.0
+#: [correlation lengths of the map] the readings a claim is placed and proved on: the
+#: certificate's largest circle (half a correlation length) and one correlation length around it
+NEAR_RADIUS = 1.5
+#: [correlation lengths of the map] a candidate is claimed only when the last leg passed this
+#: near it: farther, the leg's readings hardly change what the map says there
+CLAIM_AFTER_PASS = 2.0
+#: [correlation lengths of the map] how far past a new claim the leg across it runs
+THROUGH = 0.5
+#: [domain diagonals] a claim placed again moves (and is dated anew) only when it moved more than
+#: this: half the benchmark's eps, below what the readings can tell
+MOVED = 1.0 / 400.0
+#: readings the map needs before the first decision (`read_map`'s own least)
+LEAST_READINGS = 8
 
 
 @dataclass(frozen=True)
 class GPSamplerParams:
-    """The sampler's settings (lengths in domain diagonals, values in the prior std ``s``).
+    """The sampler's settings, each with its unit and why.
 
     Examples
     --------
@@ -69,30 +83,39 @@ class GPSamplerParams:
     >>> from dataclasses import replace
     >>> from fieldscout.strategies import GPSamplerParams
     >>> p = GPSamplerParams()
-    >>> p.beta, p.grid
+    >>> p.z_miss, p.grid
     (2.0, 41)
     >>> replace(p, beta=3.0).beta
     3.0
     """
 
-    beta: float = 2.0  # weight of the posterior std in the UCB (exploration)
-    distance_weight: float = 1.0  # acquisition lost per diagonal of travel (how far a waypoint may be)
-    thin: float = 1.0 / 150.0  # path between two readings the GP keeps
-    refit_every: int = 5  # waypoints between two marginal-likelihood fits of the kernel
-    max_points: int = 400  # readings the GP keeps at most (O(n^3) per fit)
-    grid: int = 41  # lattice per side for the acquisition and the claims
-    reach: float = 1.0 / 100.0  # a waypoint is reached within this distance
-    min_leg: float = 1.0 / 20.0  # no waypoint closer than this (a leg must buy new readings)
-    first_leg: float = 1.0 / 8.0  # the first leg, straight ahead, before any GP exists
-    claim_persistence: float = 0.05  # of the range of mu: smaller bumps of the mean are not claimed
-    claim_sd: float = 0.1  # claim only where the posterior std is this small (the place was seen)
-    claim_tolerance: float = 1.0 / 400.0  # a claim moves only when the posterior's extremum moved this far
-    exclusion: float = 1.0 / 20.0  # radius around a claimed maximum where the mean no longer attracts
-    stop_sd: float = 0.15  # the map is known everywhere (to this fraction of the prior std): stop
-    longest: float = 0.1  # upper bound of the kernel's length scale (a longer fit trusts too little data)
-    near_radius: float = 3.0  # claims are polished on every reading this many lattice cells from one (0: on mu)
-    near_readings: int = 600  # ... at most this many of them, nearest first
-    claim_memory: bool = True  # a claim keeps the date of the earliest claim ever made near it
+    z_miss: float = 2.0
+    """[posterior standard deviations] the risk of a miss accepted: claims proved and the stop
+    decided at this ``z`` (`reconnoitre`'s ``z_miss``; 2 is its aggressive variant)"""
+    min_persistence: float = 0.05
+    """[fraction of the range read] the least persistence of an extremum sought"""
+    beta: float = 2.0
+    """[1] weight of the posterior standard deviation against the mean in the UCB: how much a
+    waypoint pays for what is not known there"""
+    distance_weight: float = 1.0
+    """[ranges read per domain diagonal] what a waypoint's UCB loses per diagonal of travel"""
+    focus: bool = True
+    """waypoints only where the map still allows an undiscovered extremum or holds an open
+    candidate (False: anywhere, the plain UCB)"""
+    grid: int = 41
+    """[nodes per side] the decision grid of the map (`reconnoitre`'s): finer than a correlation length"""
+    reach: float = 1.0 / 100.0
+    """[domain diagonals] a waypoint is reached within this distance (about 1.5 ring radii)"""
+    min_leg: float = 1.0 / 20.0
+    """[domain diagonals] no waypoint nearer than this: a leg must buy new readings"""
+    first_leg: float = 1.0 / 8.0
+    """[domain diagonals] the first leg, straight ahead, before any map exists"""
+    cross_claims: bool = True
+    """after a new claim, run the next leg across it and place it again on those readings (its
+    date then the path of that placing, when it moved)"""
+    polish: float = 0.5
+    """[correlation lengths of the map] how far from its candidate a claim may be placed (a
+    smooth field has one top within half a correlation length)"""
 
 
 def _wrap(a: float) -> float:
@@ -118,135 +141,10 @@ class _PursueWaypoint(Controller):
         return 2.0 * self.v * math.sin(err) / d
 
 
-class _Posterior:
-    """The GP of the kept readings; refits the kernel by marginal likelihood when asked."""
-
-    def __init__(self, box: Box, seed, longest: float = 1.0):
-        from sklearn.gaussian_process.kernels import ConstantKernel, Matern, WhiteKernel
-
-        D = box.diagonal
-        ell = Matern(min(D / 10.0, longest * D), (D / 300.0, longest * D), nu=2.5)
-        self.kernel = (ConstantKernel(1.0, (1e-3, 1e3)) * ell
-                       + WhiteKernel(1e-4, (1e-9, 1e-1)))  # fmt: skip
-        self.seed = seed
-        self.gp = None
-
-    def fit(self, P: np.ndarray, Y: np.ndarray, refit: bool) -> float:
-        """Fit to the readings (standardised here, so the kernel's constant is the prior
-        variance in units of their spread); returns the prior std ``s`` in reading units."""
-        from sklearn.exceptions import ConvergenceWarning
-        from sklearn.gaussian_process import GaussianProcessRegressor
-
-        self.m, self.sy = float(np.mean(Y)), float(np.std(Y)) or 1.0
-        gp = GaussianProcessRegressor(self.kernel, optimizer="fmin_l_bfgs_b" if refit else None,
-                                      random_state=self.seed)  # fmt: skip
-        with warnings.catch_warnings():
-            warnings.simplefilter("ignore", ConvergenceWarning)
-            gp.fit(P, (Y - self.m) / self.sy)
-        self.kernel = gp.kernel_
-        self.gp = gp
-        return math.sqrt(float(gp.kernel_.k1(np.zeros((1, 2)))[0, 0])) * self.sy
-
-    def length_scale(self) -> float:
-        """The kernel's length scale as last fitted (NaN before any fit)."""
-        return float(self.kernel.k1.k2.length_scale) if self.gp is not None else math.nan
-
-    def near(self, P: np.ndarray, Y: np.ndarray, centres: np.ndarray, radius: float, most: int):
-        """The posterior mean (a function of points) of the readings within ``radius`` of any of
-        ``centres`` (at most ``most``, nearest first), with the kernel as last fitted: every
-        reading near a claim, where the fitted GP may see only a thinned few of them."""
-        from scipy.spatial import cKDTree
-        from sklearn.gaussian_process import GaussianProcessRegressor
-
-        d = cKDTree(centres).query(P)[0] if len(centres) and len(P) else np.zeros(0)
-        idx = np.flatnonzero(d <= radius)
-        if len(idx) < 5:
-            return lambda Q: self.predict(Q, return_std=False)
-        idx = idx[np.argsort(d[idx], kind="stable")[:most]]
-        gp = GaussianProcessRegressor(self.kernel, optimizer=None).fit(P[idx], (Y[idx] - self.m) / self.sy)
-        return lambda Q: self.m + self.sy * gp.predict(np.asarray(Q, dtype=float).reshape(-1, 2))
-
-    def predict(self, Q: np.ndarray, return_std: bool = True):
-        out = self.gp.predict(Q, return_std=return_std)
-        if return_std:
-            return self.m + self.sy * out[0], self.sy * out[1]
-        return self.m + self.sy * out
-
-
-def _keep(part, every: float, since: float) -> tuple[np.ndarray, np.ndarray, float]:
-    """The readings of ``part`` one every ``every`` path (``since``: path since the last kept)."""
-    ok = np.isfinite(part.Y)
-    P, Y = part.points, part.Y
-    step = np.r_[0.0, np.hypot(*np.diff(P, axis=0).T)]
-    keep = []
-    acc = since
-    for k in range(1, len(P)):  # sample 0 is the previous part's last (already seen)
-        acc += step[k]
-        if acc >= every and ok[k]:
-            keep.append(k)
-            acc = 0.0
-    return P[keep], Y[keep], acc
-
-
-def _claims(post: _Posterior, xs, ys, mu, sd, s: float, p: GPSamplerParams, kind: str, P, Y):
-    """``(points, on_edge)``: the extrema of ``mu`` on the lattice worth claiming, polished on
-    the posterior of every kept reading near them (`_Posterior.near`; ``near_readings`` at
-    most): one inside on a finer lattice around it (one cell either side, ``POLISH`` nodes a
-    side, then `grid_extrema`'s quadratic), one on the domain's edge along the edge
-    (`edge_extrema`)."""
-    rng = float(np.ptp(mu))
-    hx, hy = xs[1] - xs[0], ys[1] - ys[0]
-
-    def seen(q):  # the posterior is sure enough at the lattice node nearest q
-        i, j = int(round((q[0] - xs[0]) / hx)), int(round((q[1] - ys[0]) / hy))
-        return sd[min(max(j, 0), len(ys) - 1), min(max(i, 0), len(xs) - 1)] <= p.claim_sd * s
-
-    prom = p.claim_persistence * rng
-    inner = [q for q in grid_extrema(xs, ys, mu, kind=kind, min_prominence=prom) if seen(q)]
-    rim, _ = edge_extrema(xs, ys, mu, kind=kind, min_prominence=prom)  # where to look (on a spline of mu)
-    rim = rim[[seen(q) for q in rim]] if len(rim) else rim
-    centres = np.vstack([np.array(inner).reshape(-1, 2), rim])
-    if not len(centres):
-        return np.zeros((0, 2)), np.zeros(0, dtype=bool)
-    f = post.near(P, Y, centres, p.near_radius * math.hypot(hx, hy), p.near_readings)
-    out = []
-    for q in inner:
-        fx = np.linspace(q[0] - 1.5 * hx, q[0] + 1.5 * hx, POLISH)
-        fy = np.linspace(q[1] - 1.5 * hy, q[1] + 1.5 * hy, POLISH)
-        F = f(np.column_stack([g.ravel() for g in np.meshgrid(fx, fy)]))
-        fine = grid_extrema(fx, fy, F.reshape(POLISH, POLISH), kind=kind)
-        out.append(fine[np.argmin(np.hypot(*(fine - q).T))] if len(fine) else q)
-    edge_pts, edge = np.zeros((0, 2)), np.zeros(0, dtype=bool)
-    if len(rim):
-        edge_pts, edge = edge_extrema(xs, ys, mu, kind=kind, min_prominence=prom, value=f)
-        ok = np.array([seen(q) for q in edge_pts], dtype=bool)
-        edge_pts, edge = edge_pts[ok], edge[ok]
-    pts = np.vstack([np.array(out).reshape(-1, 2), edge_pts])
-    return pts, np.r_[np.zeros(len(out), dtype=bool), edge]
-
-
-#: nodes a side of the lattice a claim is polished on (its step: a tenth of a grid cell)
-POLISH = 31
-
-
-def _track(history: list, new: np.ndarray, on_edge: np.ndarray, path: float, tol: float, memory: bool):
-    """``(claims, history)``: each new extremum keeps the earliest claim ``(point, found_at,
-    on_edge)`` within ``tol`` of it, among the claims ever made (``memory``) or those of the
-    last decision only; one with no claim that close is claimed now, at ``path``."""
-    out, seen = [], list(history)
-    for q, e in zip(new, on_edge, strict=True):
-        old = [c for c in seen if math.hypot(*(c[0] - q)) <= tol]
-        c = min(old, key=lambda c: c[1]) if old else (q, path, bool(e))
-        out.append(c)
-        if not old:
-            seen.append(c)
-    return out, (seen if memory else out)
-
-
 def gp_adaptive(field, *, start, domain=None, budget: float | None = None, vehicle=None, sensor=None, seed=None,
-                params: GPSamplerParams | None = None, **overrides) -> StrategyResult:
-    """Sample ``field`` where a Gaussian-process UCB says it pays, and claim the extrema of the
-    posterior mean (see the module doc).
+                find: str = "max", params: GPSamplerParams | None = None, **overrides) -> StrategyResult:
+    """Sample ``field`` where a distance-discounted Gaussian-process UCB says it pays, claim the
+    extrema the map proves and stop when it allows no other (see the module doc).
 
     Parameters
     ----------
@@ -257,11 +155,13 @@ def gp_adaptive(field, *, start, domain=None, budget: float | None = None, vehic
     domain : (xmin, xmax, ymin, ymax), optional
         Where to sample (the field's bounds by default); waypoints lie inside it.
     budget : float, optional
-        The most path the robot may travel (default 60 domain diagonals).
+        The most path the robot may travel (default `BUDGET_DIAGONALS` domain diagonals).
     vehicle, sensor : Unicycle, PointSensor, optional
         The same models every strategy uses.
     seed : int, optional
-        Seeds the sensor streams and the GP's optimiser (same seed, same run).
+        Seeds the sensor streams (same seed, same run).
+    find : {"max", "min", "both"}
+        Which extrema to claim (and to leave no room for).
     params : GPSamplerParams, optional
         The settings; ``**overrides`` replace single fields of it (``beta=3.0``).
 
@@ -269,103 +169,184 @@ def gp_adaptive(field, *, start, domain=None, budget: float | None = None, vehic
     -------
     StrategyResult
         ``maxima``/``minima`` claimed, ``found_at`` the path at which each was claimed,
-        ``reason`` ``"complete"`` (stopped by itself) or ``"budget"``, ``params["decisions"]``.
+        ``on_edge`` which lie on the domain's edge, ``reason`` ``"complete"`` (stopped by
+        itself), ``"budget"``, ``"flat"`` or the robot's own; ``params["decisions"]``,
+        ``params["posterior"]`` (the last map, a `GridMap` with ``std``), ``params["claims"]``.
 
     Examples
     --------
+    Two bumps on a small square; both are claimed near their tops, the run says why it ended:
+
     >>> import fieldscout as fs
     >>> from fieldscout.strategies import gp_adaptive
-    >>> r = gp_adaptive(fs.fields.load("radial-gaussian"), start=(2.0, 1.0, 0.0), budget=30.0, seed=0,
-    ...                 vehicle=fs.Unicycle(speed=0.25, max_turn_rate=6.0))  # doctest: +SKIP
-    >>> r.maxima  # doctest: +SKIP
-    array([[0.0003, -0.0002]])
+    >>> two = fs.fields.GaussianMixture([(-0.45, -0.3), (0.4, 0.35)], widths=[0.25, 0.3],
+    ...                                 amplitudes=[1.0, 0.7])
+    >>> r = gp_adaptive(two, start=(0.0, -0.8, 0.0), domain=(-1, 1, -1, 1), budget=30.0, seed=3,
+    ...                 vehicle=fs.Unicycle(speed=0.25, max_turn_rate=6.0), sensor=fs.PointSensor(rate=20.0),
+    ...                 grid=25)
+    >>> len(r.maxima), r.reason in ("complete", "budget")
+    (2, True)
     """
-    from dataclasses import replace
-
-    from ..vehicle import Unicycle
-
     p = replace(params or GPSamplerParams(), **overrides)
-    box = Box.of(domain) or field.bounds
-    D = box.diagonal
-    vehicle = vehicle or Unicycle()
-    budget = 60.0 * D if budget is None else float(budget)
-    if not (p.beta >= 0 and p.distance_weight >= 0 and p.thin > 0 and p.refit_every >= 1 and p.grid >= 5):
+    if not (p.z_miss > 0 and 0 < p.min_persistence < 1 and p.beta >= 0 and p.distance_weight >= 0
+            and p.grid >= 5 and p.reach > 0 and p.min_leg > p.reach and p.first_leg > 0 and p.polish > 0):
         raise ConfigurationError(f"gp_adaptive: bad settings {p}")
-    robot = Robot(field, start, vehicle=vehicle, sensor=sensor, domain=box, budget=budget, seed=seed)
-    v, R = robot.speed, vehicle.min_turn_radius
-    post = _Posterior(box, seed, p.longest)
-    xs, ys = np.linspace(box.xmin, box.xmax, p.grid), np.linspace(box.ymin, box.ymax, p.grid)
-    Q = np.column_stack([g.ravel() for g in np.meshgrid(xs, ys)])
-    P, Y, since = np.zeros((0, 2)), np.zeros(0), 0.0
-    claims, history = {"max": [], "min": []}, {"max": [], "min": []}
+    if find not in FIND:
+        raise ConfigurationError(f"gp_adaptive: find must be one of {', '.join(map(repr, FIND))}, got {find!r}"
+                                 f"{did_you_mean(str(find), FIND)}")
+    box, robot, S = new_scout(field, start=start, domain=domain, budget=budget, diagonals=BUDGET_DIAGONALS,
+                              vehicle=vehicle, sensor=sensor, seed=seed, rho=None, estimator=None)  # fmt: skip
+    D, v, R = box.diagonal, robot.speed, robot.vehicle.min_turn_radius
+    st = ReconState(S, Settings(z_miss=p.z_miss, min_persistence=p.min_persistence, grid=p.grid), box,
+                    kinds=FIND[find])  # fmt: skip
     x0, y0, th0 = robot.pose
-    goal = (min(max(x0 + p.first_leg * D * math.cos(th0), box.xmin), box.xmax),
-            min(max(y0 + p.first_leg * D * math.sin(th0), box.ymin), box.ymax))  # fmt: skip
+    goal = _inside(box, x0 + p.first_leg * D * math.cos(th0), y0 + p.first_leg * D * math.sin(th0))
+    aimed: list = []  # candidates the current leg was sent to (tried when it ends unproved)
+    recheck: list = []  # claims the current leg crosses, to be placed again after it
     reason, message, decisions = "budget", "", 0
     while True:
         d = math.hypot(goal[0] - robot.pose[0], goal[1] - robot.pose[1])
-        part = robot.drive(_PursueWaypoint(goal, v, vehicle.turn_limit),
+        part = robot.drive(_PursueWaypoint(goal, v, robot.vehicle.turn_limit),
                            within=1.5 * (d + 2.0 * math.pi * R) / v + robot.dt,
                            note=f"waypoint ({goal[0]:.4g}, {goal[1]:.4g})",
                            stop=lambda t, r, pose, g=goal: math.hypot(g[0] - pose[0], g[1] - pose[1]) < p.reach * D)
         if part is None:
             break
-        kp, ky, since = _keep(part, p.thin * D, since)
-        P, Y = np.vstack([P, kp]), np.r_[Y, ky]
-        if robot.out_of_budget:
+        S.note_readings(part)
+        if robot.ended:
             break
-        if len(Y) < 5:  # too few readings for a GP (no data here?): go on straight
-            goal = _straight_on(robot.pose, box, p.first_leg * D)
+        read_map(st)
+        if st.posterior is None:
+            if np.isfinite(np.concatenate([q.Y for q in robot.parts])).sum() >= LEAST_READINGS:
+                reason, message = "flat", "the readings do not vary: no extremum to find"
+                break
+            goal = _inside(box, *_ahead(robot.pose, p.first_leg * D))  # too few readings yet: go on
             continue
-        use = np.arange(len(Y)) if len(Y) <= p.max_points else np.linspace(0, len(Y) - 1, p.max_points).astype(int)
-        s = post.fit(P[use], Y[use], refit=decisions % p.refit_every == 0)
         decisions += 1
-        mu, sd = post.predict(Q)
-        MU, SD = mu.reshape(p.grid, p.grid), sd.reshape(p.grid, p.grid)
-        for kind in ("max", "min"):
-            new, edge = _claims(post, xs, ys, MU, SD, s, p, kind, P, Y)
-            claims[kind], history[kind] = _track(history[kind], new, edge, robot.path_length,
-                                                 p.claim_tolerance * D, p.claim_memory)
-        if float(sd.max()) < p.stop_sd * s:
+        for f in recheck:  # the leg crossed a new claim's top: place it on those readings too
+            _replace_claim(st, f, p)
+        new = _claim(st, part, p)
+        recheck = new if p.cross_claims else []
+        for c in aimed:  # sent there, and the map still proves nothing: that try is spent
+            if not any(math.hypot(*(f.xy - c.xy)) < reach(st) for f in S.known(c.kind)):
+                st.tried.append((c.xy, c.kind))
+        cands, open_leads = candidates(st), leads(st)
+        if not cands and not open_leads:
             reason = "complete"
-            message = f"the posterior std is below {p.stop_sd:g} of the prior's everywhere after {decisions} waypoints"
+            message = (f"no undiscovered extremum of persistence {p.min_persistence:.0%} of the range read "
+                       f"remains: the map's {p.z_miss:g}-sigma bounds leave no room for one")
             break
-        goal = _next_waypoint(Q, mu, sd, s, robot.pose, R, D, p, [c[0] for c in claims["max"]])
+        goal = _through(st, recheck[-1].xy) if recheck else _next_waypoint(st, cands, open_leads, p, R)
+        r = reach(st)
+        aimed = [c for c in cands if math.hypot(c.xy[0] - goal[0], c.xy[1] - goal[1]) < r]
+        st.leads_run += [c.xy for c in open_leads if math.hypot(c.xy[0] - goal[0], c.xy[1] - goal[1]) < r]
+    if reason == "budget":
+        message = "the map had not yet ruled out an undiscovered extremum"
     reason, message = robot.outcome(reason, message)
     traj = robot.trajectory()
     m = build_map(traj, domain=box)
     m.meta.update(strategy="gp_adaptive")
-    mx = np.array([c[0] for c in claims["max"]]).reshape(-1, 2)
-    mn = np.array([c[0] for c in claims["min"]]).reshape(-1, 2)
-    found = {k: np.array([c[1] for c in claims[k]], dtype=float) for k in ("max", "min")}
-    on_edge = {k: np.array([c[2] for c in claims[k]], dtype=bool) for k in ("max", "min")}
-    return StrategyResult(name="gp_adaptive", maxima=mx, minima=mn, path_length=robot.path_length, duration=robot.t,
-                          trajectory=traj, map=m, log=robot.log, found_at=found,
-                          reason=reason, message=message, on_edge=on_edge,
-                          params={"decisions": decisions, "readings_kept": len(Y),
-                                  "kernel": str(post.kernel), "length_scale": post.length_scale(),
-                                  "settings": p})  # fmt: skip
+    xy = {k: np.array([f.xy for f in S.known(k)]).reshape(-1, 2) for k in ("max", "min")}
+    return StrategyResult(
+        name="gp_adaptive", maxima=xy["max"], minima=xy["min"], path_length=robot.path_length, duration=robot.t,
+        trajectory=traj, map=m, log=robot.log, reason=reason, message=message,
+        found_at={k: np.array([f.path for f in S.known(k)], dtype=float) for k in ("max", "min")},
+        on_edge={k: np.array([f.extremum.label == "edge of the domain" for f in S.known(k)], dtype=bool)
+                 for k in ("max", "min")},
+        params={"decisions": decisions, "settings": p, "rho": S.rho, "budget": robot.budget,
+                "posterior": st.posterior, "length_scale": st.fitted.length_scale if st.fitted else math.nan,
+                "claims": [f.extremum for f in S.maxima + S.minima]},
+    )  # fmt: skip
 
 
-def _straight_on(pose, box: Box, length: float):
-    x, y, th = pose
-    gx, gy = x + length * math.cos(th), y + length * math.sin(th)
-    if not box.contains_xy(gx, gy):  # turn back toward the centre
-        gx, gy = 0.5 * (box.xmin + box.xmax), 0.5 * (box.ymin + box.ymax)
-    return gx, gy
+def _claim(st: ReconState, part, p: GPSamplerParams) -> list[Found]:
+    """Claim the candidates near the last leg that the map proves (module doc, step 2); returns
+    the new claims."""
+    S, ell = st.scout, length_scale(st)
+    pts = part.points[np.isfinite(part.Y)]
+    new = []
+    for c in candidates(st):
+        if not len(pts) or np.min(np.hypot(pts[:, 0] - c.xy[0], pts[:, 1] - c.xy[1])) > CLAIM_AFTER_PASS * ell:
+            continue
+        near = st.fitted.near(st.samples, c.xy, NEAR_RADIUS * ell)
+        got = best_of_map(replace(st, fitted=near), c.xy, c.kind, p.polish * ell)
+        if got is None:
+            continue
+        xy, value, sd, on_edge = got
+        if any(math.hypot(*(f.xy - xy)) < reach(st) for f in S.known(c.kind)) or not certified(st, xy, c.kind):
+            continue
+        e = Extremum(float(xy[0]), float(xy[1]), c.kind, value, sigma=sd, radius_bound=2.0 * S.rho,
+                     label="edge of the domain" if on_edge else "from the map")  # fmt: skip
+        new.append(Found(e, S.path))
+        S.known(c.kind).append(new[-1])
+    return new
 
 
-def _next_waypoint(Q, mu, sd, s: float, pose, R: float, D: float, p: GPSamplerParams, claimed):
-    """The lattice point of largest distance-discounted, locally penalised UCB at least
-    ``min_leg`` away."""
-    x, y, th = pose
-    dx, dy = Q[:, 0] - x, Q[:, 1] - y
-    dist = np.hypot(dx, dy)
-    turn = np.abs((np.arctan2(dy, dx) - th + np.pi) % (2.0 * np.pi) - np.pi)
-    keep = np.ones(len(Q))
-    for c in claimed:  # a claimed maximum attracts no more: its neighbourhood pays for exploration only
-        keep *= 1.0 - np.exp(-0.5 * ((Q[:, 0] - c[0]) ** 2 + (Q[:, 1] - c[1]) ** 2) / (p.exclusion * D) ** 2)
-    a = (keep * (mu - mu.min()) + p.beta * sd) / s - p.distance_weight * (dist + R * turn) / D
-    a[dist < p.min_leg * D] = -np.inf
+def _replace_claim(st: ReconState, f: Found, p: GPSamplerParams) -> None:
+    """Place claim ``f`` again on the readings near it (after a leg across it); when the map
+    still proves it and it moved more than `MOVED` diagonals, it is claimed anew there, now."""
+    ell, kinds = length_scale(st), st.scout.known(f.extremum.kind)
+    near = st.fitted.near(st.samples, f.xy, NEAR_RADIUS * ell)
+    got = best_of_map(replace(st, fitted=near), f.xy, f.extremum.kind, p.polish * ell)
+    if got is None or math.hypot(*(got[0] - f.xy)) <= MOVED * st.box.diagonal or f not in kinds:
+        return
+    if certified(st, got[0], f.extremum.kind):
+        e = replace(f.extremum, x=float(got[0][0]), y=float(got[0][1]), value=got[1], sigma=got[2])
+        kinds[kinds.index(f)] = Found(e, st.scout.path)
+
+
+def _through(st: ReconState, xy):
+    """A point past ``xy`` on the line from the robot, by `THROUGH` correlation lengths (the leg
+    crosses the claim's top), kept 2 rho inside the domain."""
+    S, b = st.scout, st.box
+    x, y, _ = S.r.pose
+    d = max(math.hypot(xy[0] - x, xy[1] - y), 1e-12)
+    ext, m = THROUGH * length_scale(st), 2.0 * S.rho
+    px, py = xy[0] + (xy[0] - x) / d * ext, xy[1] + (xy[1] - y) / d * ext
+    return float(np.clip(px, b.xmin + m, b.xmax - m)), float(np.clip(py, b.ymin + m, b.ymax - m))
+
+
+def _next_waypoint(st: ReconState, cands, open_leads, p: GPSamplerParams, R: float):
+    """The grid node of largest distance-discounted, locally penalised UCB at least ``min_leg``
+    away, among the nodes still in question when ``focus`` (module doc, step 4)."""
+    g, S, box = st.posterior, st.scout, st.box
+    D, r = box.diagonal, reach(st)
+    X, Y = np.meshgrid(g.x, g.y)
+    qx, qy = X.ravel(), Y.ravel()
+    x, y, th = S.r.pose
+    dist = np.hypot(qx - x, qy - y)
+    turn = np.abs((np.arctan2(qy - y, qx - x) - th + np.pi) % (2.0 * np.pi) - np.pi)
+    span = max(S.y_hi - S.y_lo, 1e-300)
+    sd = g.std.ravel()
+    a = np.full(len(qx), -np.inf)
+    for kind in st.kinds:
+        F = g.Z.ravel() if kind == "max" else -g.Z.ravel()
+        w = np.ones(len(qx))
+        for f in S.known(kind):  # a claimed extremum attracts no more: its neighbourhood pays for exploration only
+            w *= 1.0 - np.exp(-0.5 * ((qx - f.xy[0]) ** 2 + (qy - f.xy[1]) ** 2) / r**2)
+        a = np.maximum(a, (w * (F - F.min()) + p.beta * sd) / span)
+    a = a - p.distance_weight * (dist + R * turn) / D
+    ok = dist >= p.min_leg * D
+    if p.focus:  # near what the stop still waits for: an open lead or candidate
+        asked = np.zeros(len(qx), dtype=bool)
+        for c in list(cands) + list(open_leads):
+            asked |= np.hypot(qx - c.xy[0], qy - c.xy[1]) < r
+        # all of them nearer than min_leg: a shorter leg to one (not one that ends at once)
+        ok = next((m for m in (asked & ok, asked & (dist >= 2.0 * p.reach * D)) if m.any()), ok)
+    if not ok.any():  # every node nearer than min_leg (a tiny domain): the farthest
+        ok, a = np.ones(len(qx), dtype=bool), dist
+    a = np.where(ok, a, -np.inf)
     k = int(np.argmax(a))
-    return float(Q[k, 0]), float(Q[k, 1])
+    return float(qx[k]), float(qy[k])
+
+
+def _ahead(pose, length: float):
+    x, y, th = pose
+    return x + length * math.cos(th), y + length * math.sin(th)
+
+
+def _inside(box: Box, x: float, y: float):
+    """``(x, y)``, or the domain's centre when that lies outside it (turn back)."""
+    if box.contains_xy(x, y):
+        return x, y
+    return 0.5 * (box.xmin + box.xmax), 0.5 * (box.ymin + box.ymax)
