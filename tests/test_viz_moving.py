@@ -88,3 +88,24 @@ def test_the_cli_animates_a_moving_scenario(tmp_path):
     assert res.exit_code == 0, res.output
     with Image.open(tmp_path / "o" / "run.gif") as im:
         assert im.n_frames == 61  # every sample of 6 s at 10 Hz, under the 300-frame cap
+
+
+def test_plot_run_draws_a_moving_field_at_the_run_s_last_sample(drift):
+    import matplotlib.pyplot as plt
+    from matplotlib.contour import ContourSet
+
+    f, tr = drift
+
+    def filled(field):
+        ax = viz.plot_run(tr, field, colorbar=False)
+        (cs,) = [c for c in ax.collections if isinstance(c, ContourSet) and c.filled]
+        out = [p.vertices.copy() for p in cs.get_paths()], ax.get_title()
+        plt.close(ax.figure)
+        return out
+
+    moving, title = filled(f)
+    at_end, _ = filled(f.at(20.0))
+    at_start, _ = filled(f.at(0.0))
+    assert "t = 20 s" in title
+    assert len(moving) == len(at_end) and all(np.array_equal(a, b) for a, b in zip(moving, at_end, strict=True))
+    assert not all(a.shape == b.shape and np.allclose(a, b) for a, b in zip(moving, at_start, strict=False))

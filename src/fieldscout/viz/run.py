@@ -39,7 +39,9 @@ def plot_run(
     hollow dots and, where samples were recorded, the paths of up to ``max_paths`` robots
     (evenly spread over the batch).
 
-    ``field`` defaults to the batch's field; without one only the run is drawn. ``box``,
+    A field that changes in time is drawn as it is at the trajectory's last sample (a batch's:
+    at ``t = 0``), as the title says. ``field`` defaults to the batch's field; without one only
+    the run is drawn. ``box``,
     ``levels``, ``shade``, ``cmap``, ``colorbar`` and ``highlight`` go to `plot_field`.
     """
     ax = new_axes(ax)
@@ -47,6 +49,10 @@ def plot_run(
         field = field if field is not None else run.field_obj
     elif not isinstance(run, Trajectory):
         raise ConfigurationError(f"plot_run draws a Trajectory or a BatchResult, got {type(run).__name__}")
+    if field is not None and field.time_varying:  # drawn as it is at the run's last sample
+        when = float(run.t[-1]) if isinstance(run, Trajectory) else 0.0
+        field = field.at(when)
+        ax.set_title(f"the field at t = {when:.4g} s", fontsize=9)
     if field is not None:
         plot_field(field, ax, levels=levels, box=box, shade=shade, cmap=cmap, colorbar=colorbar, highlight=highlight)
     if isinstance(run, BatchResult):
