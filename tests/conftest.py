@@ -7,13 +7,18 @@ working tree is not, so the session clears the package's numba cache whenever an
 changed since the last session.
 
 Under pytest-xdist (``-n 2``) the tests of `SHARED_FIXTURES` go to one worker each module, and
-every test process runs its BLAS and OpenMP pools with one thread.
+every test process runs its BLAS and OpenMP pools with one thread. With a cold numba cache (a fresh
+clone, or sources changed) the controller first compiles the two engines' kernels into it, one
+process each (`WARM_UPS`): otherwise each worker compiles both itself, often at the same time
+(about 90 s of CPU each), before the cache holds them.
 """
 
 from __future__ import annotations
 
 import hashlib
 import os
+import subprocess
+import sys
 from pathlib import Path
 
 # One thread per BLAS and OpenMP pool. The suite runs in two pytest-xdist workers on two cores, and
@@ -41,10 +46,45 @@ def _sources_digest() -> str:
 
 
 #: modules whose module-scoped fixtures run something long (a benchmark task, a demo, a Dask cluster,
-#: the figures): under pytest-xdist their tests go to one worker, so the fixture runs once, not once
-#: per worker that gets one of its tests
+#: the figures, the documentation site's build): under pytest-xdist their tests go to one worker, so
+#: the fixture runs once, not once per worker that gets one of its tests
 SHARED_FIXTURES = ("test_cli_bench", "test_cli_demo", "test_figures", "test_sweep", "test_viz", "test_writers",
-                   "test_strategies_gp_sampler", "test_mapping_edge_extrema", "test_jacksboro_geotiff")  # fmt: skip
+                   "test_strategies_gp_sampler", "test_mapping_edge_extrema", "test_jacksboro_geotiff",
+                   "test_docsite")  # fmt: skip
+
+
+#: runs that compile the engines' kernels, one process each, and the numba cache index files (under
+#: SRC) that show a run is not needed: the batch engine; the single-robot engine and `UnicycleBatch`
+#: (on a Gaussian field, and on another)
+WARM_UPS = [
+    (["sim/__pycache__/_batch_kernel.run_periods-*.nbi"],
+     "fs.simulate_batch(fs.fields.load('hills'), 'ascend within 0.1', starts=[(0, 0, 0), (1, 0, 0)], duration=0.2)"),
+    (["mdl/__pycache__/runtime.robot_step-*.nbi", "sim/__pycache__/stepper.*.nbi"],
+     "fs.simulate(fs.fields.load('hills'), 'ascend within 0.1', start=(0, 0, 0), duration=0.2)\n"
+     "from fieldscout.sim import UnicycleBatch\n"
+     "for name, gradient in [('hills', False), ('hills', True), ('bowl', False)]:\n"
+     "    b = UnicycleBatch(fs.fields.load(name), 2, vehicle=fs.Unicycle(), sensor=fs.PointSensor(),"
+     " gradient=gradient)\n"
+     "    b.place([0, 1], [[0.0, 0.0, 0.0], [1.0, 0.0, 0.0]], seeds=[1, 2])\n"
+     "    b.step(np.zeros(2))"),
+]  # fmt: skip
+
+
+def warm_numba_cache() -> None:
+    """Run the `WARM_UPS` whose kernels the cache lacks, in parallel processes (a failure is left to
+    the tests to report)."""
+    if os.environ.get("NUMBA_CACHE_DIR"):  # the cache is elsewhere: leave it to the workers
+        return
+    env = {**os.environ, "PYTHONPATH": os.pathsep.join([str(SRC.parent), os.environ.get("PYTHONPATH", "")])}
+    runs = [subprocess.Popen([sys.executable, "-c", f"import numpy as np\nimport fieldscout as fs\n{code}"], env=env,
+                             stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+            for indexes, code in WARM_UPS if not all(any(SRC.glob(index)) for index in indexes)]  # fmt: skip
+    for run in runs:
+        try:
+            run.wait(timeout=900)
+        except subprocess.TimeoutExpired:
+            run.kill()
+            run.wait()
 
 
 def pytest_collection_modifyitems(config, items):
@@ -73,9 +113,10 @@ def pytest_configure(config):
         return
     stamp = SRC / "__pycache__" / "numba-sources.sha256"
     digest = _sources_digest()
-    if stamp.exists() and stamp.read_text() == digest:
-        return
-    for f in SRC.rglob("__pycache__/*.nb[ic]"):
-        f.unlink(missing_ok=True)
-    stamp.parent.mkdir(exist_ok=True)
-    stamp.write_text(digest)
+    if not (stamp.exists() and stamp.read_text() == digest):
+        for f in SRC.rglob("__pycache__/*.nb[ic]"):
+            f.unlink(missing_ok=True)
+        stamp.parent.mkdir(exist_ok=True)
+        stamp.write_text(digest)
+    if (getattr(config.option, "numprocesses", None) or 0) not in (0, 1):  # workers to come
+        warm_numba_cache()

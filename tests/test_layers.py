@@ -8,6 +8,7 @@ a layer offers the next ones its public modules.
 from __future__ import annotations
 
 import ast
+import functools
 from pathlib import Path
 
 SRC = Path(__file__).resolve().parents[1] / "src" / "fieldscout"
@@ -66,6 +67,7 @@ def imports_of(text: str, parts: tuple[str, ...]) -> set[str]:
     return out
 
 
+@functools.cache  # (the walk parses every module: once for the tests below)
 def all_imports() -> dict[str, set[str]]:
     return {module_name(p): imports(p) for p in sorted(SRC.rglob("*.py"))}
 
