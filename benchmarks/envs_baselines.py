@@ -1,7 +1,7 @@
 #!/usr/bin/env python
 """The reference policies' scores in the environments' own rewards, on shared episodes.
 
-    python benchmarks/envs_baselines.py [--episodes 10] [--recon-episodes 5]
+    python benchmarks/envs_baselines.py [--episodes 10] [--recon-episodes 5] [--only seeking|recon]
 
 The baselines a learned policy is compared with, in the units of its return:
 
@@ -53,8 +53,15 @@ def main():
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--episodes", type=int, default=10, help="source-seeking episodes per policy")
     ap.add_argument("--recon-episodes", type=int, default=5, help="reconnaissance episodes per policy and field")
+    ap.add_argument("--only", choices=("seeking", "recon"), help="one task's tables")
     a = ap.parse_args()
+    if a.only != "recon":
+        seeking(a)
+    if a.only != "seeking":
+        recon(a)
 
+
+def seeking(a):
     env = gym.make("fieldscout/SourceSeeking-v0", field="hills", noise_std=0.002)
     seeds = range(a.episodes)
     print(f"SourceSeeking-v0, hills, noise_std 0.002, {a.episodes} episodes (seeds 0 on)\n")
@@ -66,6 +73,8 @@ def main():
         r = evaluate(env, make, seeds)
         print(f"| {name} | {r['return'].mean():.3f} | {r['return'].std():.3f} | {ends(r['reason'])} |")
 
+
+def recon(a):
     for field in ("twin-peaks", "hills"):
         env = gym.make("fieldscout/Reconnaissance-v0", field=field)
         seeds = range(a.recon_episodes)
