@@ -115,7 +115,8 @@ def static_check(against: str, quick: bool, repeats: int, turns: int, cache_dir:
         subprocess.run(["tar", "-x", "-C", tmp], input=tar, check=True)
         trees = {"this tree": os.path.join(here, "src"), rev: os.path.join(tmp, "src")}
         for turn in range(turns):
-            for i, (name, src) in enumerate(trees.items()):
+            order = list(enumerate(trees.items()))
+            for i, (name, src) in order if turn % 2 == 0 else order[::-1]:  # neither always goes first
                 cache = os.path.join(cache_dir or tmp, f"{i}-{rev}")  # each tree compiles its own kernels
                 env = {"PYTHONPATH": src, "NUMBA_CACHE_DIR": cache, "FIELDSCOUT_CACHE": cache}
                 got = json.loads(fresh_python(code, env)[2].strip().splitlines()[-1])
