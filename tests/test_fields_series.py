@@ -73,3 +73,38 @@ def test_engines_agree_on_a_grid_series():
 def test_bad_series_are_named(kw, match):
     with pytest.raises(FieldError, match=match):
         GridSeries(kw["values"], times=kw["times"])
+
+
+def test_from_a_netcdf_variable_with_a_time_axis(tmp_path):
+    """A drifting Gaussian stored at five dates in a NetCDF file: the series reads it back with
+    times in seconds, the closed form at each stored time, and linear in time between them."""
+    import xarray as xr
+
+    x, y = np.linspace(-3, 5, 81), np.linspace(-3, 3, 61)
+    secs = np.array([0.0, 600.0, 1200.0, 1800.0, 2400.0])
+
+    def truth(px, py, t):
+        return np.exp(-((px - 0.001 * t) ** 2 + py**2) / 2)
+
+    X, Y = np.meshgrid(x, y)
+    v = np.stack([truth(X, Y, t) for t in secs])
+    dates = np.datetime64("2026-06-01T06:00", "ns") + (secs * 1e9).astype("timedelta64[ns]")
+    da = xr.DataArray(v, dims=("time", "y", "x"), coords={"time": dates, "y": y, "x": x}, name="c",
+                      attrs={"units": "ppm"})  # fmt: skip
+    path = tmp_path / "plume.nc"
+    da.to_dataset().to_netcdf(path)
+    with xr.open_dataset(path) as ds:
+        g = GridSeries.from_xarray(ds["c"])
+    np.testing.assert_allclose(g.times, secs)
+    assert g.time_varying and g.units == "ppm" and g.name == "c"
+    p = np.array([[0.3, 0.2], [1.1, -0.4], [2.0, 0.5]])
+    for t in secs:
+        np.testing.assert_allclose(g.value(p, t), truth(p[:, 0], p[:, 1], t), atol=2e-4)
+    t = 900.0  # between the 2nd and 3rd dates: the stated linear blend
+    blend = 0.5 * truth(p[:, 0], p[:, 1], 600.0) + 0.5 * truth(p[:, 0], p[:, 1], 1200.0)
+    np.testing.assert_allclose(g.value(p, t), blend, atol=2e-4)
+    np.testing.assert_allclose(g.time_derivative(p, t),
+                               (truth(p[:, 0], p[:, 1], 1200.0) - truth(p[:, 0], p[:, 1], 600.0)) / 600.0,
+                               atol=1e-6)  # fmt: skip
+    with pytest.raises(FieldError, match="no time dimension"):
+        GridSeries.from_xarray(da.isel(time=0))

@@ -71,6 +71,47 @@ class GridSeries(MovingField):
         self.name = name
         self.units = units
 
+    @classmethod
+    def from_xarray(cls, da, *, name: str | None = None, units: str | None = None, **kw) -> GridSeries:
+        """A `GridSeries` of every time of an `xarray.DataArray` with a time dimension (a NetCDF
+        variable opened with ``xarray.open_dataset``).
+
+        Each time is read as `fieldscout.fields.from_xarray` reads one (its keywords, e.g.
+        ``crs``, go there); the times are the time coordinate's values, in seconds since the
+        first when they are dates, else as they are.
+
+        Examples
+        --------
+        >>> import numpy as np, xarray as xr
+        >>> from fieldscout.fields import GridSeries
+        >>> x = y = np.linspace(0, 1, 6)
+        >>> v = np.stack([np.add.outer(y, x), np.add.outer(y, x) + 1.0])          # x + y, then + 1
+        >>> times = np.array(["2026-01-01T00:00", "2026-01-01T00:10"], dtype="datetime64[ns]")
+        >>> da = xr.DataArray(v, dims=("time", "y", "x"), coords={"time": times, "y": y, "x": x})
+        >>> g = GridSeries.from_xarray(da)
+        >>> g.times.tolist(), round(g.value_at(0.2, 0.4, t=300.0), 12)           # half-way: + 0.5
+        ([0.0, 600.0], 1.1)
+        """
+        from ._read_xarray import _role
+        from .readers import from_xarray
+
+        tdims = [d for d in getattr(da, "dims", ()) if _role(da, d) == "t"]
+        if not tdims:
+            raise FieldError(f"GridSeries.from_xarray: {getattr(da, 'name', None) or 'the array'} has no time "
+                             f"dimension (its dimensions: {list(getattr(da, 'dims', ()))})")  # fmt: skip
+        tdim = tdims[0]
+        c = da.coords.get(tdim)
+        raw = np.asarray(c.values if c is not None else np.arange(da.sizes[tdim]))
+        if np.issubdtype(raw.dtype, np.datetime64):
+            times = (raw - raw[0]) / np.timedelta64(1, "s")
+        else:
+            times = raw.astype(float)
+        frames = [from_xarray(da, time=k, units=units, **kw) for k in range(da.sizes[tdim])]
+        f0 = frames[0]
+        label = name or str(da.name or "grid-series")
+        return cls(np.stack([f.values for f in frames]), f0.x, f0.y, times=times, name=label,
+                   units=units or getattr(f0, "units", None))  # fmt: skip
+
     @property
     def bounds(self) -> Box:
         return self.frames[0].bounds
