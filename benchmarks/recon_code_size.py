@@ -16,16 +16,13 @@ import ast
 import subprocess
 
 #: the modules that implement reconnaissance, then and now (the robot driver, the climb, the
-#: map's decisions and the Python copy of the interpreter that `build_map` once needed)
+#: map's decisions and the Python copy of the interpreter that `build_map` once needed), by
+#: module name: several are gone from the tree
 MODULES = [
-    "src/fieldscout/strategies/recon.py", "src/fieldscout/strategies/_recon_map.py",
-    "src/fieldscout/strategies/scout.py", "src/fieldscout/strategies/_moves.py",
-    "src/fieldscout/strategies/climb.py", "src/fieldscout/strategies/gain_rules.py",
-    "src/fieldscout/strategies/_climb_gains.py", "src/fieldscout/strategies/_level_moves.py",
-    "src/fieldscout/strategies/_ring.py", "src/fieldscout/strategies/_fits.py",
-    "src/fieldscout/strategies/_boundary.py", "src/fieldscout/strategies/robot.py",
-    "src/fieldscout/strategies/_driver.py", "src/fieldscout/mapping/_source.py",
-]  # fmt: skip
+    "strategies.recon", "strategies._recon_map", "strategies.scout", "strategies._moves", "strategies.climb",
+    "strategies.gain_rules", "strategies._climb_gains", "strategies._level_moves", "strategies._ring",
+    "strategies._fits", "strategies._boundary", "strategies.robot", "strategies._driver", "mapping._source",
+]
 PLAIN = {0, 1, 2, 0.5}
 
 
@@ -64,7 +61,8 @@ def main() -> None:
     a = ap.parse_args()
     totals = {"then": [0, 0], "now": [0, 0]}
     print(f"{'module':50s} {'lines then':>10s} {'now':>6s} {'literals then':>14s} {'now':>6s}")
-    for path in MODULES:
+    for module in MODULES:
+        path = "src/fieldscout/" + module.replace(".", "/") + ".py"
         row = []
         for key, at in (("then", a.at), ("now", None)):
             src = _source(path, at)
@@ -74,7 +72,7 @@ def main() -> None:
             row.append((lines, lits))
         (l0, n0), (l1, n1) = row
         if l0 or l1:
-            print(f"{path:50s} {l0:10d} {l1:6d} {n0:14d} {n1:6d}")
+            print(f"{module:50s} {l0:10d} {l1:6d} {n0:14d} {n1:6d}")
     (L0, N0), (L1, N1) = totals["then"], totals["now"]
     print(f"{'total':50s} {L0:10d} {L1:6d} {N0:14d} {N1:6d}")
 
