@@ -20,7 +20,7 @@ PACKAGES = ["fieldscout", "fieldscout.mdl", "fieldscout.fields", "fieldscout.str
 WITHOUT_EXAMPLE: dict[str, set[str]] = {}
 
 #: examples the suite does not run: minutes of strategy, or files and clusters they would need
-NOT_RUN = {"reconnoitre", "gp_adaptive", "load_batch", "sweep", "load_sweep"}
+NOT_RUN = {"reconnoitre", "load_batch", "sweep", "load_sweep"}
 
 
 def public_objects():

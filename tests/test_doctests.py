@@ -70,7 +70,7 @@ MODULES = [
     "fieldscout.strategies.raster",
     "fieldscout.strategies.result",
     "fieldscout.strategies.seek",
-    "fieldscout.strategies.gp_sampler:GPSamplerParams",  # (not gp_adaptive's: minutes of sampling)
+    "fieldscout.strategies.gp_sampler",
     "fieldscout.theory.ascent",
     "fieldscout.theory.bias",
     "fieldscout.theory.drift_contour",
