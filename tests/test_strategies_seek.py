@@ -187,3 +187,18 @@ def test_with_no_slope_above_the_noise_it_stops_after_the_lap(expr):
 def test_a_misspelt_acquisition_says_what_it_may_be():
     with pytest.raises(ConfigurationError, match=r"acquisition must be one of 'arc', 'lap'.*did you mean 'arc'"):
         seek_extremum(PLANE, start=(0, 0, 0), acquisition="arcs")
+
+
+def test_a_fast_vehicle_with_a_slow_sensor_still_climbs_to_the_top():
+    # speed 1 on twin-peaks (diagonal 6.4) at 50 Hz: rho = diagonal / 150 is two sensor periods
+    # of path, and an eighth of its lap under one period, too short an atom to run; the ring
+    # widens until an atom lasts ATOM_PERIODS periods, and the climb claims the top
+    from fieldscout.strategies.scout import ATOM_PERIODS, SEGMENT
+
+    f = fs.fields.load("twin-peaks")
+    vehicle, sensor = fs.Unicycle(speed=1.0, max_turn_rate=46.85), fs.PointSensor(rate=50.0)
+    r = seek_extremum(f, start=(0.3, 1.2, 0.0), vehicle=vehicle, sensor=sensor)
+    assert r.reason == "complete", r.message
+    assert r.params["rho"] * SEGMENT * 2 * math.pi / vehicle.speed >= ATOM_PERIODS / sensor.rate - 1e-12
+    assert np.min(np.hypot(*(r.maxima - np.array([[1.0, 0.0], [-1.0, 0.0]])).T)) < 0.01  # a top
+    assert r.path_length < f.bounds.diagonal  # a climb, not a search

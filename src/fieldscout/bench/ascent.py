@@ -77,7 +77,7 @@ def _rho(setup: Setup, box: Box) -> float:
     """The ring radius the strategies run with for this setup."""
     from ..strategies.scout import ring_radius
 
-    return ring_radius(setup.rho if setup.rho is not None else box.diagonal / 150.0, setup.vehicle())
+    return ring_radius(setup.rho if setup.rho is not None else box.diagonal / 150.0, setup.vehicle(), 1.0 / setup.rate)
 
 
 def _seek_from(setup: Setup, seed: int, fld, box: Box, start, acquisition: str, budget=None,

@@ -62,11 +62,20 @@ def noise_tolerant(sensor):
     return LeastSquaresSlope(window=15) if sensor is not None and sensor.noise_std > 0 else None
 
 
-def ring_radius(rho: float, vehicle) -> float:
+#: [sensor periods] the least a climb's atom (`SEGMENT` of a lap of the ring) may last: the robot
+#: runs no atom under two periods, and an atom of three readings still gives the gain rule two
+#: increments
+ATOM_PERIODS = 3.0
+
+
+def ring_radius(rho: float, vehicle, dt: float = 0.0) -> float:
     """The ascent ring radius a strategy runs with for a requested ``rho``: at least 1.25 times the
-    vehicle's minimum turn radius (a ring the vehicle could only just turn is no limit cycle)."""
+    vehicle's minimum turn radius (a ring the vehicle could only just turn is no limit cycle),
+    and wide enough that a climb's atom lasts `ATOM_PERIODS` sensor periods ``dt`` (a fast
+    vehicle with a slow sensor on a small domain would otherwise climb in atoms too short to run)."""
     wmax = vehicle.turn_limit
-    return max(rho, 1.25 * vehicle.speed / wmax) if math.isfinite(wmax) else rho
+    r = max(rho, 1.25 * vehicle.speed / wmax) if math.isfinite(wmax) else rho
+    return max(r, ATOM_PERIODS * vehicle.speed * dt / (SEGMENT * 2.0 * math.pi))
 
 
 class Scout:
@@ -82,7 +91,7 @@ class Scout:
             self.gains.catch_falls = True
         self.r = robot
         self.v = robot.speed
-        self.rho = ring_radius(rho, robot.vehicle)
+        self.rho = ring_radius(rho, robot.vehicle, robot.dt)
         self.K1a = self.v / self.rho
         self.wn = isoline_bandwidth * self.v / self.rho
         self.zeta = zeta
