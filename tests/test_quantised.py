@@ -1,8 +1,8 @@
 """A raster quantised to whole metres with holes of no data, as real DEMs come: the exact spline
 through its nodes has thousands of spurious extrema; with the declared precision it has the
-data's two tops only, the isoline gains lock on the contour of the start's component, and the
-ascents on the hills claim the data's tops (one on the flat background still claims a top below
-the precision: strict xfail)."""
+data's two tops only, the isoline gains lock on the contour of the start's component, the
+ascents on the hills claim the data's tops, and one on the flat background claims no top that
+rose less than the precision."""
 
 import math
 
@@ -94,8 +94,6 @@ def test_ascents_on_the_hills_claim_the_data_s_tops(dem, start):
     assert min(math.hypot(top.x - x, top.y - y) for x, y, _ in TOPS) < 50.0
 
 
-@pytest.mark.xfail(strict=True, reason="seek_extremum does not read the field's declared precision: on the flat "
-                   "background (true slope ~1e-4) it claims a top 1 mm prominent instead of ending 'flat'")  # fmt: skip
 def test_an_ascent_on_the_flat_background_claims_no_top_below_the_precision(dem):
     status, top = _claim(dem, (2900.0, 2300.0, 3.0))
     assert top is None or top.prominence >= dem.precision, (status, top)

@@ -63,7 +63,8 @@ class Climb:
     def run(self, up: bool = True, *, max_path: float | None = None, note: str = "",
             min_rise: float = 0.0):
         """Ascend (descend) to an extremum: ``("new"|"known"|"edge"|"flat"|"budget", found)``.
-        ``min_rise``: a ring is claimed only if the readings of the whole climb span at least this.
+        ``min_rise``: a ring is claimed only if the readings of the whole climb span at least this
+        (and at least the field's declared ``precision``, `Scout.precision`).
 
         Climbs in atoms of ``rule.segment`` laps, retuning ``K2 = 1/(v M_bar)`` after each
         (`GainRule.retune`); stops when the last ``RING_WINDOW`` laps turned a full circle over
@@ -72,6 +73,7 @@ class Climb:
         kind = "max" if up else "min"
         prim = "ascend" if up else "descend"
         S, rule = self.scout, self.rule
+        min_rise = max(min_rise, S.precision)
         rule.begin()
         seg = rule.segment
         M_bar = rule.first_gain(S, up, UNDER * S.M if math.isfinite(S.M) else 1.0)

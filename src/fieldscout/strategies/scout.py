@@ -104,6 +104,9 @@ class Scout:
         self.y_lo, self.y_hi = math.inf, -math.inf
         self.notes: list[str] = []
         self.fresh_gradient = None  # the gradient `acquire` fitted, for the next climb's first gain
+        # the values' declared resolution (a quantised raster's step): no climb claims a ring whose
+        # readings rose less than it, a rise the data cannot hold
+        self.precision = float(getattr(robot.field, "precision", None) or 0.0)
 
     # --- what we know ---------------------------------------------------------------------------
     def note_readings(self, part):
