@@ -146,7 +146,8 @@ def reconnoitre(field, *, start, domain=None, budget: float | None = None, varia
         The `Unicycle`, the `PointSensor` and the seed of the sensor streams.
     rho : float, optional
         Ring radius ``v/K1`` of the ascent law (default 1/150 of the domain's diagonal, at least
-        1.25 minimum turn radii).
+        1.25 minimum turn radii, and wide enough that an eighth of its lap lasts three sensor
+        periods: `fieldscout.strategies.scout.ring_radius`).
     settings : Settings, optional
         Overrides the variant's settings.
     find : {"max", "min", "both"}
@@ -226,6 +227,8 @@ def _begin(st: ReconState) -> None:
     S = st.scout
     up = st.kinds[0] == "max"
     S.acquire(up)
+    if not S.y_hi > S.y_lo:
+        return  # the arc read one value: no slope to climb, and the map says so (`read_map`: flat)
     if not S.done:
         status, f = S.climb(up, max_path=st.settings.climb_path * st.box.diagonal, note="first climb")
         st.moves.append({"move": "climb", "status": status, "path": S.path})
