@@ -158,16 +158,23 @@ def animate(
     path.parent.mkdir(parents=True, exist_ok=True)
     with writer.saving(fig, str(path), dpi):
         for k in frames:
-            trail.set_data(px[: k + 1, 0], px[: k + 1, 1])
-            node = int(traj.atom[k])
-            trail.set_color(atom_colour(node) if node >= 0 else "0.4")
-            x, y, th = px[k, 0], px[k, 1], theta[k]
-            robot.set_data([x], [y])
-            nose.set_data([x, x + arm * np.cos(th)], [y, y + arm * np.sin(th)])
-            label = traj.atom_label(node) if node >= 0 else "-"
-            text.set_text(f"t = {traj.t[k]:.2f} s   Y = {traj.Y[k]:.4g}\n{label}")
+            _draw_robot(traj, k, px[:, 0], px[:, 1], theta, (trail, robot, nose, text), arm)
             writer.grab_frame()
     return path
+
+
+def _draw_robot(traj: Trajectory, k: int, xs, ys, theta, artists, arm: float) -> None:
+    """Frame ``k``'s robot: the trail so far (coloured by its atom), the robot and its nose
+    (``arm`` long) at ``(xs[k], ys[k])`` heading ``theta[k]``, and the caption."""
+    trail, robot, nose, text = artists
+    trail.set_data(xs[: k + 1], ys[: k + 1])
+    node = int(traj.atom[k])
+    trail.set_color(atom_colour(node) if node >= 0 else "0.4")
+    x, y, th = xs[k], ys[k], theta[k]
+    robot.set_data([x], [y])
+    nose.set_data([x, x + arm * np.cos(th)], [y, y + arm * np.sin(th)])
+    label = traj.atom_label(node) if node >= 0 else "-"
+    text.set_text(f"t = {traj.t[k]:.2f} s   Y = {traj.Y[k]:.4g}\n{label}")
 
 
 def _animate_moving(traj: Trajectory, field, path: Path, writer, frames, dpi, figsize, box, highlight) -> Path:
@@ -214,13 +221,6 @@ def _animate_moving(traj: Trajectory, field, path: Path, writer, frames, dpi, fi
             inside = hl[(hl > np.nanmin(Z[i])) & (hl < np.nanmax(Z[i]))] if hl.size else hl
             if inside.size:
                 edges = ax.contour(X, Y, np.ma.masked_invalid(Z[i]), levels=inside, colors="crimson", linewidths=1.6)
-            trail.set_data(traj.x[: k + 1], traj.y[: k + 1])
-            node = int(traj.atom[k])
-            trail.set_color(atom_colour(node) if node >= 0 else "0.4")
-            x, y, th = traj.x[k], traj.y[k], traj.theta[k]
-            robot.set_data([x], [y])
-            nose.set_data([x, x + arm * np.cos(th)], [y, y + arm * np.sin(th)])
-            label = traj.atom_label(node) if node >= 0 else "-"
-            text.set_text(f"t = {traj.t[k]:.2f} s   Y = {traj.Y[k]:.4g}\n{label}")
+            _draw_robot(traj, k, traj.x, traj.y, traj.theta, (trail, robot, nose, text), arm)
             writer.grab_frame()
     return path
