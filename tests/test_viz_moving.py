@@ -1,5 +1,7 @@
 """The animation of a run on a moving field draws the field at each frame's time: a GIF of the
-frames asked for, in which the drifting peak moves across the picture at its constant speed."""
+frames asked for, in which the drifting peak moves across the picture at its constant speed.
+`plot_run` draws it at the run's last sample and `plot_map` its true contours at the times its
+title states."""
 
 from __future__ import annotations
 
@@ -109,3 +111,42 @@ def test_plot_run_draws_a_moving_field_at_the_run_s_last_sample(drift):
     assert "t = 20 s" in title
     assert len(moving) == len(at_end) and all(np.array_equal(a, b) for a, b in zip(moving, at_end, strict=True))
     assert not all(a.shape == b.shape and np.allclose(a, b) for a, b in zip(moving, at_start, strict=False))
+
+
+def test_plot_map_of_a_moving_field_draws_each_contour_at_its_own_stated_time(drift):
+    import re
+
+    import matplotlib.pyplot as plt
+    from matplotlib.contour import ContourSet
+
+    from fieldscout.mapping import build_map, level_set_distance
+
+    f, tr = drift
+    m = build_map(tr)
+    level = float(m.isolines[0].level_read)
+
+    def drawn(field):
+        ax = viz.plot_map(m, field=field)
+        sets = [np.vstack([p.vertices for p in c.get_paths() if len(p.vertices)])
+                for c in ax.collections if isinstance(c, ContourSet)]  # fmt: skip
+        title = ax.get_title()
+        plt.close(ax.figure)
+        return sets, title
+
+    sets, title = drawn(f)
+    stated = re.search(r"true contours at t = ([\d., ]+) s", title)
+    assert stated, title
+    times = [float(v) for v in stated.group(1).split(",")]
+    assert len(times) > 1 and times[0] == 0.0 and times[-1] == pytest.approx(tr.t[-1])
+    # each dotted contour lies on the level set of one stated time: within a cell of the 200-node
+    # grid it is drawn from (11 / 199), while the contour moves U * 20/3 = 1.7 between the times
+    cell = 11.0 / 199
+    on = []
+    for P in sets:
+        near = [t for t in times if np.all(level_set_distance(f, level, P, t) < cell)]  # NaN: not on it
+        assert len(near) == 1
+        on += near
+    assert sorted(on) == times  # one contour per stated time, every stated time drawn
+    # a still field has one true contour and no time to state
+    still, title = drawn(f.at(20.0))
+    assert len(still) == 1 and "t =" not in title

@@ -6,7 +6,7 @@
 ``robots.parquet``      those per-robot rows, for a batch of more than `SUMMARY_ROBOTS` robots
                         (``summary.json`` then lists the first `LISTED_ROBOTS` and the failures)
 ``map.geojson``         the map the readings give: mapped isolines, extrema, inferred saddles
-``map.png``             that map over the true contours
+``map.png``             that map over the true contours (a moving field's at several stated times)
 ``run.png``             the paths over the field (``signals.png`` too for one robot)
 ``run.gif``             with ``--animate``
 """

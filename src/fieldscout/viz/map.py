@@ -9,6 +9,10 @@ from ._style import as_box, new_axes
 
 #: true contours drawn at most (evenly spread over the mapped levels)
 MAX_TRUE = 20
+#: times at which a moving field's true contours are drawn: the samples' first and last time and
+#: evenly between, enough to show which way and how far the contour moved, few enough that the
+#: dotted lines can be told apart
+MOVING_TIMES = 4
 
 
 def plot_map(m, field=None, ax=None, *, box=None, samples: bool = True, truth: bool = True, legend: bool = True):
@@ -21,6 +25,11 @@ def plot_map(m, field=None, ax=None, *, box=None, samples: bool = True, truth: b
     on where the true extremum lies), saddles the topology infers as crosses, and the samples the
     map rests on as faint dots. With ``field`` and ``truth=True`` the true contours at the mapped
     levels (at most `MAX_TRUE` of them) are drawn dotted on top, so the eye sees how close the map is.
+
+    A field that moves (``field.time_varying``) has no one true contour: its contours are drawn
+    as they are at `MOVING_TIMES` times spread over the samples' times (darker the later),
+    each with the robots' positions at that time marked in its shade, and the title says which
+    times. A robot that tracked the moving contour is then on each of them at its own time.
     """
     from matplotlib import colormaps
     from matplotlib.colors import Normalize
@@ -40,14 +49,16 @@ def plot_map(m, field=None, ax=None, *, box=None, samples: bool = True, truth: b
     levels = sorted({float(i.level_read) for i in isolines if np.isfinite(i.level_read)})
     if len(levels) > MAX_TRUE:
         levels = [levels[k] for k in np.unique(np.linspace(0, len(levels) - 1, MAX_TRUE).round().astype(int))]
+    when = None  # the times a moving field's contours are drawn at
     if field is not None and truth and levels:
-        from ._style import field_grid
-
-        X, Y, Z = field_grid(field, b, 200)
-        inside = [v for v in levels if Z.min() < v < Z.max()]
-        if inside:
-            ax.contour(X, Y, Z, levels=inside, colors="k", linewidths=0.7, linestyles=":", zorder=4)
-            ax.plot([], [], "k:", lw=0.7, label="true contours")
+        if field.time_varying:
+            when = _contour_times(m)
+            for k, t in enumerate(when):  # from light grey (first) to black (last)
+                shade = str(round(0.6 * (1.0 - k / max(1, len(when) - 1)), 3))
+                if _true_contours(ax, field.at(t), b, levels, shade, f"true contours at t = {t:.4g} s", "o"):
+                    _mark_positions(ax, m.paths, t, shade)
+        else:
+            _true_contours(ax, field, b, levels, "k", "true contours")
     if samples and len(m.samples):
         P = m.samples.points[:: max(1, len(m.samples) // 4000)]
         ax.plot(P[:, 0], P[:, 1], ".", ms=0.8, color="0.8", zorder=1, label="samples")
@@ -80,7 +91,10 @@ def plot_map(m, field=None, ax=None, *, box=None, samples: bool = True, truth: b
     ax.set_xlabel("x")
     ax.set_ylabel("y")
     n_max = sum(e.kind == "max" for e in extrema)
-    ax.set_title(f"map: {len(isolines)} isolines, {n_max} maxima, {len(extrema) - n_max} minima", fontsize=9)
+    title = f"map: {len(isolines)} isolines, {n_max} maxima, {len(extrema) - n_max} minima"
+    if when is not None:
+        title += "; true contours at t = " + ", ".join(f"{t:.4g}" for t in when) + " s"
+    ax.set_title(title, fontsize=9)
     if legend:
         handles, labels = ax.get_legend_handles_labels()
         seen = {}
@@ -89,3 +103,32 @@ def plot_map(m, field=None, ax=None, *, box=None, samples: bool = True, truth: b
         if seen and len(seen) <= 12:
             ax.legend(list(seen.values()), list(seen), fontsize=7, loc="best", framealpha=0.85)
     return ax
+
+
+def _contour_times(m) -> list[float]:
+    """`MOVING_TIMES` times from the first sample's to the last's (one when they coincide)."""
+    t = m.samples.t[np.isfinite(m.samples.t)] if len(m.samples) else np.zeros(1)
+    t0, t1 = (float(t.min()), float(t.max())) if len(t) else (0.0, 0.0)
+    return [float(v) for v in np.unique(np.linspace(t0, t1, MOVING_TIMES if t1 > t0 else 1))]
+
+
+def _true_contours(ax, field, b, levels, colour, label: str, marker: str = "") -> bool:
+    """The still ``field``'s contours at ``levels`` inside the box, dotted (the legend's entry
+    with ``marker``); whether any was drawn."""
+    from ._style import field_grid
+
+    X, Y, Z = field_grid(field, b, 200)
+    inside = [v for v in levels if Z.min() < v < Z.max()]
+    if not inside:
+        return False
+    ax.contour(X, Y, Z, levels=inside, colors=colour, linewidths=0.8, linestyles=":", zorder=4)
+    ax.plot([], [], ":" + marker, color=colour, ms=4, lw=0.8, label=label)
+    return True
+
+
+def _mark_positions(ax, paths, t: float, colour) -> None:
+    """Each run's position at time ``t`` (its sample nearest ``t``, if its run lasted till then)."""
+    P = [p[np.argmin(np.abs(p[:, 2] - t))] for p in paths if len(p) and p[0, 2] <= t <= p[-1, 2]]
+    if P:
+        P = np.array(P)
+        ax.plot(P[:, 0], P[:, 1], "o", ms=4, mfc=colour, mec="w", mew=0.6, zorder=6, linestyle="none")
