@@ -30,7 +30,12 @@ def file_summary(field) -> dict:
 
 def show_file(out, path: Path, *, out_file, picture: bool, variable, band: int, crs, time) -> None:
     field = F.open(path, variable=variable, band=band, crs=crs, time=time)
+    series = field if isinstance(field, F.GridSeries) else None
+    if series is not None:  # every time (time="all"): what the first is, and the times
+        field = series.frames[0]
     data = file_summary(field)
+    if series is not None:
+        data.update(kind="GridSeries", source=series.source, times=series.times.tolist())
     if picture:
         target = out_file if out_file is not None else Path(f"{path.stem}.png")
         with out.status(f"Drawing {path.name}"):
@@ -40,7 +45,8 @@ def show_file(out, path: Path, *, out_file, picture: bool, variable, band: int, 
             from .. import viz
 
             ax = viz.plot_field(field)
-            ax.set_title(f"{field.name} ({path.name})", fontsize=8)
+            first = f", the first of {len(series.times)} times" if series is not None else ""
+            ax.set_title(f"{field.name} ({path.name}{first})", fontsize=8)
             viz.save(ax.figure, target)
         data["picture"] = str(target)
     out.json(data)
@@ -50,6 +56,9 @@ def show_file(out, path: Path, *, out_file, picture: bool, variable, band: int, 
     xy = f" {field.xy_units}" if field.xy_units else ""
     ny, nx = field.shape
     out.print(f"[bold]{path}[/bold]: {field.name}, {ny} x {nx} grid ({data['source'].get('format', '?')})")
+    if series is not None:
+        out.print(f"  times   {len(series.times)}, from {series.times[0]:.6g} to {series.times[-1]:.6g} s, linear "
+                  "between (values below: the first)")  # fmt: skip
     out.print(f"  CRS     {data['crs'] or 'none (local coordinates only)'}")
     if "source_crs" in field.source:
         how = f", resampled ({field.source['resampling']})" if "resampling" in field.source else ""

@@ -73,7 +73,7 @@ def show(
     variable: Annotated[str | None, typer.Option(help="a file's variable or channel (NetCDF, .gwy, .sxm)")] = None,
     band: Annotated[int, typer.Option(help="a raster's band, from 1")] = 1,
     crs: Annotated[str | None, typer.Option(help="frame to project to: 'local', 'utm' or a CRS (EPSG:...)")] = None,
-    time: Annotated[str | None, typer.Option(help="a NetCDF time: an index or a date")] = None,
+    time: Annotated[str | None, typer.Option(help="a NetCDF time: an index, a date, or 'all' (a series)")] = None,
     quiet: bool = QUIET,
     as_json: bool = JSON,
 ) -> None:

@@ -10,7 +10,10 @@ from .._optional import require
 from ..errors import FieldError, did_you_mean
 from ._rawgrid import RawGrid
 
-__all__ = ["read_netcdf", "raw_from_xarray"]
+__all__ = ["read_netcdf", "netcdf_variable", "raw_from_xarray", "ALL_TIMES"]
+
+#: ``time=ALL_TIMES`` reads every time of a variable, as a `GridSeries`
+ALL_TIMES = "all"
 
 _X_NAMES = ("x", "lon", "longitude", "long", "easting", "rlon", "xc", "nav_lon")
 _Y_NAMES = ("y", "lat", "latitude", "northing", "rlat", "yc", "nav_lat")
@@ -90,7 +93,8 @@ def _pick_time(da, tdim: str, time):
             return da.isel({tdim: 0}), 0
         c = da.coords.get(tdim)
         span = f" from {c.values[0]} to {c.values[-1]}" if c is not None else ""
-        raise FieldError(f"{da.name or 'the variable'} has {n} times{span}: give time= (an index, or a time)")
+        raise FieldError(f"{da.name or 'the variable'} has {n} times{span}: give time= (an index, or a time, "
+                         f"or {ALL_TIMES!r} for all of them as a GridSeries)")  # fmt: skip
     if isinstance(time, (int, np.integer)) and not isinstance(time, bool):
         if not -n <= time < n:
             raise FieldError(f"time index {time} is out of range: {da.name or 'the variable'} has {n} times")
@@ -171,6 +175,14 @@ def _data_variables(ds) -> list[str]:
 
 
 def read_netcdf(path: Path, *, variable=None, time=None, select=None) -> RawGrid:
+    da, ds = netcdf_variable(path, variable)
+    return raw_from_xarray(da, time=time, select=select, ds=ds,
+                           source={"file": str(path), "format": "netcdf", "variable": str(da.name)})  # fmt: skip
+
+
+def netcdf_variable(path: Path, variable=None):
+    """``(DataArray, Dataset)``: the grid variable ``variable`` (default: the only one) of a NetCDF
+    file, its values loaded (the Dataset is closed; its attributes stay readable)."""
     xr = require("xarray", "reading NetCDF")
     try:
         ds = xr.open_dataset(path, decode_coords="all")
@@ -187,6 +199,4 @@ def read_netcdf(path: Path, *, variable=None, time=None, select=None) -> RawGrid
         if variable not in ds.data_vars:
             raise FieldError(f"{path} has no variable {variable!r}{did_you_mean(variable, grids)}; "
                              f"its grid variables: {', '.join(grids) or 'none'}")  # fmt: skip
-        da = ds[variable].load()
-        return raw_from_xarray(da, time=time, select=select, ds=ds,
-                               source={"file": str(path), "format": "netcdf", "variable": variable})
+        return ds[variable].load(), ds

@@ -86,8 +86,9 @@ def open(  # noqa: A001 - the module's entry point, like rasterio.open / xarray.
     source_crs : optional
         The file's CRS when the file does not say (a GeoTIFF without georeferencing, a NetCDF
         without a grid mapping); overrides what the file says.
-    time : int or time-like, optional
-        For a variable with a time dimension: an index, or a time (the nearest is taken).
+    time : int, time-like or "all", optional
+        For a variable with a time dimension: an index, or a time (the nearest is taken), or
+        ``"all"``: every time, as a `GridSeries` (see Returns).
     select : dict, optional
         Other dimensions of a NetCDF variable, ``{"depth": 0}`` (an int is an index, else a value).
     resampling : {"linear", "nearest", "cubic"}
@@ -102,18 +103,34 @@ def open(  # noqa: A001 - the module's entry point, like rasterio.open / xarray.
 
     Returns
     -------
-    GridField
-        With ``crs`` (a `pyproj.CRS`, or None when the file has none), ``units``,
+    GridField or GridSeries
+        A `GridField` with ``crs`` (a `pyproj.CRS`, or None when the file has none), ``units``,
         ``xy_units``, nodata as NaN, and ``source`` saying what was read and how it was projected.
+        With ``time="all"``, a `GridSeries` of every time of a NetCDF variable, each read as one
+        time is (the same frame, crs, units and precision), linear in time between them; its
+        times are the time coordinate's, in seconds since the first when they are dates.
 
     Examples
     --------
     >>> from fieldscout import fields
     >>> dem = fields.open("dem.tif")  # doctest: +SKIP
     >>> dem.crs.name, dem.units, dem.to_lonlat(0.0, 0.0)  # doctest: +SKIP
+    >>> sst = fields.open("sst.nc", variable="sst", time="all")  # doctest: +SKIP
+    >>> sst.times, sst.value_at(0.0, 0.0, t=1800.0)  # doctest: +SKIP
     """
     path = Path(path)
     fmt = sniff(path)
+    if _all_times(time):
+        if fmt != "netcdf":
+            raise FieldError(f"{path} is a {fmt} file with no time dimension; time='all' reads every time of a "
+                             "NetCDF variable")  # fmt: skip
+        from ._read_xarray import netcdf_variable
+
+        da, _ = netcdf_variable(path, variable)
+        series = from_xarray(da, crs=crs, source_crs=source_crs, time=time, select=select, resampling=resampling,
+                             name=name, units=units, precision=precision)  # fmt: skip
+        series.source.update(file=str(path), format="netcdf")
+        return series
     if fmt == "geotiff":
         if variable is not None:
             raise FieldError(f"{path} is a raster: choose a band with band=... (variable is for NetCDF and "
@@ -146,7 +163,8 @@ def open(  # noqa: A001 - the module's entry point, like rasterio.open / xarray.
 def from_xarray(da, *, crs=None, source_crs=None, time=None, select: dict | None = None,
                 resampling: str = "linear", name: str | None = None, units: str | None = None,
                 precision: float | None = None):
-    """A `GridField` from an `xarray.DataArray` (CF attributes, or rioxarray's ``spatial_ref``).
+    """A `GridField` from an `xarray.DataArray` (CF attributes, or rioxarray's ``spatial_ref``);
+    with ``time="all"``, a `GridSeries` of its every time (`GridSeries.from_xarray`).
 
     The x and y dimensions are found from their coordinates' ``axis``, ``standard_name`` or
     ``units`` (``degrees_east``...), else their names (``lon``, ``x``...), else the last two
@@ -160,8 +178,19 @@ def from_xarray(da, *, crs=None, source_crs=None, time=None, select: dict | None
     >>> from_xarray(da).units
     'K'
     """
+    if _all_times(time):
+        from .series import GridSeries
+
+        return GridSeries.from_xarray(da, crs=crs, source_crs=source_crs, select=select, resampling=resampling,
+                                      name=name, units=units, precision=precision)  # fmt: skip
     from ._read_xarray import raw_from_xarray
 
     raw = raw_from_xarray(da, time=time, select=select, source={"format": "xarray"})
     return to_field(raw, crs=crs, source_crs=source_crs, resampling=resampling, name=name, units=units,
                     precision=precision)
+
+
+def _all_times(time) -> bool:
+    from ._read_xarray import ALL_TIMES
+
+    return isinstance(time, str) and time.strip().lower() == ALL_TIMES

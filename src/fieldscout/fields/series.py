@@ -66,10 +66,15 @@ class GridSeries(MovingField):
             raise FieldError(f"GridSeries: times must have {v.shape[0]} entries (one per raster), got {t.size}")
         if not (np.all(np.isfinite(t)) and np.all(np.diff(t) > 0)):
             raise FieldError(f"GridSeries: times must be finite and strictly increasing, got {t}")
-        self.frames = [GridField(v[k], x, y, name=f"{name}[{k}]", units=units) for k in range(len(t))]
-        self.times = t
+        self._setup([GridField(v[k], x, y, name=f"{name}[{k}]", units=units) for k in range(len(t))], t, name, units)
+
+    def _setup(self, frames: list[GridField], times: np.ndarray, name: str, units: str | None) -> None:
+        self.frames = frames
+        self.times = times
         self.name = name
         self.units = units
+        # the frame and provenance of a series read from a file (`from_xarray`), as a GridField's
+        self.crs, self.xy_units, self.source = None, None, {}
 
     @classmethod
     def from_xarray(cls, da, *, name: str | None = None, units: str | None = None, **kw) -> GridSeries:
@@ -77,8 +82,9 @@ class GridSeries(MovingField):
         variable opened with ``xarray.open_dataset``).
 
         Each time is read as `fieldscout.fields.from_xarray` reads one (its keywords, e.g.
-        ``crs``, go there); the times are the time coordinate's values, in seconds since the
-        first when they are dates, else as they are.
+        ``crs`` or ``precision``, go there), and the series keeps those frames, with the first
+        one's ``crs``, ``xy_units`` and ``source``; the times are the time coordinate's values,
+        in seconds since the first when they are dates, else as they are.
 
         Examples
         --------
@@ -95,22 +101,31 @@ class GridSeries(MovingField):
         from ._read_xarray import _role
         from .readers import from_xarray
 
+        what = getattr(da, "name", None) or "the array"
         tdims = [d for d in getattr(da, "dims", ()) if _role(da, d) == "t"]
         if not tdims:
-            raise FieldError(f"GridSeries.from_xarray: {getattr(da, 'name', None) or 'the array'} has no time "
-                             f"dimension (its dimensions: {list(getattr(da, 'dims', ()))})")  # fmt: skip
+            raise FieldError(f"{what} has no time dimension to read as a series (its dimensions: "
+                             f"{list(getattr(da, 'dims', ()))})")  # fmt: skip
         tdim = tdims[0]
+        if da.sizes[tdim] < 2:
+            raise FieldError(f"{what} has {da.sizes[tdim]} time(s) along {tdim!r}: a series needs at least two "
+                             "(read one time as a GridField: leave time out)")  # fmt: skip
         c = da.coords.get(tdim)
         raw = np.asarray(c.values if c is not None else np.arange(da.sizes[tdim]))
         if np.issubdtype(raw.dtype, np.datetime64):
             times = (raw - raw[0]) / np.timedelta64(1, "s")
         else:
             times = raw.astype(float)
-        frames = [from_xarray(da, time=k, units=units, **kw) for k in range(da.sizes[tdim])]
+        if not (np.all(np.isfinite(times)) and np.all(np.diff(times) > 0)):
+            raise FieldError(f"{what}: the times along {tdim!r} must be finite and strictly increasing, got {raw}")
+        frames = [from_xarray(da, time=k, units=units, **kw) for k in range(len(times))]
         f0 = frames[0]
         label = name or str(da.name or "grid-series")
-        return cls(np.stack([f.values for f in frames]), f0.x, f0.y, times=times, name=label,
-                   units=units or getattr(f0, "units", None))  # fmt: skip
+        out = cls.__new__(cls)
+        out._setup(frames, times, label, units or f0.units)
+        out.crs, out.xy_units = f0.crs, f0.xy_units
+        out.source = {**{k: v for k, v in f0.source.items() if k != "time"}, "time": "all", "times": len(times)}
+        return out
 
     @property
     def bounds(self) -> Box:
