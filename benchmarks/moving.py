@@ -10,9 +10,10 @@ seconds:
 
 - isoline law: `FollowIsoline(level=0.3, K1=6, K2=3)` (rate form), started on the level set;
   its contour points are its samples after the first 10 s;
-- sliding mode: `strategies.baselines.SlidingMode` (Matveev, Teimoori and Savkin's switching
-  law, ``omega = W sign(Y' + chi (Y - fd))``, ``W = 4 v``, ``chi = 1``), driven here at each
-  sample's time from the same start; its contour points are its samples after 10 s;
+- sliding mode: `strategies.sliding_mode_isoline` (Matveev, Teimoori and Savkin's switching
+  law, ``omega = W sign(Y' + chi (Y - fd))``, ``W = 4 v``, ``chi = 1``) from the same start,
+  with ``close_tol=0`` so that it tracks for the whole run rather than stopping once it is back
+  where it began; its contour points are its samples after 10 s;
 - raster: a lawnmower of lanes 0.5 apart along x over the puff's path; its contour points are
   the level's crossings along its track (linear interpolation between samples).
 
@@ -33,6 +34,7 @@ import numpy as np
 import fieldscout as fs
 from fieldscout.fields import Puff
 from fieldscout.mapping import crossings, level_set_distance
+from fieldscout.strategies import sliding_mode_isoline
 
 LEVEL, SPEED, RATE = 0.3, 0.5, 20.0
 
@@ -50,20 +52,13 @@ def isoline_points(f: Puff, duration: float):
 
 
 def sliding_points(f: Puff, duration: float):
-    from fieldscout.strategies.baselines import SlidingMode
-    from fieldscout.vehicle import arc_step
-
-    dt = 1.0 / RATE
-    ctl = SlidingMode(dt, fs.BackwardDifference(), level=LEVEL, W=4.0 * SPEED, chi=1.0)
-    x, y, th = f.level_radius(LEVEL, 0.0), 0.0, math.pi / 2
-    rows = []
-    for k in range(int(round(duration * RATE)) + 1):
-        t = k * dt
-        rows.append((t, x, y))
-        x, y, th = arc_step(x, y, th, ctl.step(t, f.value_at(x, y, t), (x, y, th)), SPEED, dt)
-    rec = np.array(rows)
-    keep = rec[:, 0] >= 10.0
-    return rec[keep, 1:], rec[keep, 0]
+    # the path is never back exactly where it began (close_tol=0): the law runs the whole duration
+    r = sliding_mode_isoline(f, start=(f.level_radius(LEVEL, 0.0), 0.0, math.pi / 2), level=LEVEL,
+                             budget=duration * SPEED, vehicle=fs.Unicycle(speed=SPEED),
+                             sensor=fs.PointSensor(rate=RATE), turn_rate=4.0 * SPEED, chi=1.0, close_tol=0.0)
+    tr = r.trajectory
+    keep = tr.t >= 10.0
+    return tr.points[keep], tr.t[keep]
 
 
 def raster_path(box, spacing: float, duration: float):
