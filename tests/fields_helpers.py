@@ -42,7 +42,7 @@ def run_kernel(field, p, n_extra=3):
     The block is bound for more points than it is given (as the batch engine does at the tail
     of a batch), and the sentinels past ``m`` must be left alone.
     """
-    kernel = field._block_kernel()
+    kernel = field.block_kernel()
     assert kernel is not None, f"{field!r} has no compiled kernel"
     m = p.shape[0]
     evaluate = kernel.bind(m + n_extra)

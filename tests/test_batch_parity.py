@@ -140,6 +140,6 @@ class _Plain(Field):
 
 def test_numpy_fallback_gives_the_same_results():
     field = _Plain(Expression("exp(-(x**2 + y**2) / 2) + 0.2 * exp(-((x - 1.5)**2 + y**2))", bounds=(-4, 4, -4, 4)))
-    assert field._block_kernel() is None
+    assert field.block_kernel() is None
     batch = assert_same(field, fs.Ascend(K1=3, K2=4), STARTS[:3] * 0.8)
     assert batch.meta["timing"]["compiled_field"] is False

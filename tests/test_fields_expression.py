@@ -219,7 +219,7 @@ def test_kernel_reads_undefined_points_like_value():
 
 def test_kernel_is_cached_on_disk(kernel_cache):
     formula = "exp(-((x - 0.25)**2 + y**2)) * 0.125"
-    Expression(formula)._block_kernel()
+    Expression(formula).block_kernel()
     directory = cache_dir()
     assert directory == kernel_cache / "kernels"
     files = sorted(directory.glob("*.py"))
@@ -231,7 +231,7 @@ def test_kernel_is_cached_on_disk(kernel_cache):
     assert list((directory / "__pycache__").glob(f"{stem}.block-*.nbi"))
     # a second field with the same formula reuses the module (and numba's cache beside it)
     mtime = generated[0].stat().st_mtime_ns
-    Expression(formula)._block_kernel()
+    Expression(formula).block_kernel()
     assert sorted(directory.glob("*.py")) == files
     assert generated[0].stat().st_mtime_ns == mtime
 
@@ -246,7 +246,7 @@ def test_kernel_falls_back_when_codegen_fails(tmp_path, monkeypatch):
     blocker = tmp_path / "not-a-dir"
     blocker.write_text("")
     monkeypatch.setenv("FIELDSCOUT_CACHE", str(blocker))
-    assert Expression("x * y + 0.375")._block_kernel() is None
+    assert Expression("x * y + 0.375").block_kernel() is None
 
 
 @pytest.mark.slow
@@ -257,7 +257,7 @@ def test_kernel_compile_is_cached_across_processes(tmp_path):
 
     script = (
         "from fieldscout.fields import Expression\n"
-        "k = Expression('x * exp(-y**2) - 0.0625')._block_kernel()\n"
+        "k = Expression('x * exp(-y**2) - 0.0625').block_kernel()\n"
         "s = k._block.stats\n"
         "print(sum(s.cache_hits.values()), sum(s.cache_misses.values()))\n"
     )

@@ -65,7 +65,7 @@ def test_scalar_path_snapshot_and_kernel_read_the_same_values(name):
     assert not snap.time_varying and f.time_varying
     np.testing.assert_allclose(snap.value(p), f.value(p, t[0]), rtol=1e-15)
     np.testing.assert_allclose(geometry(snap, p).kappa_f, geometry(f, p, t[0]).kappa_f, rtol=1e-12)
-    kernel = f._block_kernel()
+    kernel = f.block_kernel()
     assert kernel is not None and kernel.timed
     evaluate = kernel.bind(len(p))
     out = np.empty(len(p))
@@ -149,7 +149,7 @@ def test_still_fields_have_no_time():
         np.testing.assert_array_equal(f.time_derivative(np.zeros((3, 2)), 2.0), np.zeros(3))
     e = Expression("x*y")
     assert float(e.value([1.0, 2.0], t=9.0)) == 2.0  # a still formula ignores the time
-    assert e._block_kernel() is not None and not e._block_kernel().timed
+    assert e.block_kernel() is not None and not e.block_kernel().timed
 
 
 def test_expression_in_t_has_the_symbolic_time_derivative():

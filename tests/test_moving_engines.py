@@ -59,7 +59,7 @@ def test_batch_equals_single_on_moving_fields(name, mission):
 
 def test_numpy_fallback_of_a_moving_field():
     field = _PlainMoving(FIELDS["advected-hills"])
-    assert field._block_kernel() is None
+    assert field.block_kernel() is None
     batch = assert_same(field, fs.FollowIsoline(level=0.4, K1=2, K2=2), STARTS[:2], duration=6.0)
     assert batch.meta["timing"]["compiled_field"] is False
 

@@ -204,8 +204,32 @@ class Field(ABC):
         """
         return self
 
-    def _block_kernel(self) -> BlockKernel | None:
-        """A compiled evaluator for the batch engine, or None (NumPy fallback is used)."""
+    def block_kernel(self) -> BlockKernel | None:
+        """The field's compiled evaluator of blocks of points, as the batch engine reads it.
+
+        A field that has one returns a `fieldscout.fields.kernels.BlockKernel`: its
+        ``bind(n)`` gives an evaluator for blocks of at most ``n`` points that fills
+        ``out[j] = f(x[j], y[j])`` (``evaluate(x, y, out, t)`` when the kernel's ``timed`` is
+        True, for a field that moves). Its values are those of `value_at`. The base class
+        returns None, and a field without a kernel is read through `value`, block by block,
+        with the same results.
+
+        Returns
+        -------
+        fieldscout.fields.kernels.BlockKernel or None
+            The kernel, or None when the field has no compiled evaluator.
+
+        Examples
+        --------
+        >>> import numpy as np
+        >>> from fieldscout.fields import load
+        >>> f = load("hills")
+        >>> evaluate = f.block_kernel().bind(3)
+        >>> x, y, out = np.array([0.0, 0.5, 1.0]), np.zeros(3), np.empty(3)
+        >>> evaluate(x, y, out)
+        >>> out.tolist() == [f.value_at(a, b) for a, b in zip(x, y)]
+        True
+        """
         return None
 
     def describe(self) -> str:

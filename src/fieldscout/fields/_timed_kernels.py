@@ -20,7 +20,7 @@ __all__ = ["shift_kernel", "rotate_kernel", "pulse_kernel", "TimedKernel"]
 
 def _inner(field):
     """The block kernel of ``field`` (NumPy when it has none) and its exp stage (or None)."""
-    kernel = field._block_kernel()
+    kernel = field.block_kernel()
     kernel = kernel if kernel is not None else numpy_kernel(field)
     stage = None if kernel.timed else kernel.exp_stage()
     return kernel, stage

@@ -240,7 +240,7 @@ class Expression(Field):
     takes the time ``t`` (default 0), and `time_derivative` is the exact ``df/dt``; a formula
     without ``t`` is a still field and ignores a ``t`` given to it.
 
-    The batch engine gets a numba kernel generated from the formula (`_block_kernel`), cached
+    The batch engine gets a numba kernel generated from the formula (`block_kernel`), cached
     on disk under ``$FIELDSCOUT_CACHE/kernels`` (default ``~/.cache/fieldscout/kernels``).
 
     Examples
@@ -348,7 +348,7 @@ class Expression(Field):
         # lambdified functions do not pickle; rebuild from the formula (for process pools)
         return (_rebuild, (self.formula, self._bounds, self.name, self.units))
 
-    def _block_kernel(self):
+    def block_kernel(self):
         if self._kernel is False:
             from ._codegen import expression_kernel
 

@@ -165,7 +165,7 @@ class FourierSeries(Field):
         sin_sum = lambda w: (cv * (a * w)) @ su.T + (sv * (a * w)) @ cu.T  # noqa: E731
         return z, -np.stack([sin_sum(wx), sin_sum(wy)], axis=-1)
 
-    def _block_kernel(self):
+    def block_kernel(self):
         return _FourierKernel(self)
 
     def describe(self) -> str:

@@ -281,7 +281,7 @@ class GridField(Field):
             self._kargs = args
         return args
 
-    def _block_kernel(self):
+    def block_kernel(self):
         from ._bspline import GridKernel
 
         return GridKernel(*self._kernel_args())

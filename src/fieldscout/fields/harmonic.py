@@ -151,7 +151,7 @@ class Harmonic(Field):
     def value_at(self, x: float, y: float) -> float:
         return float(self.value(np.array([x, y])))
 
-    def _block_kernel(self):
+    def block_kernel(self):
         return _HarmonicKernel(self)
 
     def describe(self) -> str:

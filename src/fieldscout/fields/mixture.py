@@ -148,7 +148,7 @@ class GaussianMixture(Field):
         hyy = np.sum(e * (qy * qy - P[:, 1, 1]), axis=-1)
         return np.stack([np.stack([hxx, hxy], -1), np.stack([hxy, hyy], -1)], -2)
 
-    def _block_kernel(self):
+    def block_kernel(self):
         from .kernels import mixture_kernel
 
         return mixture_kernel(self)

@@ -89,7 +89,7 @@ class MovingField(Field):
     def at(self, t: float) -> Snapshot:
         return Snapshot(self, t)
 
-    def _block_kernel(self):
+    def block_kernel(self):
         return None
 
 
@@ -200,7 +200,7 @@ class Advected(_Wrapper):
         out = -(self._b("gradient", q, t) @ np.asarray(self.velocity))
         return out + self.base.time_derivative(q, t) if self.base.time_varying else out
 
-    def _block_kernel(self):
+    def block_kernel(self):
         from ._timed_kernels import shift_kernel
 
         return shift_kernel(self)
@@ -267,7 +267,7 @@ class Rotating(_Wrapper):
         out = -self.rate * (g[..., 0] * -ry + g[..., 1] * rx)
         return out + self.base.time_derivative(q, t) if self.base.time_varying else out
 
-    def _block_kernel(self):
+    def block_kernel(self):
         from ._timed_kernels import rotate_kernel
 
         return rotate_kernel(self)
@@ -325,7 +325,7 @@ class Pulsing(_Wrapper):
         out = self._ds(t) * self._b("value", p, t)
         return out + self.scale(t) * self.base.time_derivative(p, t) if self.base.time_varying else out
 
-    def _block_kernel(self):
+    def block_kernel(self):
         from ._timed_kernels import pulse_kernel
 
         return pulse_kernel(self)

@@ -155,7 +155,7 @@ class Puff(MovingField):
         dw = d @ np.asarray(self.wind)
         return c * (-1.0 / tau + dw / (2.0 * k * tau) + np.sum(d * d, axis=-1) / (4.0 * k * tau**2))
 
-    def _block_kernel(self):
+    def block_kernel(self):
         return _PuffKernel(self)
 
     def describe(self) -> str:

@@ -328,7 +328,7 @@ class Radial(Field):
         eye = np.eye(2)
         return f2[..., None, None] * uu + g[..., None, None] * (eye - uu)
 
-    def _block_kernel(self):
+    def block_kernel(self):
         from .kernels import radial_kernel
 
         return radial_kernel(self)

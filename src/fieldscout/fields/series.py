@@ -177,7 +177,7 @@ class GridSeries(MovingField):
     def time_derivative(self, p, t=0.0):
         return self._mix("value", p, t, dt=True)
 
-    def _block_kernel(self):
+    def block_kernel(self):
         return _SeriesKernel(self)
 
     def describe(self) -> str:
@@ -191,7 +191,7 @@ class _SeriesKernel(BlockKernel):
 
     def __init__(self, field: GridSeries):
         self.field = field
-        kernels = [fr._block_kernel() or numpy_kernel(fr) for fr in field.frames]
+        kernels = [fr.block_kernel() or numpy_kernel(fr) for fr in field.frames]
         self.kernels = kernels
         self.compiled = all(kn.compiled for kn in kernels)
 

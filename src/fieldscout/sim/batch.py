@@ -183,7 +183,7 @@ def simulate_batch(
 class _Job:
     def __init__(self, **kw):
         self.__dict__.update(kw)
-        kernel = self.field._block_kernel()
+        kernel = self.field.block_kernel()
         self.kernel = kernel if kernel is not None else numpy_kernel(self.field)
         p = self.program
         self.P = (p.nodes, p.code, p.exprs, p.consts, p.preds)

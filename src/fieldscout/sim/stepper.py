@@ -173,7 +173,7 @@ def _step_own(S, omega, wmax, dt, P, want_grad, bias, quantum, noise, col):
 
 def _own_stage(field) -> np.ndarray:
     """``(6, K)`` rows ``cx, cy, p0, p1, p2, amp`` of an anisotropic Gaussian mixture's exp stage."""
-    kernel = field._block_kernel() if isinstance(field, Field) else None
+    kernel = field.block_kernel() if isinstance(field, Field) else None
     G = kernel.exp_stage() if kernel is not None else None
     if G is None or G[0] != 2:
         name = getattr(field, "name", type(field).__name__)
@@ -260,7 +260,7 @@ class UnicycleBatch:
         self._noise = np.zeros((self.n, NOISE_CHUNK))
         self._col = np.zeros(self.n, dtype=np.int64)
         self._streams: list = [None] * self.n
-        kernel = field._block_kernel()
+        kernel = field.block_kernel()
         self._G = kernel.exp_stage() if kernel is not None else None
         self._evaluate = kernel.bind(self.n) if kernel is not None and self._G is None else None
         self._P = None  # robots' own mixtures (`set_fields`), (6, components, n)
