@@ -54,8 +54,9 @@ STARTS = np.array([[1.2, 0.0, -math.pi / 2], [-1.0, 1.8, 0.4], [2.0, -1.5, 2.0],
 @pytest.mark.parametrize("form", ["rate", "heading"])
 @pytest.mark.parametrize(
     "mission",
-    [fs.FollowIsoline(level=0.5, K1=2, K2=2), fs.Ascend(K1=3, K2=4), fs.Descend(K1=3, K2=4)],
-    ids=["follow", "ascend", "descend"],
+    [fs.FollowIsoline(level=0.5, K1=2, K2=2), fs.FollowIsoline(level=0.5, K1=2, K2=2, side="left"),
+     fs.Ascend(K1=3, K2=4), fs.Descend(K1=3, K2=4)],
+    ids=["follow", "follow-left", "ascend", "descend"],
 )
 def test_each_primitive_and_form(mission, form):
     mission = type(mission)(**{**mission.params(), "form": form})

@@ -142,7 +142,7 @@ def test_empty_and_atomless_missions():
 
 def test_expected_lists():
     (err,) = problems("follow(lvl=1)")
-    assert err.expected == ["K1", "K2", "form", "level"]
+    assert err.expected == ["K1", "K2", "form", "level", "side"]
     (err,) = problems("ascend() until Y > start.q")
     assert err.expected == sorted(mdl.ast.ATTRIBUTES)
     assert "expected: " in str(err)

@@ -4,7 +4,10 @@ Each primitive is a reactive law that sees only the readings ``Y`` (through the 
 filter, ``Y'``) and time, never the field's gradient:
 
 - `FollowIsoline`, eq. (20): ``omega = (K1/v)(Y - fd) + (K2/v) Y'``; heading form, eq. (21):
-  ``theta = theta0 + (K1/v) int (Y - fd) dt + (K2/v)(Y - Y0)``.
+  ``theta = theta0 + (K1/v) int (Y - fd) dt + (K2/v)(Y - Y0)``. With positive gains it keeps the
+  higher values on the robot's right (``side="right"``, clockwise round a maximum); ``side="left"``
+  negates the turn (``omega -> -omega``, ``theta - theta0 -> -(theta - theta0)``), which keeps
+  them on its left and follows the same isoline the other way.
 - `Ascend`, eq. (27): ``omega = K1 (1 - K2 Y')``; `Descend`: ``omega = K1 (1 + K2 Y')``;
   heading forms ``theta = theta0 + K1 t -/+ K1 K2 (Y - Y0)``.
 
@@ -35,6 +38,8 @@ RATE, HEADING = 0, 1
 #: language spelling of each primitive
 PRIMITIVE_NAMES = {"follow": FOLLOW, "ascend": ASCEND, "descend": DESCEND}
 FORMS = {"rate": RATE, "heading": HEADING}
+#: the side of the robot a follow keeps the higher values on, as the sign of its turn
+SIDES = {"right": 1, "left": -1}
 
 
 @dataclass(frozen=True)
@@ -76,24 +81,26 @@ class Command:
 
 
 @nb.njit(cache=True, nogil=True, inline="always")  # inlined into the runtime's hot loop
-def rate_law(prim, Y, ydot, level, K1, K2, v):
-    """Turn rate of the rate form of ``prim`` (FOLLOW, ASCEND, DESCEND)."""
+def rate_law(prim, Y, ydot, level, K1, K2, v, side=1):
+    """Turn rate of the rate form of ``prim`` (FOLLOW, ASCEND, DESCEND); ``side`` (+1 right,
+    -1 left) is the follow's (`SIDES`)."""
     if prim == FOLLOW:
-        return K1 / v * (Y - level) + K2 / v * ydot
+        return side * (K1 / v * (Y - level) + K2 / v * ydot)
     if prim == ASCEND:
         return K1 * (1.0 - K2 * ydot)
     return K1 * (1.0 + K2 * ydot)
 
 
 @nb.njit(cache=True, nogil=True, inline="always")
-def heading_law(prim, theta0, integral, elapsed_end, Y, Y0, K1, K2, v):
+def heading_law(prim, theta0, integral, elapsed_end, Y, Y0, K1, K2, v, side=1):
     """Heading target of the heading form.
 
     ``integral`` is ``sum (Y_j - level) * period`` up to and including this sample (follow);
-    ``elapsed_end`` is the time from the atom's start to the end of the coming period (ascent).
+    ``elapsed_end`` is the time from the atom's start to the end of the coming period (ascent);
+    ``side`` as for `rate_law`.
     """
     if prim == FOLLOW:
-        return theta0 + K1 / v * integral + K2 / v * (Y - Y0)
+        return theta0 + side * (K1 / v * integral + K2 / v * (Y - Y0))
     if prim == ASCEND:
         return theta0 + K1 * elapsed_end - K1 * K2 * (Y - Y0)
     return theta0 + K1 * elapsed_end + K1 * K2 * (Y - Y0)
@@ -145,27 +152,33 @@ class FollowIsoline(Primitive):
         Positive gains of ``omega = (K1/v)(Y - fd) + (K2/v) Y'``.
     form : {"rate", "heading"}
         The turn-rate law (20) or the integrated heading law (21).
+    side : {"right", "left"}
+        The side of the robot the higher values are kept on: ``"right"`` goes clockwise round a
+        maximum, ``"left"`` the same isoline the other way (the law's turn negated).
 
     Raises
     ------
     fieldscout.errors.ConfigurationError
-        A gain that is not positive and finite, a level that is not finite, an unknown form.
+        A gain that is not positive and finite, a level that is not finite, an unknown form or side.
 
     Examples
     --------
     >>> from fieldscout import FollowIsoline
     >>> FollowIsoline(level=0.5, K1=2)
-    FollowIsoline(level=0.5, K1=2.0, K2=2.0, form='rate')
+    FollowIsoline(level=0.5, K1=2.0, K2=2.0, form='rate', side='right')
     """
 
     level: float | None = None
     K1: float = 1.0
     K2: float = 2.0
     form: Literal["rate", "heading"] = "rate"
+    side: Literal["right", "left"] = "right"
     kind = "follow"
 
     def __post_init__(self):
         self._validate()
+        if self.side not in SIDES:
+            raise ConfigurationError(f"FollowIsoline side must be 'right' or 'left', got {self.side!r}")
         if self.level is not None:
             try:
                 lv = float(self.level)

@@ -82,7 +82,7 @@ class ExprChecker:
         if got == STR:
             self.report(
                 f"a string where a {want} is needed: {ctx.what} takes a {want} "
-                '(strings are only for form="rate" or form="heading")',
+                '(strings are only for form= ("rate", "heading") and side= ("right", "left"))',
                 e,
             )
         elif want == BOOL:
@@ -158,8 +158,9 @@ class ExprChecker:
             self.report(f"{n!r} is a function: call it, {n}(...)", e)
         elif n in PRIMITIVES:
             self.report(f"{n!r} is a primitive and cannot be used in an expression", e)
-        elif n in ("rate", "heading"):
-            self.report(f"unknown name {n!r}: {n} is only a value of form=", e)
+        elif n in ("rate", "heading", "right", "left"):
+            key = "form" if n in ("rate", "heading") else "side"
+            self.report(f"unknown name {n!r}: {n} is only a value of {key}=", e)
         else:
             choices = list(A.VARIABLES) + list(self.lets)
             self.report(f"unknown name {n!r}{hint(n, choices)}", e, expected=choices)

@@ -19,7 +19,8 @@
 Operators build expressions (``+ - * /``, ``< <= > >=``, ``abs()``); ``a.eq(b)``/``a.ne(b)`` are
 the language's ``==``/``!=``; ``&``, ``|``, ``~`` are ``and``, ``or``, ``not`` (mind Python's
 precedence: parenthesise comparisons, ``(Y > 1) & closed``). Strings are parsed as expressions
-(``level="peak.Y - 0.5"``), except ``form="heading"``. Nothing is checked here: `check` does it.
+(``level="peak.Y - 0.5"``), except ``form="heading"`` and ``side="left"``. Nothing is checked
+here: `check` does it.
 """
 
 from __future__ import annotations
@@ -112,7 +113,7 @@ def _args(params: dict) -> tuple[tuple[str, A.Expr], ...]:
     for k, v in params.items():
         if v is None:  # level=None: the default (the reading at the atom's start)
             continue
-        if k == "form" and isinstance(v, str):
+        if k in ("form", "side") and isinstance(v, str):
             out.append((k, A.Str(v)))
         else:
             out.append((k, coerce(v)))
@@ -124,7 +125,7 @@ def _atom(primitive: str, params: dict, until, within) -> _Stmt:
 
 
 def follow(*, until=None, within=None, **params) -> _Stmt:
-    """Isoline following: ``follow(level=..., K1=..., K2=..., form="rate")``.
+    """Isoline following: ``follow(level=..., K1=..., K2=..., form="rate", side="right")``.
 
     Examples
     --------

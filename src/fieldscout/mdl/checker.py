@@ -20,8 +20,8 @@ from .program import MAX_REPEAT
 __all__ = ["check", "validate"]
 
 _GAINS = ("K1", "K2")
-_FORMS = ("rate", "heading")
-_FORM_SPELLING = ('"rate"', '"heading"')
+#: the parameters spelled as words (strings), and their words
+_WORDS = {"form": ("rate", "heading"), "side": ("right", "left")}
 _RESERVED = {
     **{v: "a variable of the robot" for v in A.VARIABLES},
     **{p: "a predicate" for p in A.PREDICATES},
@@ -173,17 +173,19 @@ class _Checker(ExprChecker):
             if not why and k == "level":
                 why = " (only follow takes a level)"
             self.report(f"{prim} has no parameter {k!r}{why}", where, expected=list(params))
-        if k == "form":
+        if k in _WORDS:
+            words = _WORDS[k]
+            spelling = [f'"{w}"' for w in words]
+            said = " or ".join(spelling)
             if isinstance(v, A.Str):
-                if v.value not in _FORMS:
-                    self.report(f'form must be "rate" or "heading", got {v.value!r}'
-                                f"{hint(v.value, _FORMS)}", v, expected=_FORM_SPELLING)
+                if v.value not in words:
+                    self.report(f"{k} must be {said}, got {v.value!r}{hint(v.value, words)}", v,
+                                expected=spelling)
                 return
             before = len(self.errors)
-            self.type_of(v, Ctx("form", marks=marks))
+            self.type_of(v, Ctx(k, marks=marks))
             if len(self.errors) == before:
-                self.report('form must be "rate" or "heading" (a string)', v,
-                            expected=_FORM_SPELLING)
+                self.report(f"{k} must be {said} (a string)", v, expected=spelling)
             return
         before = len(self.errors)
         self.expect(v, Ctx(f"{prim}'s {k}", marks=marks), NUM)
@@ -287,7 +289,7 @@ def validate(plan: A.Plan) -> A.Plan:
     fieldscout.errors.MissionError: <mission>:1:19: error: follow has no parameter 'K3'
         follow(level=0.5, K3=1)
                           ^
-        expected: K1, K2, form, level
+        expected: K1, K2, form, level, side
     """
     errors = check(plan)
     if errors:

@@ -7,7 +7,7 @@ from __future__ import annotations
 import numpy as np
 
 from ..errors import MissionError, did_you_mean
-from ..primitives import FORMS, PRIMITIVE_NAMES, primitive_defaults
+from ..primitives import FORMS, PRIMITIVE_NAMES, SIDES, primitive_defaults
 from . import ast
 from .checker import validate
 from .program import (  # fmt: skip
@@ -37,6 +37,7 @@ from .program import (  # fmt: skip
     N_P1,
     N_PARENT,
     N_PRIM,
+    N_SIDE,
     N_UNTIL,
     N_WITHIN,
     OP_CONST,
@@ -208,6 +209,7 @@ class _Compiler:
         row[N_KIND], row[N_PARENT], row[N_DEPTH] = kind, parent, depth
         row[N_P0] = row[N_P1] = 0
         row[N_PRIM] = row[N_FORM] = 0
+        row[N_SIDE] = 1
         self.nodes.append(row)
         self.labels.append(label)
         self.max_depth = max(self.max_depth, depth + 1)
@@ -287,6 +289,12 @@ class _Compiler:
             row[N_FORM] = FORMS[name]
         else:
             row[N_FORM] = FORMS[defaults["form"]]
+        side = given.get("side")
+        if side is not None:
+            name = side.value if isinstance(side, ast.Str) else getattr(side, "name", None)
+            if name not in SIDES:
+                raise self.err(side, 'side must be "right" or "left"')
+            row[N_SIDE] = SIDES[name]
         for key, col in (("K1", N_K1), ("K2", N_K2), ("level", N_LEVEL)):
             if key not in defaults:
                 continue

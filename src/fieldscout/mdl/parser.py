@@ -33,6 +33,8 @@ _CONTINUE_BEFORE = frozenset({"UNTIL", "WITHIN", "AND", "OR"})
 #: Everything that walks a plan (format, repr, ==, check, JSON, compile) recurses, at up to ~5
 #: Python frames a level; 100 levels keep them all well inside Python's default limit of 1000.
 MAX_NESTING = 100
+#: the parameters whose value may be a bare word, and their words (``form=heading``, ``side=left``)
+_BARE_WORDS = {"form": ("rate", "heading"), "side": ("right", "left")}
 #: lark rules that are no level of their own (wrappers of a list or of a clause's expression)
 _NO_LEVEL = frozenset({"start", "expression", "body", "args", "kwarg", "until", "within"})
 
@@ -193,7 +195,7 @@ class _Converter:
                 )
             key, _, value = arg.children
             v = self.expr(value)
-            if str(key) == "form" and isinstance(v, A.Name) and v.name in ("rate", "heading"):
+            if isinstance(v, A.Name) and v.name in _BARE_WORDS.get(str(key), ()):
                 v = A.Str(v.name, loc=v.loc)
             out.append((str(key), v))
         return tuple(out)

@@ -50,8 +50,9 @@ K_ATOM, K_BLOCK, K_REPEAT, K_MARK = 0, 1, 2, 3
     N_DEPTH,
     N_P0,
     N_P1,
-) = range(16)
-N_COLS = 16
+    N_SIDE,
+) = range(17)
+N_COLS = 17
 
 # --- predicates --------------------------------------------------------------------------
 PR_CLOSED, PR_STALLED = 0, 1

@@ -44,7 +44,7 @@ from .program import (  # isort: skip - the codes grouped by kind, not one a lin
     MK_SIZE,
     L_E_T, L_E_Y, L_FRI, L_MI, L_M_BASE, L_P_BASE, L_WIN,
     K_ATOM, K_MARK, K_REPEAT,
-    N_COUNT, N_FIRST, N_FORM, N_K1, N_K2, N_KIND, N_LEVEL, N_MARK, N_NEXT, N_P0, N_P1, N_PARENT, N_PRIM,
+    N_COUNT, N_FIRST, N_FORM, N_K1, N_K2, N_KIND, N_LEVEL, N_MARK, N_NEXT, N_P0, N_P1, N_PARENT, N_PRIM, N_SIDE,
     N_UNTIL, N_WITHIN,
     PR_ARG0, PR_ARG1, PR_CLOSED, PR_DIR, PR_KIND,
     DIR_DOWN, DIR_UP,
@@ -354,10 +354,11 @@ def robot_step(P, R, r, t, reading, valid, x, y, th, outside, speed, period, rob
             F[r, G_INT] += (Y - F[r, G_LEVEL]) * period
         fb = FR_BASE + (I[r, I_DEPTH] - 1) * FR_SIZE
         elapsed_end = t - F[r, fb + FR_T] + period
-        value = heading_law(prim, F[r, G_TH0], F[r, G_INT], elapsed_end, Y, F[r, G_Y0], F[r, G_K1], F[r, G_K2], speed)
+        value = heading_law(prim, F[r, G_TH0], F[r, G_INT], elapsed_end, Y, F[r, G_Y0], F[r, G_K1], F[r, G_K2], speed,
+                            nodes[node, N_SIDE])
         kind = CMD_HEADING
     else:
-        value = rate_law(prim, Y, F[r, G_YDOT], F[r, G_LEVEL], F[r, G_K1], F[r, G_K2], speed)
+        value = rate_law(prim, Y, F[r, G_YDOT], F[r, G_LEVEL], F[r, G_K1], F[r, G_K2], speed, nodes[node, N_SIDE])
         kind = CMD_OMEGA
     if not math.isfinite(value):
         _fail(R, r, ERR_COMMAND, node, value)

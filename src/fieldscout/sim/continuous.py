@@ -32,7 +32,7 @@ from ..defaults import default_rate, default_speed
 from ..errors import ConfigurationError
 from ..fields import Box, Field
 from ..fields.geometry import heading_angle
-from ..primitives import Ascend, Descend, FollowIsoline, Primitive
+from ..primitives import SIDES, Ascend, Descend, FollowIsoline, Primitive
 from ..trajectory import Trajectory
 from ._args import check_start
 
@@ -119,6 +119,7 @@ def simulate_continuous(
     fd = Y0 if not isinstance(primitive, FollowIsoline) or primitive.level is None else primitive.level
     kind = primitive.kind
     sgn = -1.0 if kind == "ascend" else 1.0  # omega = K1 (1 + sgn K2 Y')
+    side = float(SIDES[primitive.side]) if kind == "follow" else 1.0  # the follow's turn, negated on the left
 
     def value_grad(x, y, t):
         p = np.array([x, y])
@@ -128,12 +129,12 @@ def simulate_continuous(
 
     def omega_of(Y, ydot):
         if kind == "follow":
-            return K1 / v * (Y - fd) + K2 / v * ydot
+            return side * (K1 / v * (Y - fd) + K2 / v * ydot)
         return K1 * (1.0 + sgn * K2 * ydot)
 
     def theta_of(t, s, Y):
         if kind == "follow":
-            return th0 + K1 / v * s[2] + K2 / v * (Y - Y0)
+            return th0 + side * (K1 / v * s[2] + K2 / v * (Y - Y0))
         return th0 + K1 * t + sgn * K1 * K2 * (Y - Y0)
 
     if heading:
