@@ -184,15 +184,19 @@ class Robot:
         return d if d >= 2.0 * self.dt else None
 
     # --- running --------------------------------------------------------------------------
-    def run(self, mission: str, *, within: float | None = None, note: str = "") -> Trajectory | None:
+    def run(self, mission: str, *, within: float | None = None, note: str = "",
+            on_no_data: str = "stop") -> Trajectory | None:
         """Run ``mission`` (text) from the current pose. Returns the part (None when the budget
-        is spent)."""
+        is spent). ``on_no_data="continue"``: the mission sees no data itself (its ``no_data``
+        interrupt) and goes on, on the readings it holds, instead of ending at the first sample
+        without data; the robot still stops if the part ends where the field has none."""
         d = self._duration(within)
         if d is None or self.stopped is not None or not self._in_data() or not self._gains_ok(mission, note):
             return None
         kw = {} if self.estimator is None else {"estimator": self.estimator}
         part = simulate(self.field, mission, start=self.pose, vehicle=self.vehicle, sensor=self._sensor(),
-                        duration=d, domain=self.domain, on_exit="continue", start_time=self.t, **kw)  # fmt: skip
+                        duration=d, domain=self.domain, on_exit="continue", on_no_data=on_no_data,
+                        start_time=self.t, **kw)  # fmt: skip
         return self._add(part, note, steered=True)
 
     def drive(self, controller: Controller, *, within: float, info: dict | None = None, note: str = "",
