@@ -38,19 +38,20 @@ def fakes(monkeypatch):
     return use
 
 
-def test_real_run_json(tmp_path):
+def test_real_run_json(tmp_path, fakes):
+    """The command on a real figure, fig7 alone: tests/test_figures.py builds all four (and checks
+    that `write_all`, which the command calls, writes each), so the suite builds them once."""
+    fakes(fig7=figmod.FIGURES["fig7"])
     out = tmp_path / "figs"
     result = runner.invoke(app, ["figures", "--out", str(out), "--quiet", "--json"])
     assert result.exit_code == 0, result.output
     data = json.loads(result.stdout)
     assert data["ok"] is True and data["out"] == str(out)
-    assert [p.rsplit("/", 1)[1] for p in data["files"]] == ["fig3.png", "fig5.png", "fig7.png", "fig8.png",
-                                                           "figures.json"]
-    for name in ("fig3", "fig5", "fig7", "fig8"):
-        fig = data["figures"][name]
-        assert fig["ok"] is True and fig["file"] == str(out / f"{name}.png")
-        assert plt.imread(fig["file"]).ndim == 3
-    assert data["figures"]["fig7"]["claims"]["r_relative_error"] <= 0.01
+    assert [p.rsplit("/", 1)[1] for p in data["files"]] == ["fig7.png", "figures.json"]
+    fig = data["figures"]["fig7"]
+    assert fig["ok"] is True and fig["file"] == str(out / "fig7.png")
+    assert plt.imread(fig["file"]).ndim == 3
+    assert fig["claims"]["r_relative_error"] <= 0.01
 
 
 def test_lists_files_with_progress(tmp_path, fakes):
