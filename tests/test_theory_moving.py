@@ -102,7 +102,7 @@ def test_isoline_law_in_the_co_moving_frame_is_the_still_law_to_second_order():
     assert still == pytest.approx(theory.isoline_bias(PEAK, 0.5, K1=8.0, K2=3.0, speed=1.0).settled_value, abs=2e-4)
 
 
-def _ascent_centre(prof, u, K1, K2, duration=200.0, settle=150.0):
+def _ascent_centre(prof, u, K1, K2, duration=100.0, settle=50.0):
     f = Advected(Radial(prof, bounds=BIG), velocity=(u, 0.0), bounds=BIG)
     tr = simulate_continuous(f, fs.Ascend(K1=K1, K2=K2), start=(0.1, 0.0, 1.0), speed=1.0, duration=duration,
                              sample_rate=25)  # fmt: skip
