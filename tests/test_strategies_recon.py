@@ -199,7 +199,10 @@ def test_same_seed_same_result_with_noise():
     assert a.path_length == b.path_length
     assert np.array_equal(a.maxima, b.maxima)
     assert np.array_equal(a.trajectory.Y, b.trajectory.Y, equal_nan=True)
-    c = reconnoitre(load("radial-gaussian"), start=(2.0, 1.0, 0.0), vehicle=VEH, sensor=sensor, seed=8, budget=40)
+    # another seed reads other values from the first samples on: a run just long enough to compare
+    # its first 500 readings (budget 4: 16 s at speed 0.25, 801 samples at the default 50 Hz)
+    c = reconnoitre(load("radial-gaussian"), start=(2.0, 1.0, 0.0), vehicle=VEH, sensor=sensor, seed=8, budget=4)
+    assert len(c.trajectory.Y) >= 500
     assert not np.array_equal(a.trajectory.Y[:500], c.trajectory.Y[:500], equal_nan=True)
     assert np.all(match([(0.0, 0.0)], a.maxima) < 0.05)
 
