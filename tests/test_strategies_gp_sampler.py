@@ -31,6 +31,12 @@ def run():
     return _run()
 
 
+@pytest.fixture(scope="module")
+def short():
+    """A run the budget stops (its 4 length units end before the map is done)."""
+    return _run(budget=4.0)
+
+
 def test_both_bumps_are_claimed_at_their_tops_and_the_run_stops_by_itself(run):
     tops = truth(TWO, Box(*BOX)).significant("max", 0.05).xy
     assert len(tops) == 2 and len(run.maxima) == 2
@@ -76,9 +82,8 @@ def test_a_level_field_ends_flat_after_the_first_leg():
     assert r.path_length <= GPSamplerParams().first_leg * DIAGONAL * 1.01
 
 
-def test_the_budget_holds():
-    r = _run(budget=3.0)
-    assert r.reason == "budget" and r.path_length <= 3.0 + 1e-9
+def test_the_budget_holds(short):
+    assert short.reason == "budget" and short.path_length <= 4.0 + 1e-9
 
 
 def test_a_raster_with_a_nan_edge_ends_within_its_budget():
@@ -94,8 +99,8 @@ def test_a_raster_with_a_nan_edge_ends_within_its_budget():
     assert r.reason in ("no_data", "complete", "budget"), r.reason
 
 
-def test_same_seed_same_run():
-    a, b = _run(budget=4.0), _run(budget=4.0)
+def test_same_seed_same_run(short):
+    a, b = short, _run(budget=4.0)
     np.testing.assert_array_equal(a.trajectory.x, b.trajectory.x)
     np.testing.assert_array_equal(a.maxima, b.maxima)
 
