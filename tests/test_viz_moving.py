@@ -84,12 +84,12 @@ def test_the_cli_animates_a_moving_scenario(tmp_path):
     sc.write_text(
         '[field]\nname = "radial-gaussian"\n[field.motion]\nkind = "advected"\nvelocity = [0.2, 0.0]\n'
         '[vehicle]\nspeed = 1\n[sensor]\nrate = 10\n[mission]\ntext = "follow(level=0.5, K1=4, K2=2)"\n'
-        '[run]\nduration = 6\nstart = [1.2, 0.0, 1.5708]\n'
+        '[run]\nduration = 3\nstart = [1.2, 0.0, 1.5708]\n'
     )
     res = CliRunner().invoke(app, ["run", str(sc), "--out", str(tmp_path / "o"), "--animate"])
     assert res.exit_code == 0, res.output
     with Image.open(tmp_path / "o" / "run.gif") as im:
-        assert im.n_frames == 61  # every sample of 6 s at 10 Hz, under the 300-frame cap
+        assert im.n_frames == 31  # every sample of 3 s at 10 Hz, under the 300-frame cap
 
 
 def test_plot_run_draws_a_moving_field_at_the_run_s_last_sample(drift):
