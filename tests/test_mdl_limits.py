@@ -4,6 +4,8 @@ nesting deeper than the tools that walk a plan can follow. Each is refused where
 
 from __future__ import annotations
 
+import sys
+
 import pytest
 
 import fieldscout as fs
@@ -137,8 +139,14 @@ def test_a_json_plan_as_deep_as_the_text_may_be_is_read():
     assert repr(plan).startswith("Plan(") and mdl.parse(mdl.format(plan)) == plan
 
 
+#: nesting far past any recursion: five times Python's recursion limit (1000 by default), so a
+#: parser or walker that recursed once per level would fail with RecursionError, not a syntax error
+#: (the text is parsed whole before the depth is judged, so the time grows with it)
+FAR_TOO_DEEP = 5 * sys.getrecursionlimit()
+
+
 @pytest.mark.parametrize("kind", NESTINGS)
-@pytest.mark.parametrize("n", [MAX_NESTING + 1, 600, 20_000])
+@pytest.mark.parametrize("n", [MAX_NESTING + 1, 600, FAR_TOO_DEEP])
 def test_too_deep_is_a_syntax_error_where_it_gets_too_deep(kind, n):
     text = "# a comment first\n\n" + NESTINGS[kind](n)
     with pytest.raises(MissionSyntaxError) as info:
