@@ -18,7 +18,8 @@ def task_ascent(setup: Setup, seed: int) -> list[dict]:
     from ..strategies import chemotaxis, extremum_seeking
 
     fld, box = load(setup.field), setup.box
-    L, end, line = steepest_ascent(fld, setup.start[:2], box=box)
+    lines = _Lines(fld, box)
+    L, end, line = lines(setup.start[:2])
     arc = _seek_from(setup, seed, fld, box, setup.start, "arc")
     rho = arc["rho"]
     r2 = 2.0 * rho
@@ -35,9 +36,9 @@ def task_ascent(setup: Setup, seed: int) -> list[dict]:
                           f"the steepest-ascent line until within 2 rho of its maximum"))  # fmt: skip
     rows.append(_row(setup, "ascent", "seek_extremum: localised (ring fitted)", p_loc, setup.speed, optimum=L,
                      quality=err, note="optimum: the whole steepest-ascent line"))  # fmt: skip
-    rows.append(_ascent_from_many(setup, seed, fld, box, "arc"))
-    rows.append(_ascent_from_many(setup, seed, fld, box, "arc", catch_falls=False))
-    lap = _seek_from(setup, seed, fld, box, setup.start, "lap")
+    rows.append(_ascent_from_many(setup, seed, fld, box, "arc", lines=lines))
+    rows.append(_ascent_from_many(setup, seed, fld, box, "arc", catch_falls=False, lines=lines))
+    lap = _seek_from(setup, seed, fld, box, setup.start, "lap", lines=lines)
     tr, p_cal, (xc, yc) = lap["trajectory"], lap["p_acq"], lap["acquired_at"]
     rows.append(_row(setup, "ascent", "seek_extremum, calibration lap: reach", _reach(tr, end, r2, setup.speed),
                      setup.speed, optimum=L2,
@@ -48,7 +49,7 @@ def task_ascent(setup: Setup, seed: int) -> list[dict]:
                      setup.speed, optimum=lap["optimum"],
                      note=f"from ({xc:.4g}, {yc:.4g}), calibrated and heading up the fitted gradient; optimum: "
                           f"its own steepest-ascent line until within 2 rho, {lap['optimum']:.4g}"))  # fmt: skip
-    rows.append(_ascent_from_many(setup, seed, fld, box, "lap"))
+    rows.append(_ascent_from_many(setup, seed, fld, box, "lap", lines=lines))
     rows.append(_fixed_gain_ascent(setup, seed, fld, box, rho, L2, end))
     for name, fn in (("extremum seeking", extremum_seeking), ("chemotaxis", chemotaxis)):
         r = fn(fld, start=setup.start, domain=box, budget=20 * L + 10 * box.diagonal / 10, vehicle=setup.vehicle(),
@@ -80,8 +81,22 @@ def _rho(setup: Setup, box: Box) -> float:
     return ring_radius(setup.rho if setup.rho is not None else box.diagonal / 150.0, setup.vehicle(), 1.0 / setup.rate)
 
 
+class _Lines:
+    """`steepest_ascent` on one field and box, each start's line computed once: the rows climb
+    from the same starts several times."""
+
+    def __init__(self, fld, box: Box):
+        self.fld, self.box, self.memo = fld, box, {}
+
+    def __call__(self, p0):
+        key = (float(p0[0]), float(p0[1]))
+        if key not in self.memo:
+            self.memo[key] = steepest_ascent(self.fld, key, box=self.box)
+        return self.memo[key]
+
+
 def _seek_from(setup: Setup, seed: int, fld, box: Box, start, acquisition: str, budget=None,
-               catch_falls: bool = True) -> dict:
+               catch_falls: bool = True, lines: _Lines | None = None) -> dict:
     """`seek_extremum` from ``start``; with ``acquisition="lap"`` also where its lap (and turn)
     ended and the steepest-ascent line from there (its length until within ``2 rho`` of its
     maximum, and that maximum)."""
@@ -95,13 +110,13 @@ def _seek_from(setup: Setup, seed: int, fld, box: Box, start, acquisition: str, 
     if acquisition == "lap":
         k = min(int(np.searchsorted(tr.t * setup.speed, p_acq - 1e-9)), len(tr.t) - 1)
         out["acquired_at"] = at = (float(tr.x[k]), float(tr.y[k]))
-        _, out["end"], line = steepest_ascent(fld, at, box=box)
+        _, out["end"], line = (lines or _Lines(fld, box))(at)
         out["optimum"] = length_until_within(line, out["end"], 2.0 * rho)
     return out
 
 
 def _ascent_from_many(setup: Setup, seed: int, fld, box: Box, acquisition: str, catch_falls: bool = True,
-                      n: int | None = None, start_seed: int | None = None) -> dict:
+                      n: int | None = None, start_seed: int | None = None, lines: _Lines | None = None) -> dict:
     """`seek_extremum` from ``n`` (default `ASCENT_STARTS`) starts (the setup's, then uniform ones of a
     generator seeded ``start_seed``, default ``seed + 1``): with ``acquisition="arc"`` its path from
     the start against the start's own steepest-ascent line; with ``"lap"`` its path after the
@@ -117,12 +132,13 @@ def _ascent_from_many(setup: Setup, seed: int, fld, box: Box, acquisition: str, 
     if not catch_falls:
         method = method.replace(": reach", ", no falling-slope catch: reach")
     rho = _rho(setup, box)
+    lines = lines or _Lines(fld, box)
     ratios, paths, opts = [], [], []
     n = ASCENT_STARTS if n is None else n
     for st in ascent_starts(box, n, seed + 1 if start_seed is None else start_seed, first=setup.start):
-        L, end, line = steepest_ascent(fld, st[:2], box=box)
+        L, end, line = lines(st[:2])
         budget = 6.0 * L + 40.0 * rho  # room for the lap, then 6x the line (a climb that orbits gives up)
-        one = _seek_from(setup, seed, fld, box, st, acquisition, budget=budget, catch_falls=catch_falls)
+        one = _seek_from(setup, seed, fld, box, st, acquisition, budget=budget, catch_falls=catch_falls, lines=lines)
         after = one["p_acq"] if acquisition == "lap" else 0.0
         if acquisition == "lap":
             end, opt = one["end"], one["optimum"]
