@@ -9,8 +9,9 @@ changed since the last session.
 Under pytest-xdist (``-n 2``) the tests of `SHARED_FIXTURES` go to one worker each module, and
 every test process runs its BLAS and OpenMP pools with one thread. With a cold numba cache (a fresh
 clone, or sources changed) the controller first compiles the two engines' kernels into it, one
-process each (`WARM_UPS`): otherwise each worker compiles both itself, often at the same time
-(about 90 s of CPU each), before the cache holds them.
+process each (`WARM_UPS`; the single-robot engine's process then compiles a raster's kernels too):
+otherwise each worker compiles both itself, often at the same time (about 90 s of CPU each),
+before the cache holds them.
 """
 
 from __future__ import annotations
@@ -55,18 +56,27 @@ SHARED_FIXTURES = ("test_cli_bench", "test_cli_demo", "test_figures", "test_swee
 
 #: runs that compile the engines' kernels, one process each, and the numba cache index files (under
 #: SRC) that show a run is not needed: the batch engine; the single-robot engine and `UnicycleBatch`
-#: (on a Gaussian field, and on another)
+#: (on a Gaussian field, and on another), then a raster's (`GridField`) kernels and the critical-point
+#: merge tree of `fields.truth`, which tests on both workers (and a sweep's Dask workers) use: the
+#: batch engine's compile takes longest (~30 s of CPU against ~16 s), so these fill the other core's
+#: wait instead of being compiled during the tests
 WARM_UPS = [
     (["sim/__pycache__/_batch_kernel.run_periods-*.nbi"],
      "fs.simulate_batch(fs.fields.load('hills'), 'ascend within 0.1', starts=[(0, 0, 0), (1, 0, 0)], duration=0.2)"),
-    (["mdl/__pycache__/runtime.robot_step-*.nbi", "sim/__pycache__/stepper.*.nbi"],
+    (["mdl/__pycache__/runtime.robot_step-*.nbi", "sim/__pycache__/stepper.*.nbi",
+      "fields/__pycache__/_bspline.grid_block-*.nbi", "fields/__pycache__/_persistence._merge_tree-*.nbi"],
      "fs.simulate(fs.fields.load('hills'), 'ascend within 0.1', start=(0, 0, 0), duration=0.2)\n"
      "from fieldscout.sim import UnicycleBatch\n"
      "for name, gradient in [('hills', False), ('hills', True), ('bowl', False)]:\n"
      "    b = UnicycleBatch(fs.fields.load(name), 2, vehicle=fs.Unicycle(), sensor=fs.PointSensor(),"
      " gradient=gradient)\n"
      "    b.place([0, 1], [[0.0, 0.0, 0.0], [1.0, 0.0, 0.0]], seeds=[1, 2])\n"
-     "    b.step(np.zeros(2))"),
+     "    b.step(np.zeros(2))\n"
+     "x = np.linspace(-1.0, 1.0, 5)\n"
+     "g = fs.fields.GridField(np.add.outer(x, x), x, x)\n"
+     "fs.simulate(g, 'ascend within 0.1', start=(0, 0, 0), duration=0.2)\n"
+     "g.block_kernel().bind(2)(np.zeros(2), np.zeros(2), np.empty(2))\n"
+     "fs.fields.truth(fs.fields.load('hills'))"),
 ]  # fmt: skip
 
 
