@@ -252,10 +252,12 @@ def test_a_sweep_without_a_client_runs_on_its_own_cluster_and_closes_it(tmp_path
     psutil = pytest.importorskip("psutil")
     sw = load_text(sweep_text(n=6, per_task=3, duration=2.0, k1=(2.0,), noise=(0.01,), seeds=(0, 1)), tmp_path)
     before = {p.pid for p in psutil.Process().children(recursive=True)}
-    report = fs.sweep(sw, out=tmp_path / "out", workers=2, progress=True)
+    # one worker process (one start-up to pay): on a machine of two or more cores not the default
+    # (a worker a core), so sweep.json's count shows that `workers` was used
+    report = fs.sweep(sw, out=tmp_path / "out", workers=1, progress=True)
     assert report.complete and report.ran == 4
     info = json.loads((tmp_path / "out" / "sweep.json").read_text())
-    assert info["runs"][-1]["workers"] == 2 and {"fieldscout", "numba", "dask", "distributed"} <= set(info["versions"])
+    assert info["runs"][-1]["workers"] == 1 and {"fieldscout", "numba", "dask", "distributed"} <= set(info["versions"])
     assert os.getpid() not in {t["pid"] for t in info["tasks"].values()}
     left = [p for p in psutil.Process().children(recursive=True)  # multiprocessing's resource tracker stays
             if p.pid not in before and p.is_running() and p.status() != psutil.STATUS_ZOMBIE
