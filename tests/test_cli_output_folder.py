@@ -111,7 +111,8 @@ def test_a_run_killed_while_writing_leaves_a_whole_output(tmp_path):
     out = tmp_path / "out"
     cmd = [sys.executable, "-c", "from fieldscout.cli import main; main()", "run", str(scenario), "--out", str(out),
            "--no-pictures", "--duration", "2"]  # fmt: skip
-    subprocess.run(cmd, capture_output=True, check=True, timeout=600)
+    first = run("run", scenario, "--out", out, "--no-pictures", "--duration", "2")  # the output the kills meet
+    assert first.exit_code == 0, first.output
     killed = 0
     for seed in range(2):
         proc = subprocess.Popen(cmd, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
