@@ -6,8 +6,9 @@
   `p_lambda_min`.
 - Corollary 3 (radial maximum, ascent law (27)): `ascent_limit_radius`, `ascent_K2`.
 - Theorem 3 / eq. (29) (ascent rate): `ascent_gains`.
-- Bounds over a region of a known field: `bounds`, `LevelBand`.
-- Gains for a known field: `recommend_isoline_gains`, `recommend_ascent_gains`.
+- Bounds over a region of a known field: `bounds`, `LevelBand`, `Component`.
+- Gains for a known field: `recommend_isoline_gains`, `recommend_ascent_gains` (over the region
+  a climb from a start goes through: `start_region`).
 - Fields that move: `reading_rate`, `normal_speed`, the isoline law round a drifting extremum
   (`loop_period_factor`, `isoline_loop_offset`, `drifting_isoline`), round a drifting contour
   of any shape (`contour_loop_period`, `drifting_contour`) and the ascent law behind a drifting
@@ -34,8 +35,9 @@ from .recommend import (
     IsolineRecommendation,
     recommend_ascent_gains,
     recommend_isoline_gains,
+    start_region,
 )
-from .regions import Bounds, LevelBand, bounds, invariants
+from .regions import Bounds, Component, LevelBand, bounds, invariants
 from .tube import C1, C2, IsolineTube, isoline_tube, p_lambda_min, p_matrix, p_positive_definite
 
 __all__ = [
@@ -51,6 +53,7 @@ __all__ = [
     "IsolineRecommendation",
     "IsolineTube",
     "LevelBand",
+    "Component",
     "ascent_K2",
     "ascent_drift",
     "ascent_gains",
@@ -73,5 +76,6 @@ __all__ = [
     "reading_rate",
     "recommend_ascent_gains",
     "recommend_isoline_gains",
+    "start_region",
     "to_paper_angle",
 ]

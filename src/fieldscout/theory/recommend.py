@@ -17,7 +17,7 @@ from ..fields import Field, Radial
 from ._common import Result, check_beta, finite, positive
 from .ascent import AscentGains, ascent_gains, ascent_limit_radius
 from .bias import IsolineBias, isoline_bias
-from .regions import Bounds, LevelBand, bounds
+from .regions import Bounds, Component, LevelBand, bounds
 from .tube import IsolineTube, isoline_tube
 
 __all__ = [
@@ -25,6 +25,7 @@ __all__ = [
     "AscentRecommendation",
     "recommend_isoline_gains",
     "recommend_ascent_gains",
+    "start_region",
 ]
 
 
@@ -183,6 +184,102 @@ def recommend_isoline_gains(field: Field, level: float, speed: float, band: floa
                                  positive(owner, "max_turn_rate", max_turn_rate))  # fmt: skip
 
 
+#: how far below the start the region of a climb from ``start`` reaches, as a fraction of the rise
+#: from the start to its top: the law turns before it heads up and may first read a little less
+#: (Corollary 2's ``delta`` below the start's level)
+START_MARGIN = 0.1
+#: how far below the top the region of a climb from ``start`` stops, as a fraction of the rise: the
+#: top's neighbourhood, where ``M`` vanishes, is out (Theorem 3 needs ``M > M_bar > 0``; the robot
+#: rings the top there, Corollary 3). A fifth: the band ``0.2 <= f <= 0.8`` below a top of 1.
+TOP_MARGIN = 0.2
+
+
+#: the first radius of the neighbourhood of the climb's path, as a fraction of the path's extent
+#: (then halved, at most `NEAR_HALVINGS` times, while it holds a critical point)
+NEAR_FRACTION = 0.25
+NEAR_HALVINGS = 6
+
+
+def _flow(field: Field, p0, up: bool, box) -> np.ndarray:
+    """The gradient flow from ``p0`` (down it, for ``up=False``) as a polyline: steps of 1/1000 of
+    the box's diagonal along the unit gradient, halved where a step would not rise, until the
+    step is 1e-5 of the diagonal (the top) or the box or the data ends."""
+    sgn = 1.0 if up else -1.0
+    h = box.diagonal / 1000.0
+    p = np.asarray(p0, dtype=float)[:2].copy()
+    y = float(field.value(p))
+    path = [p]
+    for _ in range(20000):  # at most 20 diagonals of path
+        g = np.asarray(field.gradient(p), dtype=float)
+        m = float(np.hypot(*g))
+        if not (np.isfinite(m) and m > 0):
+            break
+        q = p + sgn * h * g / m
+        yq = float(field.value(q)) if box.contains_xy(*q) else math.nan
+        if not (sgn * (yq - y) > 0):
+            if h < box.diagonal / 1e5:  # the top, to 1e-5 of the diagonal (or the box's edge)
+                break
+            h *= 0.5  # overshot the top or a narrow ridge: a shorter step
+            continue
+        p, y = q, yq
+        path.append(p)
+    return np.array(path)
+
+
+def start_region(field: Field, start, region=None, direction: str = "ascend", *, n: int = 201) -> Component:
+    """The region a climb (descent) from ``start`` goes through (`recommend_ascent_gains`): the
+    piece that holds the start of the band between `START_MARGIN` of the rise below the start and
+    `TOP_MARGIN` of it below the top the gradient flow from the start leads to, within a radius
+    of that flow's path: `NEAR_FRACTION` of the path's extent, halved while the piece holds a
+    critical point (the bounds on an ``n x n`` grid, unrefined; at most `NEAR_HALVINGS` times).
+
+    Examples
+    --------
+    >>> from fieldscout import theory
+    >>> from fieldscout.fields import load
+    >>> c = theory.start_region(load("twin-peaks"), (1.5, 0.5))   # below the right-hand peak (f = 1)
+    >>> c.point, round(c.band.low, 3), round(c.band.high, 3), round(c.radius, 3)
+    ((1.5, 0.5), 0.08, 0.833, 0.193)
+    """
+    from ..fields import Box
+
+    owner = "recommend_ascent_gains"
+    p0 = np.asarray(start, dtype=float).ravel()
+    if p0.size not in (2, 3) or not np.all(np.isfinite(p0)):
+        raise ConfigurationError(f"{owner}: start must be a point (x, y) or a pose (x, y, theta), got {start!r}")
+    band = region if isinstance(region, LevelBand) else None
+    box = band.box_for(field) if band is not None else (Box.of(region) if region is not None else field.bounds)
+    if not box.contains_xy(p0[0], p0[1]):
+        raise ConfigurationError(f"{owner}: the start ({p0[0]:g}, {p0[1]:g}) is outside the region's box {box}")
+    up = direction == "ascend"
+    y0 = float(field.value(p0[:2]))
+    if not np.isfinite(y0):
+        raise ConfigurationError(f"{owner}: the field has no data at the start ({p0[0]:g}, {p0[1]:g})")
+    path = _flow(field, p0[:2], up, box)
+    rise = abs(float(field.value(path[-1])) - y0)
+    if not rise > 0:
+        raise ConfigurationError(f"{owner}: the start ({p0[0]:g}, {p0[1]:g}) is at an extremum: nothing to climb")
+    yt = y0 + rise if up else y0 - rise
+    if up:
+        lo, hi = y0 - START_MARGIN * rise, yt - TOP_MARGIN * rise
+    else:
+        lo, hi = yt + TOP_MARGIN * rise, y0 + START_MARGIN * rise
+    if band is not None:
+        lo, hi = max(lo, band.low), min(hi, band.high)
+        if not lo < hi:
+            raise ConfigurationError(f"{owner}: the climb from the start leaves the band {band.describe()} at once")
+    extent = float(np.hypot(*np.ptp(path, axis=0))) + 2.0 * box.diagonal / n
+    R = NEAR_FRACTION * extent
+    for _ in range(NEAR_HALVINGS + 1):
+        lo_xy, hi_xy = path.min(axis=0) - R, path.max(axis=0) + R
+        near = Box(max(box.xmin, lo_xy[0]), min(box.xmax, hi_xy[0]), max(box.ymin, lo_xy[1]), min(box.ymax, hi_xy[1]))
+        c = Component(LevelBand(lo, hi, near), (float(p0[0]), float(p0[1])), path=path, radius=R)
+        if bounds(field, c, n=n, refine=False).critical_free:
+            break
+        R *= 0.5
+    return c
+
+
 @dataclass(frozen=True)
 class AscentRecommendation(Result):
     """Ascent gains for a region at ``speed``: Theorem 3 with eq. (29) (and Corollary 3).
@@ -217,17 +314,27 @@ class AscentRecommendation(Result):
         return out
 
 
-def recommend_ascent_gains(field: Field, region, speed: float, beta: float = 0.5, *,
+def recommend_ascent_gains(field: Field, region=None, speed: float | None = None, beta: float = 0.5, *,
                            K1: float | None = None, n: int = 401,
-                           direction: Literal["ascend", "descend"] = "ascend",
+                           direction: Literal["ascend", "descend"] = "ascend", start=None,
                            ) -> AscentRecommendation:
     """Gains for climbing (or descending) through ``region`` with the law (27).
 
-    ``region``: a `Box`, a `LevelBand` (Corollary 2's annulus ``c - delta <= f <= d + delta``)
-    or None (the field's bounds); it must be free of critical points. K2 from eq. (29); K1 twice
-    the paper's ``K1_min`` unless given. ``rigorous_gains`` are the same K1/K2 judged with the
-    moving-boundary term (see `ascent_gains`). For a `Radial` field with a maximum (ascent) or
-    minimum (descent) at its centre, Corollary 3's terminal radius ``v / K1`` is included.
+    ``region``: a `Box`, a `LevelBand` (Corollary 2's annulus ``c - delta <= f <= d + delta``),
+    a `Component`, or None (the field's bounds); it must be free of critical points. K2 from
+    eq. (29); K1 twice the paper's ``K1_min`` unless given. ``rigorous_gains`` are the same K1/K2
+    judged with the moving-boundary term (see `ascent_gains`). For a `Radial` field with a maximum
+    (ascent) or minimum (descent) at its centre, Corollary 3's terminal radius ``v / K1`` is
+    included.
+
+    ``start`` (a point or pose, the robot's start) takes the bounds over the region the climb
+    from there goes through instead of over all of ``region``: the gradient flow from ``start``
+    leads to a top (a bottom for a descent), and the region is the piece (`Component`) of the
+    band from `START_MARGIN` of the rise below the start to `TOP_MARGIN` of it below that top
+    which holds the start (inside ``region``'s box, if it is a `Box`; of ``region`` itself, if it
+    is a `LevelBand`). Other hills, saddles and flats elsewhere on a raster then do not spoil the
+    bounds; a saddle in the start's own piece of the band still does (the climb from there
+    could end on either side of it).
 
     Examples
     --------
@@ -239,16 +346,31 @@ def recommend_ascent_gains(field: Field, region, speed: float, beta: float = 0.5
     >>> a = theory.recommend_ascent_gains(Radial(Gaussian()), theory.LevelBand(0.2, 0.8), speed=1.0, n=41)
     >>> round(a.K1, 3), round(a.K2, 3), round(a.limit_radius, 3)
     (5.988, 2.787, 0.167)
+
+    From a start, with no region: over the whole of `twin-peaks` the saddle between its peaks
+    would spoil the bounds; over the neighbourhood of the climb from (1.5, 0.5) it does not:
+
+    >>> from fieldscout.fields import load
+    >>> a = theory.recommend_ascent_gains(load("twin-peaks"), speed=0.25, start=(1.5, 0.5))
+    >>> round(a.K1, 3), round(a.K2, 3), a.gains.valid
+    (12.117, 6.045, True)
     """
     owner = "recommend_ascent_gains"
+    if speed is None:
+        raise ConfigurationError(f"{owner}: give the vehicle's speed (speed=...)")
     v = positive(owner, "speed", speed)
     beta = check_beta(owner, beta)
+    if start is not None:
+        region = start_region(field, start, region, direction, n=min(n, 201))
     bnd = bounds(field, region, n=n)
     if not bnd.critical_free:
+        hint = ("the start's piece of the band joins another hill over a saddle: start nearer the top, "
+                "or give a region") if start is not None else (
+                "exclude a neighbourhood of the extremum (e.g. a LevelBand below the peak), or give the "
+                "robot's start (start=)")  # fmt: skip
         raise ConfigurationError(
-            f"{owner}: the region holds a critical point (inf M = {bnd.M_bar:.3g}); Theorem 3 "
-            "needs M > M_bar > 0 there: exclude a neighbourhood of the extremum (e.g. a "
-            "LevelBand below the peak)"
+            f"{owner}: the region ({bnd.region}) holds a critical point (inf M = {bnd.M_bar:.3g}); "
+            f"Theorem 3 needs M > M_bar > 0 there: {hint}"
         )
     g = ascent_gains(bnd.M_bar, bnd.kappa_f_bar, bnd.kappa_g_bar, v, beta, K1,
                      direction=direction)

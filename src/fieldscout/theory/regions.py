@@ -28,7 +28,7 @@ from ..fields import Box, Field, as_points
 from ..fields.geometry import frame
 from ._common import Result, finite
 
-__all__ = ["LevelBand", "Bounds", "bounds", "invariants"]
+__all__ = ["LevelBand", "Component", "Bounds", "bounds", "invariants"]
 
 #: an infimum of M below this fraction of the supremum means the region holds a critical point
 CRITICAL_FRACTION = 1e-6
@@ -78,6 +78,91 @@ class LevelBand:
     def describe(self) -> str:
         where = "" if self.box is None else f" in {self.box.as_tuple()}"  # type: ignore[union-attr]
         return f"level band {self.low:g} <= f <= {self.high:g}{where}"
+
+
+@dataclass(frozen=True)
+class Component:
+    """The connected piece of ``band`` that holds ``point``: the band's points joined to it
+    without leaving the band (joined on the sampling grid of `bounds`, 8-neighbours).
+
+    Around one maximum, with the band below its top, this is the annulus the ascent climbs
+    through (Corollary 2's ``D``), without the band's pieces round other hills elsewhere in the box.
+
+    Examples
+    --------
+    >>> from fieldscout import theory
+    >>> from fieldscout.fields import Expression
+    >>> two = Expression("exp(-((x - 1)**2 + y**2) * 4) + exp(-((x + 1)**2 + y**2) * 4)", bounds=(-2, 2, -1, 1))
+    >>> theory.bounds(two, theory.LevelBand(0.2, 0.8), n=81).critical_free   # both hills: fine so far
+    True
+    >>> c = theory.Component(theory.LevelBand(0.2, 0.8), (1.3, 0.0))
+    >>> b = theory.bounds(two, c, n=81)
+    >>> b.samples < theory.bounds(two, theory.LevelBand(0.2, 0.8), n=81).samples, b.region
+    (True, 'the piece of level band 0.2 <= f <= 0.8 that holds (1.3, 0)')
+    """
+
+    band: LevelBand
+    point: tuple[float, float]
+    path: np.ndarray | None = field(default=None, repr=False)
+    """with ``radius``: only the band's points within ``radius`` of this ``(n, 2)`` polyline's vertices"""
+    radius: float | None = None
+
+    def __post_init__(self):
+        if not isinstance(self.band, LevelBand):
+            raise ConfigurationError(f"Component needs a LevelBand, got {self.band!r}")
+        x = finite("Component", "point x", np.asarray(self.point, dtype=float).ravel()[0])
+        y = finite("Component", "point y", np.asarray(self.point, dtype=float).ravel()[1])
+        object.__setattr__(self, "point", (x, y))
+        if (self.path is None) != (self.radius is None):
+            raise ConfigurationError("Component takes a path and a radius together")
+        if self.path is not None:
+            object.__setattr__(self, "path", np.asarray(self.path, dtype=float).reshape(-1, 2))
+            object.__setattr__(self, "radius", finite("Component", "radius", self.radius))
+
+    def describe(self) -> str:
+        near = "" if self.path is None else f" within {self.radius:.4g} of the climb's path"
+        return f"the piece of {self.band.describe()}{near} that holds ({self.point[0]:g}, {self.point[1]:g})"
+
+
+def _component_mask(field: Field, c: Component, box: Box, n: int):
+    """``inside(points) -> bool array``: the points on (or next to) the grid nodes of ``c``."""
+    from scipy.ndimage import binary_dilation, label
+
+    xs = np.linspace(box.xmin, box.xmax, n)
+    ys = np.linspace(box.ymin, box.ymax, n)
+    X, Y = np.meshgrid(xs, ys)
+    with np.errstate(invalid="ignore"):
+        v = field.value(np.stack([X, Y], axis=-1))
+        keep = np.isfinite(v) & (v >= c.band.low) & (v <= c.band.high)
+    if c.path is not None:
+        from scipy.spatial import cKDTree
+
+        d, _ = cKDTree(c.path).query(np.column_stack([X.ravel(), Y.ravel()]))
+        keep &= d.reshape(X.shape) <= c.radius
+    lab, _ = label(keep, structure=np.ones((3, 3), dtype=bool))
+    i, j = _node(box, n, np.array([c.point]))
+    seed = lab[j[0], i[0]]
+    if seed == 0:  # the point itself is off the band (or off the grid): the nearest band node
+        on = np.argwhere(keep)
+        if not len(on):
+            return lambda pts: np.zeros(len(pts), dtype=bool)
+        k = int(np.argmin((on[:, 0] - j[0]) ** 2 + (on[:, 1] - i[0]) ** 2))
+        seed = lab[on[k, 0], on[k, 1]]
+    # a node's neighbours too: the band's boundary isolines run between nodes
+    mask = binary_dilation(lab == seed, structure=np.ones((3, 3), dtype=bool))
+
+    def inside(pts):
+        ii, jj = _node(box, n, np.asarray(pts, dtype=float).reshape(-1, 2))
+        return mask[jj, ii]
+
+    return inside
+
+
+def _node(box: Box, n: int, pts: np.ndarray):
+    """Grid indices ``(i, j)`` (column, row) of the nodes nearest ``pts``, clipped to the grid."""
+    i = np.clip(np.rint((pts[:, 0] - box.xmin) / (box.width / (n - 1))), 0, n - 1).astype(int)
+    j = np.clip(np.rint((pts[:, 1] - box.ymin) / (box.height / (n - 1))), 0, n - 1).astype(int)
+    return i, j
 
 
 @dataclass(frozen=True)
@@ -147,12 +232,14 @@ def _region(field: Field, region) -> tuple[Box, LevelBand | None, str]:
         return field.bounds, None, f"field bounds {field.bounds.as_tuple()}"
     if isinstance(region, LevelBand):
         return region.box_for(field), region, region.describe()
+    if isinstance(region, Component):
+        return region.band.box_for(field), region.band, region.describe()
     try:
         box = Box.of(region)
     except ConfigurationError:
         raise ConfigurationError(
-            f"bounds: region must be a Box, an (xmin, xmax, ymin, ymax) tuple, a LevelBand or "
-            f"None, got {region!r}"
+            f"bounds: region must be a Box, an (xmin, xmax, ymin, ymax) tuple, a LevelBand, a "
+            f"Component or None, got {region!r}"
         ) from None
     return box, None, f"box {box.as_tuple()}"  # type: ignore[union-attr]
 
@@ -199,7 +286,7 @@ def _sample(field: Field, box: Box, band: LevelBand | None, n: int) -> np.ndarra
     return pts[box.contains(pts) & (v >= band.low - tol) & (v <= band.high + tol)]
 
 
-def _refine(field, box, band, starts, sign, which, k):
+def _refine(field, box, band, starts, sign, which, k, inside=None):
     """Best value of ``sign * quantity`` found by local optimisation from ``starts``."""
     from scipy.optimize import minimize
 
@@ -234,6 +321,8 @@ def _refine(field, box, band, starts, sign, which, k):
             v = float(field.value(p))
             if not (band.low - tol <= v <= band.high + tol):
                 continue
+        if inside is not None and not inside(p[None, :])[0]:
+            continue  # (the optimiser walked into another piece of the band)
         val = objective(p)
         if val < 1e299 and (best is None or val < best):
             best = val
@@ -245,9 +334,10 @@ def bounds(field: Field, region=None, *, n: int = 401, refine: bool = True,
     """``M_bar = inf M``, ``M_max``, ``kappa_f_bar = sup |kappa_f|``, ``kappa_g_bar = sup
     |kappa_g|`` and ``sup |grad M|`` of ``field`` over ``region``.
 
-    ``region``: a `Box` (or ``(xmin, xmax, ymin, ymax)``), a `LevelBand`, or None (the field's
-    bounds). ``n`` grid points per axis (default 401); ``refine`` polishes each extreme with
-    scipy.optimize from the ``starts`` best samples. These are the constants of Theorems 2/3
+    ``region``: a `Box` (or ``(xmin, xmax, ymin, ymax)``), a `LevelBand`, a `Component` (the
+    piece of a band that holds a point), or None (the field's bounds). ``n`` grid points per
+    axis (default 401); ``refine`` polishes each extreme with scipy.optimize from the ``starts``
+    best samples. These are the constants of Theorems 2/3
     (the paper writes them ``M_bar``, ``kappa_f_bar``, ``kappa_g_bar``; Corollary 2's proof builds
     them on an annulus). Raises `ConfigurationError` when the region holds no point of the field
     (e.g. a level band whose levels the field does not reach in the box).
@@ -267,6 +357,9 @@ def bounds(field: Field, region=None, *, n: int = 401, refine: bool = True,
         raise ConfigurationError(f"bounds: n must be an integer >= 3, got {n!r}")
     box, band, where = _region(field, region)
     pts = _sample(field, box, band, int(n))
+    inside = _component_mask(field, region, box, int(n)) if isinstance(region, Component) else None
+    if inside is not None:
+        pts = pts[inside(pts)]
     if len(pts) == 0:
         if band is not None:
             raise ConfigurationError(
@@ -286,7 +379,7 @@ def bounds(field: Field, region=None, *, n: int = 401, refine: bool = True,
             if not np.isfinite(vals[name]):
                 continue
             order = np.argsort(sign * q)[: max(starts, 1)]
-            found = _refine(field, box, band, pts[order], sign, which, starts)
+            found = _refine(field, box, band, pts[order], sign, which, starts, inside)
             if found is not None and sign * found < sign * vals[name]:
                 vals[name] = float(found)
     return Bounds(**vals, region=where, n=int(n), samples=int(len(pts)), refined=bool(refine))
