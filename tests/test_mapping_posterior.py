@@ -42,6 +42,24 @@ def test_refits_only_once_the_readings_have_grown():
     assert grown.n_fit > first.n_fit
 
 
+def test_refits_once_the_readings_spread_though_few_are_new():
+    """A kernel fitted on a flat tail gives every unread place the tail's tiny spread; once a
+    few readings climb a bump, the map is fitted again and its prior knows the slope read."""
+
+    def bump(P):
+        return np.exp(-((P[:, 0] - 0.6) ** 2 + P[:, 1] ** 2) / 0.08)
+
+    rng = np.random.default_rng(5)
+    tail = rng.uniform(-1, -0.3, (300, 2)) * [1, -1.4]
+    climb = np.column_stack([np.linspace(0.0, 0.55, 40), np.zeros(40)])  # 13% more readings
+    box = (-1, 1, -1, 1)
+    first = Posterior.fit(_samples(tail, bump), box)
+    more = Posterior.fit(_samples(np.vstack([tail, climb]), bump), box, previous=first)
+    assert more.n_fit > first.n_fit  # fitted again, not appended
+    _, sd = more.predict([[0.6, 0.8]])  # unread, a bump's width from the climb
+    assert sd[0] > 0.05  # the peak read stands at 1: a second one there is not ruled out
+
+
 def test_appended_readings_give_the_posterior_of_a_fresh_conditioning():
     """Between refits new cells are appended by a block of the Cholesky factor and of the cached
     grid solves: the same mean and deviation as conditioning afresh on the same points."""
@@ -50,7 +68,8 @@ def test_appended_readings_give_the_posterior_of_a_fresh_conditioning():
     box = (-1, 1, -1, 1)
     first = Posterior.fit(_samples(P, f), box)
     first.grid(21)  # cache the grid's solves, to be extended
-    more = Posterior.fit(_samples(np.vstack([P, rng.uniform(0, 1, (40, 2))]), f), box, previous=first)
+    more = Posterior.fit(_samples(np.vstack([P, rng.uniform(0, 1, (40, 2))]), f), box, previous=first,
+                         refit_growth=1.0)  # (the right half's readings spread wider: no refit even so)
     assert more.n_fit == first.n_fit and len(more.X) > len(first.X)
     fresh = Posterior._condition(more.box, more.kernel, more.n_fit, more.mu, more.sy, np.zeros((0, 2)),
                                  more.X, more.mu + more.sy * (more.L @ more.w), np.zeros(len(more.X)))

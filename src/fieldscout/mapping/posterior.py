@@ -9,7 +9,9 @@ spread-out subset of `FIT_POINTS`).
 
 A run that refits the posterior after every move passes the previous posterior as
 ``previous``. Its hyperparameters and normalisation are kept until the readings have grown by
-``refit_growth`` since they were last fitted; until then the new readings' cells are *appended*
+``refit_growth`` since they were last fitted, in number or in spread (their standard
+deviation: a kernel fitted where the field was flat would take its prior for the whole
+domain's, and rule out peaks the robot has since begun to climb); until then the new readings' cells are *appended*
 to the conditioned set (those farther than its spacing from every conditioned point), and the
 Cholesky factor and the grid's cached solves are extended by a block instead of computed again.
 A cell read again after it was conditioned keeps its first mean until the next full fit.
@@ -41,7 +43,8 @@ __all__ = ["Posterior", "MAX_POINTS", "FIT_POINTS", "REFIT_GROWTH", "APPEND_ROOM
 MAX_POINTS = 1200
 #: most binned readings the hyperparameters are fitted on
 FIT_POINTS = 300
-#: relative growth of the readings after which the hyperparameters are fitted again
+#: relative growth of the readings (in number, or in standard deviation) after which the
+#: hyperparameters are fitted again
 REFIT_GROWTH = 0.25
 #: [fraction of MAX_POINTS] left free at a full conditioning for the cells appended before the
 #: next one: the more room, the rarer the full conditionings, the coarser the spacing
@@ -124,12 +127,14 @@ class Posterior:
         box = Box.of(box)
         keys, P, V, C = bin_cells(samples, box.diagonal / CELLS_PER_DIAGONAL)
         noise = samples.noise_std**2 / C  # the variance of each bin's mean
-        if previous is not None and previous.box == box and len(V) < (1.0 + refit_growth) * previous.n_fit:
+        sd = float(np.std(V)) or 1.0
+        if (previous is not None and previous.box == box and len(V) < (1.0 + refit_growth) * previous.n_fit
+                and sd <= (1.0 + refit_growth) * previous.sy):  # (a kernel fitted on a flat tail knows
+            # nothing of the slope the robot has since read: its prior would rule peaks out)
             grown = previous._append(keys, P, V, noise)
             if grown is not None:
                 return grown
             return cls._condition(box, previous.kernel, previous.n_fit, previous.mu, previous.sy, keys, P, V, noise)
-        sd = float(np.std(V)) or 1.0
         kernel = previous.kernel if previous is not None else (
             ConstantKernel(1.0, (1e-2, 1e2)) * RBF(0.05 * box.diagonal, (1e-3 * box.diagonal, box.diagonal))
             + WhiteKernel(1e-4, (1e-10, 1e-1)))  # fmt: skip
