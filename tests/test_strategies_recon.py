@@ -106,6 +106,21 @@ def test_a_lap_round_a_claim_reads_what_its_proof_needs():
     assert certified(st, top, "max")
 
 
+def test_the_top_of_a_ridge_is_proved_by_a_lap_wide_enough_to_fall_off_it():
+    # along a ridge the field falls by less than the proof's margin within a quarter of a
+    # correlation length: a lap there proves nothing, the widest circle that fits does
+    ridge = fs.fields.Expression("exp(-0.5 * ((x / 1.5)**2 + (y / 0.35)**2))", bounds=BOX)
+    across = np.column_stack([np.full(400, 0.0), np.arange(-2.0, 2.0, 0.01)])
+    st, S = _state(ridge, across)
+    top = np.array([0.0, 0.0])
+    assert not certified(st, top, "max")
+    assert _read_around(st, top)
+    lap = S.r.parts[-1].points - top
+    assert np.median(np.hypot(lap[:, 0], lap[:, 1])) > 0.75 * st.fitted.length_scale  # the widest circle, not 1/4
+    read_map(st)
+    assert certified(st, top, "max")
+
+
 def test_the_top_corner_of_a_plane_is_a_candidate_on_the_edge():
     plane = fs.fields.Expression("x + 0.5 * y", bounds=BOX)
     st, _ = _state(plane, _lanes(0.5))

@@ -43,8 +43,9 @@ LEAD_RADII = (0.5, 1.0, 2.0)
 CLAIM_SD = 0.1
 #: radii, in correlation lengths of the map (at least 2 rho, outside a ring of the ascent law),
 #: of the circles on which the map must prove a claim (`certified`): from the ring's
-#: neighbourhood out to the half correlation length within which a smooth field has one top
-CERTIFY_RADII = (0.125, 0.25, 0.5)
+#: neighbourhood out to one correlation length, over which a smooth field falls off even a
+#: broad top or a ridge's (a real terrain's peaks are often flat within half of one)
+CERTIFY_RADII = (0.125, 0.25, 0.5, 1.0)
 #: points on each circle of `certified`: their spacing a small part of the circle's radius
 CIRCLE_POINTS = 32
 

@@ -56,8 +56,9 @@ __all__ = ["gp_adaptive", "GPSamplerParams"]
 
 #: [domain diagonals] path budget when none is given (the benchmark's)
 BUDGET_DIAGONALS = 60.0
-#: [correlation lengths of the map] the readings a claim is placed and proved on: the
-#: certificate's largest circle (half a correlation length) and one correlation length around it
+#: [correlation lengths of the map] the readings a claim is placed on: the half correlation
+#: length within which it may move (`GPSamplerParams.polish`) and one correlation length around
+#: it (`certified` conditions on its own, around its widest circle)
 NEAR_RADIUS = 1.5
 #: [correlation lengths of the map] a candidate is claimed only when the last leg passed this
 #: near it: farther, the leg's readings hardly change what the map says there

@@ -274,14 +274,18 @@ def _vet(st: ReconState, f: Found, kind: str) -> None:
 
 def _read_around(st: ReconState, xy) -> bool:
     """Read the circle on which `certified` asks the map to fall away from a claim: out from the
-    ring to the middle circle of `CERTIFY_RADII` (at least 2 rho from its centre), then
-    one lap round it (a turn at the steady rate that keeps that radius). Nothing when the circle
-    leaves the domain. Returns whether the lap was run."""
+    ring to the largest circle of `CERTIFY_RADII` (at least 2 rho from its centre) that lies in
+    the domain, then one lap round it (a turn at the steady rate that keeps that radius). The
+    largest, since a broad top or a ridge falls by less than the proof's margin on the smaller
+    ones. Nothing when no circle lies in the domain. Returns whether the lap was run."""
     S, b = st.scout, st.box
-    R = max(CERTIFY_RADII[1] * length_scale(st), 2.0 * S.rho)
     a = 2.0 * np.pi * np.arange(CIRCLE_POINTS) / CIRCLE_POINTS
-    if not b.contains(np.asarray(xy) + R * np.column_stack([np.cos(a), np.sin(a)])).all():
+    circ = np.column_stack([np.cos(a), np.sin(a)])
+    fits = [R for R in sorted({max(f * length_scale(st), 2.0 * S.rho) for f in CERTIFY_RADII})
+            if b.contains(np.asarray(xy) + R * circ).all()]  # fmt: skip
+    if not fits:
         return False
+    R = fits[-1]
     x, y, _ = S.r.pose
     phi = math.atan2(y - xy[1], x - xy[0])
     _run_to(st, (xy[0] + R * math.cos(phi), xy[1] + R * math.sin(phi)), note="out to the claim's circle")
