@@ -27,7 +27,8 @@ def main() -> None:
     df["_f"] = df["field"].map({f: i for i, f in enumerate(fields)})
     df["_m"] = df["method"].map({m: i for i, m in enumerate(METHODS)})
     df = _ratios(df.sort_values(["_f", "_m"]).drop(columns=["_f", "_m"]).reset_index(drop=True))
-    df.attrs = {"suite": "random", "fields": fields, "start_seed": 0, "seed": 0}
+    suite = "random" if all(f.startswith("random-") for f in fields) else "catalogue"
+    df.attrs = {"suite": suite, "fields": fields, "start_seed": 0, "seed": 0}
     write_suite(df, out)
 
 
