@@ -1,4 +1,4 @@
-"""An atom's start event says what the atom was: its primitive, form and the values its level,
+"""An atom's start event says what the atom was: its primitive, form, a follow's side and the values its level,
 K1 and K2 evaluated to when it started. The `Executive` driven by hand, `simulate` and
 `simulate_batch` record the same; Parquet keeps it."""
 
@@ -96,3 +96,74 @@ def test_parquet_keeps_what_the_atoms_were(tmp_path):
     loaded = fs.load_batch(tmp_path / "batch", field=F)
     assert _starts(loaded.trajectory(0).events) == _starts(batch.trajectory(0).events)
     assert _starts(loaded.trajectory(0).events)[1].primitive == "follow"
+
+
+# a follow each way round the same circle (the left one after a half turn back), between climbs
+SIDES_MISSION = """
+follow(level=0.5, K1=4, K2=2) within 2
+follow(level=0.5, K1=4, K2=2, form=heading, side=left) within 2
+ascend(K1=3, K2=2) within 1
+follow(K1=4, K2=2, side=left) within 1
+"""
+SIDES_START = (1.18, 0.0, -1.5708)  # on f = 0.5, heading clockwise
+
+
+def test_a_follow_records_its_side_in_every_engine():
+    """Which way round a follow ran is in its start event, the same in the `Executive`, `simulate`
+    and the batch."""
+    sensor = fs.PointSensor(rate=50)
+    tr = fs.simulate(F, SIDES_MISSION, start=SIDES_START, duration=6, sensor=sensor)
+    starts = _starts(tr.events)
+    assert [(e.primitive, e.side) for e in starts] == [("follow", "right"), ("follow", "left"), ("ascend", ""),
+                                                       ("follow", "left")]  # fmt: skip
+    exe = Executive(SIDES_MISSION, speed=1.0, period=DT, domain=F.bounds)
+    veh = fs.Unicycle(speed=1.0)
+    pose = SIDES_START
+    for k in range(len(tr) - 1):
+        cmd = exe.step(k * DT, F.value_at(pose[0], pose[1]), pose)
+        if cmd.done:
+            break
+        pose = veh.step(pose, cmd.turn_rate(pose[2], DT), DT)
+    assert _starts(exe.events) == starts
+    for e in (starts[0], starts[3]):  # rate form, v = 1: omega = side (K1 (Y - level) + K2 Y')
+        k = e.sample
+        want = (1.0 if e.side == "right" else -1.0) * (e.K1 * (tr.Y[k] - e.level) + e.K2 * tr.ydot[k])
+        assert tr.omega[k] == pytest.approx(want, abs=1e-12) and want != 0.0
+    batch = fs.simulate_batch(F, SIDES_MISSION, starts=np.array([SIDES_START]), duration=6, sensor=sensor,
+                              record="all", threads=1)  # fmt: skip
+    got = _starts(batch.trajectory(0).events)
+    assert [(e.sample, e.primitive, e.side) for e in got] == [(e.sample, e.primitive, e.side) for e in starts]
+    df = batch.events_frame()
+    assert list(df.loc[(df.kind == "start") & (df.primitive != ""), "side"]) == ["right", "left", "", "left"]
+    # a primitive given to the batch engine as an object keeps its side too
+    one = fs.simulate_batch(F, fs.FollowIsoline(level=0.5, K1=4, K2=2, side="left"), starts=np.array([SIDES_START]),
+                            duration=1, record="all", threads=1)  # fmt: skip
+    assert [e.side for e in _starts(one.trajectory(0).events)] == ["left"]
+    # the mapping layer reads it: each follow's activation says its side
+    from fieldscout.mapping import activations
+
+    acts = activations(tr)
+    assert [(a.primitive, a.side) for a in acts] == [(e.primitive, e.side) for e in starts]
+
+
+def test_writers_keep_a_follows_side(tmp_path):
+    tr = fs.simulate(F, SIDES_MISSION, start=SIDES_START, duration=6)
+    back = fs.Trajectory.from_parquet(tr.to_parquet(tmp_path / "run.parquet"))
+    assert back.events == tr.events
+    assert [e.side for e in _starts(back.events)] == ["right", "left", "", "left"]
+    batch = fs.simulate_batch(F, SIDES_MISSION, starts=np.array([SIDES_START]), duration=6, record="all",
+                              threads=1, out=tmp_path / "batch")  # fmt: skip
+    loaded = fs.load_batch(tmp_path / "batch", field=F)
+    assert _starts(loaded.trajectory(0).events) == _starts(batch.trajectory(0).events)
+    assert [e.side for e in _starts(loaded.trajectory(0).events)] == ["right", "left", "", "left"]
+    from fieldscout.scenario.report import event_records, mission_log
+
+    assert [r.get("side") for r in event_records(tr) if r["kind"] == "start" and r["primitive"]] == [
+        "right", "left", "", "left"]  # fmt: skip
+    assert [r.get("side") for r in mission_log(tr.events) if r.get("primitive")] == ["right", "left", None, "left"]
+    # a table written before starts recorded the side: the side reads as not recorded
+    from fieldscout.trajectory.events import event_from_record
+
+    old = {"t": 0.0, "sample": 0, "kind": "start", "node": 1, "label": "follow", "reason": "", "primitive": "follow",
+           "form": "rate", "level": 0.5, "K1": 4.0, "K2": 2.0}  # fmt: skip
+    assert event_from_record(old).side == ""

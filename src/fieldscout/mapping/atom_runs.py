@@ -41,7 +41,9 @@ class Activation:
 
     ``kind`` is the atom's primitive (``follow``, ``ascend``, ``descend``), or ``other`` for a
     block, a controller that is not a primitive, or a blind atom (see the module doc);
-    ``level`` (a follow's), ``K1`` and ``K2`` are the values they evaluated to at its start.
+    ``level`` (a follow's), ``K1`` and ``K2`` are the values they evaluated to at its start;
+    ``side`` is a follow's (``right`` or ``left``: where it kept the higher values; ``""`` for
+    other atoms, or a follow whose table did not record it).
 
     Examples
     --------
@@ -66,6 +68,7 @@ class Activation:
     end_reason: str = ""
     primitive: str = ""
     """the primitive the runtime ran (also for a blind atom, whose ``kind`` is ``other``)"""
+    side: str = ""
 
     @property
     def slice(self) -> slice:
@@ -174,7 +177,8 @@ def activations(traj: Trajectory, run: int = 0) -> list[Activation]:
         kind = prim or "other"
         if prim and _blind(traj, sl, prim, level, K2, y_range):
             kind = "other"
-        out.append(Activation(run, sl.start, stop, node, kind, label, level, K1, K2, reason, prim))
+        side = e.side if prim == "follow" else ""
+        out.append(Activation(run, sl.start, stop, node, kind, label, level, K1, K2, reason, prim, side))
     return out
 
 

@@ -28,14 +28,14 @@ import numpy as np
 from ..errors import ConfigurationError, MissionError
 from ..estimators import BackwardDifference, Estimator
 from ..fields import Box
-from ..primitives import FOLLOW, PRIMITIVE_NAMES, Command, Primitive
-from ..trajectory.events import EVENT_KINDS, LAW_FORMS, Event
+from ..primitives import FOLLOW, PRIMITIVE_NAMES, SIDES, Command, Primitive
+from ..trajectory.events import EVENT_KINDS, FOLLOW_SIDES, LAW_FORMS, Event
 from . import ast
 from . import program as st
 from . import runtime as rt
 from .compiler import compile_plan
 from .parser import parse, parse_file
-from .program import K_ATOM, N_FORM, N_KIND, N_PRIM, Program
+from .program import K_ATOM, N_FORM, N_KIND, N_PRIM, N_SIDE, Program
 
 __all__ = ["Executive", "Event", "as_plan", "primitive_plan", "END_REASONS", "STOP_REASONS", "ERROR_TEXT",
            "describe_error"]
@@ -70,11 +70,13 @@ def describe_error(program: Program, code: int, node: int, value: float) -> str:
 
 
 _PRIMITIVE = {code: name for name, code in PRIMITIVE_NAMES.items()}
+_SIDE = {SIDES[name]: name for name in FOLLOW_SIDES}
 
 
 def events_from_array(program: Program, ev: np.ndarray) -> list[Event]:
     """Decode runtime event rows (columns ``_state.EV_*``: robot, sample, t, node, kind, reason,
-    and for an atom's start the values its level, K1 and K2 evaluated to)."""
+    and for an atom's start the values its level, K1 and K2 evaluated to); a follow's side is
+    the node's (``N_SIDE``, fixed when the plan was compiled), like the form."""
     out = []
     nodes = program.nodes
     for row in ev:
@@ -95,9 +97,10 @@ def events_from_array(program: Program, ev: np.ndarray) -> list[Event]:
             prim = int(nodes[node, N_PRIM])
             # a value that did not evaluate to a number stays NaN (the error event says why)
             level = float(row[st.EV_LEVEL]) if prim == FOLLOW else None
+            side = _SIDE[int(nodes[node, N_SIDE])] if prim == FOLLOW else ""
             e = Event(e.t, e.sample, kind, node, label, reason, primitive=_PRIMITIVE[prim],
                       form=LAW_FORMS[int(nodes[node, N_FORM])], level=level,
-                      K1=float(row[st.EV_K1]), K2=float(row[st.EV_K2]))  # fmt: skip
+                      K1=float(row[st.EV_K1]), K2=float(row[st.EV_K2]), side=side)  # fmt: skip
         out.append(e)
     return out
 

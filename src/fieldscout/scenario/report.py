@@ -95,7 +95,8 @@ def _empty_frame():
 def mission_log(events, lookup=None) -> list[dict]:
     """Atoms, blocks and marks in the order they ran: ``{label, t_start, t_end, end}`` (and
     ``Y_start``/``Y_end``, or ``Y, x, y`` for a mark, when ``lookup(sample, name)`` gives them);
-    an atom also has ``primitive, form, level, K1, K2`` as its start event recorded them.
+    an atom also has ``primitive, form, level, K1, K2`` as its start event recorded them (a follow
+    also its ``side``).
 
     ``events`` are `Event`s or rows with ``t, sample, kind, node, label, reason``.
     """
@@ -109,6 +110,8 @@ def mission_log(events, lookup=None) -> list[dict]:
             row = {"label": e.label, "t_start": e.t, "t_end": None, "end": None}
             if getattr(e, "primitive", ""):  # what the atom was when it started
                 row.update(primitive=e.primitive, form=e.form, level=e.level, K1=e.K1, K2=e.K2)
+                if getattr(e, "side", ""):
+                    row["side"] = e.side
             if lookup:
                 row["Y_start"] = at(e.sample, "Y")
             open_[e.node] = row
