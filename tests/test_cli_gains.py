@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import json
+import re
 
 import pytest
 
@@ -63,3 +64,49 @@ def test_mistakes():
     assert_clean_failure(run("gains", "--field", "hills", "--level", "5"), 1, "not attained")
     assert_clean_failure(run("gains", "--field", "radial-gaussian", "--ascent", "--region", "0.2", "1.0"), 1,
                          "critical point")  # fmt: skip
+
+
+def test_ascent_from_a_start_needs_no_region():
+    """Over the whole of twin-peaks the saddle between the peaks leaves no gains; from a start the
+    bounds are over the climb from there (the helper's ``start=``), on either side of the saddle."""
+    assert_clean_failure(run("gains", "--field", "twin-peaks", "--ascent", "--speed", "0.25"), 1, "--start X Y")
+    peaks = load("twin-peaks")
+    for x in (1.5, -1.5):  # a negative coordinate is a value, not an option
+        result = run("gains", "--field", "twin-peaks", "--ascent", "--start", x, "0.5", "--speed", "0.25", "--json")
+        assert result.exit_code == 0, result.output
+        data = json.loads(result.stdout)
+        r = theory.recommend_ascent_gains(peaks, speed=0.25, start=(x, 0.5))
+        assert data["start"] == [x, 0.5] and data["K1"] == pytest.approx(r.K1) and data["K2"] == pytest.approx(r.K2)
+        assert f"holds ({x:g}, 0.5)" in data["bounds"]["region"] and data["bounds"]["critical_free"]
+    text = run("gains", "--field", "twin-peaks", "--descent", "--start", "1.5", "0.5", "--speed", "0.25").stdout
+    assert "Descent gains for twin-peaks, the climb from (1.5, 0.5)" in text and "descend(K1=" in text
+
+
+def test_isoline_from_a_start_bounds_its_own_contour():
+    """twin-peaks' 0.5 level set is two rings, mirror images of each other round the peaks at
+    x = +-1: from a start the bounds are over the box of the nearer ring only, and, the other ring
+    being its mirror image, they equal those over the whole band."""
+    args = ("gains", "--field", "twin-peaks", "--level", "0.5", "--speed", "0.02", "--json")
+    whole = json.loads(run(*args).stdout)
+    result = run(*args, "--start", "1.5", "0.5")
+    assert result.exit_code == 0, result.output
+    near = json.loads(result.stdout)
+    r = theory.recommend_isoline_gains(load("twin-peaks"), 0.5, 0.02, start=(1.5, 0.5))
+    assert near["K1"] == pytest.approx(r.K1) and near["start"] == [1.5, 0.5]
+    xmin, xmax, _, _ = map(float, re.search(r" in \(([^)]*)\)", near["bounds"]["region"]).group(1).split(","))
+    assert 0.0 < xmin < 1.0 < xmax  # round the right-hand peak, clear of the left-hand ring
+    assert " in (" not in whole["bounds"]["region"]
+    for k in ("M_bar", "kappa_f_bar", "kappa_g_bar"):
+        assert near["bounds"][k] == pytest.approx(whole["bounds"][k], rel=1e-6), k
+
+
+def test_bad_starts():
+    base = ("gains", "--field", "twin-peaks", "--ascent", "--speed", "0.25", "--start")
+    assert_clean_failure(run(*base, "a", "0.5"), 1, "--start X Y: 'a' is not a number")
+    assert_clean_failure(run(*base, "1.5,0.5", "1"), 1, "'1.5,0.5' is not a number", "--start 1.5 0.5")
+    assert_clean_failure(run(*base, "nan", "0.5"), 1, "'nan' is not a finite number")
+    assert_clean_failure(run(*base, "9", "0.5"), 1, "the start (9, 0.5) is outside")
+    assert_clean_failure(run("gains", "--field", "twin-peaks", "--level", "0.5", "--start", "9", "0.5"), 1,
+                         "the start (9, 0.5) is outside")  # fmt: skip
+    assert_clean_failure(run("gains", "--field", "radial-gaussian", "--ascent", "--start", "0", "0"), 1,
+                         "at an extremum")  # fmt: skip

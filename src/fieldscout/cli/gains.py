@@ -25,6 +25,8 @@ EPILOG = """Examples:
 
   fieldscout gains --field hills --ascent --region 0.45 0.98 --box -0.9 1.3 -1.3 1.2 --speed 0.015
 
+  fieldscout gains --field twin-peaks --ascent --start 1.5 0.5 --speed 0.25
+
 Bounds are taken on a 401 x 401 grid and refined with scipy (a few seconds). docs/theory.md explains
 the results and where our reading of the paper differs from its text."""
 
@@ -53,11 +55,30 @@ def _yes(ok: bool) -> str:
     return "[green]holds[/green]" if ok else "[red]does not hold[/red]"
 
 
-def _print_isoline(out: Out, name: str, r) -> None:
+def _point(option: str, given) -> tuple[float, float] | None:
+    """``(x, y)`` from an option's two words, or a clear failure naming the word that is not a
+    finite number (typer's own message does not say which)."""
+    if given is None:
+        return None
+    xy = []
+    for word in given:
+        try:
+            v = float(word)
+        except ValueError:
+            hint = f" (two numbers with a space between: {option} {word.replace(',', ' ')})" if "," in word else ""
+            fail(f"{option} X Y: {word!r} is not a number{hint}.")
+        if not math.isfinite(v):
+            fail(f"{option} X Y: {word!r} is not a finite number.")
+        xy.append(v)
+    return xy[0], xy[1]
+
+
+def _print_isoline(out: Out, name: str, r, start=None) -> None:
     t, rig = r.tube, r.rigorous_tube
     out.print(f"[bold]Isoline gains[/bold] for {name}, level {r.level:g}, speed {r.speed:g} (law 20, Theorem 2)")
     out.print(f"\n  [bold cyan]follow(level={r.level:g}, K1={r.K1:.4g}, K2={r.K2:.4g})[/bold cyan]\n")
-    out.print(f"bounds over the band {r.band_low:.4g} <= f <= {r.band_high:.4g}:")
+    near = f" near the contour closest to ({start[0]:g}, {start[1]:g})" if start is not None else ""
+    out.print(f"bounds over the band {r.band_low:.4g} <= f <= {r.band_high:.4g}{near}:")
     out.print(_bounds_table(r.bounds))
     out.print("what Theorem 2 then promises:")
     out.print(f"  P > 0 for 0 < K1 < {t.K1_max:.4g}; this K1 gives the largest λmin(P) = {t.lambda_min:.4g}")
@@ -108,6 +129,9 @@ def gains(
                                                help="ascent: the level band LOW <= f <= HIGH to climb through"),
     box: tuple[float, float, float, float] = typer.Option(None, "--box", metavar="XMIN XMAX YMIN YMAX",
                                                           help="ascent: restrict the region to this box"),
+    start: tuple[str, str] = typer.Option(None, "--start", metavar="X Y",
+                                              help="the robot's start: ascent, bounds over the climb from there "
+                                                   "(no --region/--box needed); isoline, over the contour nearest it"),
     beta: float = typer.Option(0.5, "--beta", help="ascent: the guaranteed fraction of v M̄ (0 < β < 1)"),
     K1: float = typer.Option(None, "--K1", help="use this K1 instead of the recommended one"),
     full: bool = typer.Option(False, "--full", help="print every number of the theory module's result"),
@@ -116,6 +140,7 @@ def gains(
 ) -> None:
     """Recommended gains for a known field, the bounds they rest on and what the theorems promise."""
     out = Out(quiet, as_json)
+    start = _point("--start", start)
     if (level is not None) + ascent + descent != 1:
         fail("say which gains: --level L (isoline), or --ascent or --descent with --region LOW HIGH and/or --box.")
     fld = F.load(field)
@@ -129,28 +154,31 @@ def gains(
                 fail(f"--band LOW HIGH must hold the level: {low:g} < {level:g} < {high:g} is false.")
             half = max(level - low, high - level)
         with out.status("Bounding the field's geometry near the level"):
-            r = th.recommend_isoline_gains(fld, level, speed, band=half, K1=K1)
-        data = {"kind": "isoline", "field": field, **r.to_dict()}
+            r = th.recommend_isoline_gains(fld, level, speed, band=half, K1=K1, start=start)
+        data = {"kind": "isoline", "field": field, **({"start": list(start)} if start else {}), **r.to_dict()}
         out.json(data)
         if out.talks:
-            out.print(str(r)) if full else _print_isoline(out, field, r)
+            out.print(str(r)) if full else _print_isoline(out, field, r, start)
         return
-    if region is None and box is None:
+    if region is None and box is None and start is None:
         fail("ascent gains need a region free of critical points: --region LOW HIGH (a level band below the "
-             "peak) and/or --box XMIN XMAX YMIN YMAX.")  # fmt: skip
+             "peak) and/or --box XMIN XMAX YMIN YMAX, or the robot's start --start X Y.")  # fmt: skip
     if region is not None:
         where = th.LevelBand(region[0], region[1], box=box)
     else:
-        where = F.Box(*box)
+        where = F.Box(*box) if box is not None else None
     direction = "ascend" if ascent else "descend"
     with out.status("Bounding the field's geometry over the region"):
-        r = th.recommend_ascent_gains(fld, where, speed, beta, K1=K1, direction=direction)
-    out.json({"kind": direction, "field": field, **r.to_dict()})
+        r = th.recommend_ascent_gains(fld, where, speed, beta, K1=K1, direction=direction, start=start)
+    out.json({"kind": direction, "field": field, **({"start": list(start)} if start else {}), **r.to_dict()})
     if out.talks:
-        out.print(str(r)) if full else _print_ascent(out, field, _describe(where), r)
+        out.print(str(r)) if full else _print_ascent(out, field, _describe(where, start), r)
 
 
-def _describe(where) -> str:
+def _describe(where, start=None) -> str:
+    if start is not None:
+        within = f" within {_describe(where)}" if where is not None else ""
+        return f"the climb from ({start[0]:g}, {start[1]:g}){within}"
     box = where.box if isinstance(where, th.LevelBand) else where
     inside = f"[{box.xmin:g}, {box.xmax:g}] x [{box.ymin:g}, {box.ymax:g}]" if box is not None else ""
     if isinstance(where, th.LevelBand):

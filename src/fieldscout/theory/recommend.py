@@ -91,6 +91,19 @@ def _field_range(fld: Field, n: int, box=None) -> tuple[float, float]:
     return float(np.nanmin(v)), float(np.nanmax(v))
 
 
+def _start_point(owner: str, start, box) -> np.ndarray:
+    """``start`` as a finite point or pose inside ``box``, or a clear error."""
+    try:
+        p = np.asarray(start, dtype=float).ravel()
+    except (TypeError, ValueError):
+        p = np.zeros(0)
+    if p.size not in (2, 3) or not np.all(np.isfinite(p)):
+        raise ConfigurationError(f"{owner}: start must be a point (x, y) or a pose (x, y, theta), got {start!r}")
+    if not box.contains_xy(p[0], p[1]):
+        raise ConfigurationError(f"{owner}: the start ({p[0]:g}, {p[1]:g}) is outside the region's box {box}")
+    return p
+
+
 def _component_box(field: Field, level: float, start, box, n: int):
     """The box of the level set's component nearest ``start`` (contourpy on an ``n x n`` grid
     of ``box``), padded by 5% of its size and kept inside ``box``."""
@@ -99,13 +112,13 @@ def _component_box(field: Field, level: float, start, box, n: int):
     from ..fields import Box
 
     b = Box.of(box) or field.bounds
+    p = _start_point("recommend_isoline_gains", start, b)
     X, Y = b.grid(n)
     with np.errstate(invalid="ignore"):
         Z = field.value(np.stack([X, Y], -1))
     lines = [ln for ln in contourpy.contour_generator(X, Y, np.ma.masked_invalid(Z)).lines(level) if len(ln) > 1]
     if not lines:
         raise ConfigurationError(f"recommend_isoline_gains: level {level:g} is not attained in the box {b}")
-    p = np.asarray(start, dtype=float)[:2]
     near = min(lines, key=lambda ln: float(np.min(np.hypot(ln[:, 0] - p[0], ln[:, 1] - p[1]))))
     lo, hi = near.min(axis=0), near.max(axis=0)
     pad = 0.05 * float(np.hypot(*(hi - lo))) + 2.0 * max(b.width, b.height) / (n - 1)
@@ -244,13 +257,9 @@ def start_region(field: Field, start, region=None, direction: str = "ascend", *,
     from ..fields import Box
 
     owner = "recommend_ascent_gains"
-    p0 = np.asarray(start, dtype=float).ravel()
-    if p0.size not in (2, 3) or not np.all(np.isfinite(p0)):
-        raise ConfigurationError(f"{owner}: start must be a point (x, y) or a pose (x, y, theta), got {start!r}")
     band = region if isinstance(region, LevelBand) else None
     box = band.box_for(field) if band is not None else (Box.of(region) if region is not None else field.bounds)
-    if not box.contains_xy(p0[0], p0[1]):
-        raise ConfigurationError(f"{owner}: the start ({p0[0]:g}, {p0[1]:g}) is outside the region's box {box}")
+    p0 = _start_point(owner, start, box)
     up = direction == "ascend"
     y0 = float(field.value(p0[:2]))
     if not np.isfinite(y0):
