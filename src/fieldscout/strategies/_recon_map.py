@@ -38,9 +38,10 @@ TRIES_PER_CANDIDATE = 2
 #: about one; half and twice bracket it
 LEAD_RADII = (0.5, 1.0, 2.0)
 #: [least persistences sought] the most standard deviation the map may have where it places an
-#: extremum itself (`best_of_map`): it must know the value there far better than the least
-#: persistence it tells apart
-CLAIM_SD = 0.1
+#: extremum itself (`best_of_map`): it must know the value there better than the least
+#: persistence it tells apart (half of it: a peak of that persistence stands two deviations
+#: clear of none); that an extremum is there at all is `certified`'s to prove
+CLAIM_SD = 0.5
 #: radii, in correlation lengths of the map (at least 2 rho, outside a ring of the ascent law),
 #: of the circles on which the map must prove a claim (`certified`): from the ring's
 #: neighbourhood out to one correlation length, over which a smooth field falls off even a
