@@ -170,14 +170,14 @@ def leads(st: ReconState) -> list[Candidate]:
     return out
 
 
-def best_of_map(st: ReconState, xy, kind: str, half: float):
+def best_of_map(st: ReconState, xy, kind: str, half: float, *, max_sd: float = CLAIM_SD):
     """The extremum of the map's mean beside ``xy``, for a place no climb can end at (on the
     domain's edge, or so near it that the ring would leave the box): a bounded ascent (descent)
     of the mean, L-BFGS-B, in the part of the domain within ``half`` of ``xy``.
 
     Returns ``(xy, value, sd, on_edge)``, or None when the search ends on a side of its window
     inside the domain (the mean rises on beyond: no extremum here) or where the map's standard
-    deviation exceeds `CLAIM_SD` least persistences."""
+    deviation exceeds ``max_sd`` least persistences (`CLAIM_SD`)."""
     b, fitted = st.box, st.fitted
     sgn = 1.0 if kind == "max" else -1.0
     lo = np.array([max(b.xmin, xy[0] - half), max(b.ymin, xy[1] - half)])
@@ -193,7 +193,7 @@ def best_of_map(st: ReconState, xy, kind: str, half: float):
     if on_window.any():
         return None
     mean, sd = fitted.predict(p[None, :])
-    if not float(sd[0]) <= CLAIM_SD * st.delta:
+    if not float(sd[0]) <= max_sd * st.delta:
         return None
     return p, float(mean[0]), float(sd[0]), bool(on_box.any())
 

@@ -117,6 +117,11 @@ class GPSamplerParams:
     polish: float = 0.5
     """[correlation lengths of the map] how far from its candidate a claim may be placed (a
     smooth field has one top within half a correlation length)"""
+    claim_sd: float = 0.1
+    """[least persistences sought] the most standard deviation the map may have where a claim is
+    placed: every claim of the sampler comes from the map (none from a climb's ring), so it asks
+    the map to know the value there well; on the tuning fields `reconnoitre`'s looser
+    `CLAIM_SD` (0.5) found one maximum fewer and made one more false claim"""
 
 
 def _wrap(a: float) -> float:
@@ -270,7 +275,7 @@ def _claim(st: ReconState, part, p: GPSamplerParams) -> list[Found]:
         if not len(pts) or np.min(np.hypot(pts[:, 0] - c.xy[0], pts[:, 1] - c.xy[1])) > CLAIM_AFTER_PASS * ell:
             continue
         near = st.fitted.near(st.samples, c.xy, NEAR_RADIUS * ell)
-        got = best_of_map(replace(st, fitted=near), c.xy, c.kind, p.polish * ell)
+        got = best_of_map(replace(st, fitted=near), c.xy, c.kind, p.polish * ell, max_sd=p.claim_sd)
         if got is None:
             continue
         xy, value, sd, on_edge = got
@@ -288,7 +293,7 @@ def _replace_claim(st: ReconState, f: Found, p: GPSamplerParams) -> None:
     still proves it and it moved more than `MOVED` diagonals, it is claimed anew there, now."""
     ell, kinds = length_scale(st), st.scout.known(f.extremum.kind)
     near = st.fitted.near(st.samples, f.xy, NEAR_RADIUS * ell)
-    got = best_of_map(replace(st, fitted=near), f.xy, f.extremum.kind, p.polish * ell)
+    got = best_of_map(replace(st, fitted=near), f.xy, f.extremum.kind, p.polish * ell, max_sd=p.claim_sd)
     if got is None or math.hypot(*(got[0] - f.xy)) <= MOVED * st.box.diagonal or f not in kinds:
         return
     if certified(st, got[0], f.extremum.kind):
