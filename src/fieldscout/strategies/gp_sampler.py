@@ -86,8 +86,8 @@ class GPSamplerParams:
     >>> p = GPSamplerParams()
     >>> p.z_miss, p.grid
     (2.0, 41)
-    >>> replace(p, beta=3.0).beta
-    3.0
+    >>> replace(p, beta=2.0).beta
+    2.0
     """
 
     z_miss: float = 2.0
@@ -95,7 +95,7 @@ class GPSamplerParams:
     decided at this ``z`` (`reconnoitre`'s ``z_miss``; 2 is its aggressive variant)"""
     min_persistence: float = 0.05
     """[fraction of the range read] the least persistence of an extremum sought"""
-    beta: float = 2.0
+    beta: float = 3.0
     """[1] weight of the posterior standard deviation against the mean in the UCB: how much a
     waypoint pays for what is not known there"""
     distance_weight: float = 1.0
@@ -169,7 +169,7 @@ def gp_adaptive(field, *, start, domain=None, budget: float | None = None, vehic
     find : {"max", "min", "both"}
         Which extrema to claim (and to leave no room for).
     params : GPSamplerParams, optional
-        The settings; ``**overrides`` replace single fields of it (``beta=3.0``).
+        The settings; ``**overrides`` replace single fields of it (``beta=2.0``).
 
     Returns
     -------
