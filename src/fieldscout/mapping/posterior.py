@@ -11,9 +11,10 @@ A run that refits the posterior after every move passes the previous posterior a
 ``previous``. Its hyperparameters and normalisation are kept until the readings have grown by
 ``refit_growth`` since they were last fitted, in number or in spread (their standard
 deviation: a kernel fitted where the field was flat would take its prior for the whole
-domain's, and rule out peaks the robot has since begun to climb); until then the new readings' cells are *appended*
-to the conditioned set (those farther than its spacing from every conditioned point), and the
-Cholesky factor and the grid's cached solves are extended by a block instead of computed again.
+domain's, and rule out peaks the robot has since begun to climb); until then the new readings'
+cells are *appended* to the conditioned set (those farther than its spacing from every
+conditioned point), and the Cholesky factor and the grid's cached solves are extended by a
+block instead of computed again.
 A cell read again after it was conditioned keeps its first mean until the next full fit.
 
 `Posterior.grid(n)` gives the mean and the standard deviation of the field (the latent

@@ -120,8 +120,8 @@ class GPSamplerParams:
     claim_sd: float = 0.1
     """[least persistences sought] the most standard deviation the map may have where a claim is
     placed: every claim of the sampler comes from the map (none from a climb's ring), so it asks
-    the map to know the value there well; on the tuning fields `reconnoitre`'s looser
-    `CLAIM_SD` (0.5) found one maximum fewer and made one more false claim"""
+    the map to know the value there far better than the least persistence (`reconnoitre`, whose
+    map claims are only the edge maxima a climb cannot end at, allows `CLAIM_SD`)"""
 
 
 def _wrap(a: float) -> float:
