@@ -51,17 +51,23 @@ def test_the_start_event_holds_the_values_the_atom_evaluated_to():
     assert tr.omega[k] != 0.0
 
 
-def test_an_executive_driven_by_hand_simulate_and_the_batch_record_the_same_starts():
-    sensor = fs.PointSensor(rate=50)
-    tr = fs.simulate(F, MISSION, start=START, duration=8, sensor=sensor)
-    exe = Executive(MISSION, speed=1.0, period=DT, domain=F.bounds)
+def _by_hand(mission, start, steps):
+    """An `Executive` stepped by hand for up to ``steps`` periods on ``F`` (speed 1)."""
+    exe = Executive(mission, speed=1.0, period=DT, domain=F.bounds)
     veh = fs.Unicycle(speed=1.0)
-    pose = START
-    for k in range(len(tr) - 1):
+    pose = start
+    for k in range(steps):
         cmd = exe.step(k * DT, F.value_at(pose[0], pose[1]), pose)
         if cmd.done:
             break
         pose = veh.step(pose, cmd.turn_rate(pose[2], DT), DT)
+    return exe
+
+
+def test_an_executive_driven_by_hand_simulate_and_the_batch_record_the_same_starts():
+    sensor = fs.PointSensor(rate=50)
+    tr = fs.simulate(F, MISSION, start=START, duration=8, sensor=sensor)
+    exe = _by_hand(MISSION, START, len(tr) - 1)
     batch = fs.simulate_batch(F, MISSION, starts=np.array([START, (1.5, 0.6, -2.0)]), duration=8, sensor=sensor,
                               record="all", threads=1)  # fmt: skip
     want = _starts(tr.events)
@@ -116,14 +122,7 @@ def test_a_follow_records_its_side_in_every_engine():
     starts = _starts(tr.events)
     assert [(e.primitive, e.side) for e in starts] == [("follow", "right"), ("follow", "left"), ("ascend", ""),
                                                        ("follow", "left")]  # fmt: skip
-    exe = Executive(SIDES_MISSION, speed=1.0, period=DT, domain=F.bounds)
-    veh = fs.Unicycle(speed=1.0)
-    pose = SIDES_START
-    for k in range(len(tr) - 1):
-        cmd = exe.step(k * DT, F.value_at(pose[0], pose[1]), pose)
-        if cmd.done:
-            break
-        pose = veh.step(pose, cmd.turn_rate(pose[2], DT), DT)
+    exe = _by_hand(SIDES_MISSION, SIDES_START, len(tr) - 1)
     assert _starts(exe.events) == starts
     for e in (starts[0], starts[3]):  # rate form, v = 1: omega = side (K1 (Y - level) + K2 Y')
         k = e.sample
