@@ -84,6 +84,16 @@ class _Compiler:
     def err(self, node, message):
         return _error(node, message, self.plan)
 
+    def choice(self, node, table: dict, what: str, default: str | None = None) -> int:
+        """The code in ``table`` of a named argument (``form="heading"``, ``side=left``), or of
+        ``default`` when it is not given; an error at its column when the name is not one."""
+        if node is None:
+            return table[default]
+        name = node.value if isinstance(node, ast.Str) else getattr(node, "name", None)
+        if name not in table:
+            raise self.err(node, f"{what} must be " + " or ".join(f'"{k}"' for k in table))
+        return table[name]
+
     # expressions ------------------------------------------------------------------------
     def const(self, v: float) -> int:
         self.consts.append(float(v))
@@ -281,20 +291,9 @@ class _Compiler:
         for k, v in s.args:
             if k not in defaults:
                 raise self.err(v, f"{s.primitive} has no parameter {k!r}{did_you_mean(k, defaults)}")
-        form = given.get("form")
-        if form is not None:
-            name = form.value if isinstance(form, ast.Str) else getattr(form, "name", None)
-            if name not in FORMS:
-                raise self.err(form, 'form must be "rate" or "heading"')
-            row[N_FORM] = FORMS[name]
-        else:
-            row[N_FORM] = FORMS[defaults["form"]]
-        side = given.get("side")
-        if side is not None:
-            name = side.value if isinstance(side, ast.Str) else getattr(side, "name", None)
-            if name not in SIDES:
-                raise self.err(side, 'side must be "right" or "left"')
-            row[N_SIDE] = SIDES[name]
+        row[N_FORM] = self.choice(given.get("form"), FORMS, "form", defaults["form"])
+        if "side" in given:
+            row[N_SIDE] = self.choice(given["side"], SIDES, "side")
         for key, col in (("K1", N_K1), ("K2", N_K2), ("level", N_LEVEL)):
             if key not in defaults:
                 continue
