@@ -24,7 +24,7 @@ if TYPE_CHECKING:
     from .scout import Scout
 
 __all__ = ["Candidate", "read_map", "candidates", "leads", "room", "explained", "length_scale", "RUNS_PER_LEAD",
-           "LEAD_RADII", "best_of_map", "CLAIM_SD", "certified", "CERTIFY_RADII",
+           "LEAD_RADII", "best_of_map", "CLAIM_SD", "certified", "certify_radii", "CERTIFY_RADII",
            "CIRCLE_POINTS"]
 
 #: runs through one lead after which it is dropped (a lead the runs do not resolve lies where
@@ -198,6 +198,12 @@ def best_of_map(st: ReconState, xy, kind: str, half: float, *, max_sd: float = C
     return p, float(mean[0]), float(sd[0]), bool(on_box.any())
 
 
+def certify_radii(st: ReconState) -> list[float]:
+    """The radii of `certified`'s circles, smallest first: `CERTIFY_RADII` correlation lengths,
+    each at least 2 rho (outside a ring of the ascent law)."""
+    return sorted({max(f * length_scale(st), 2.0 * st.scout.rho) for f in CERTIFY_RADII})
+
+
 def certified(st: ReconState, xy, kind: str) -> bool:
     """Does the map prove an extremum of ``kind`` (a maximum, ``"min"`` a minimum) near ``xy``?
     Yes when its lower bound ``mean - z sd`` at ``xy`` stands above its upper bound ``mean + z
@@ -206,11 +212,11 @@ def certified(st: ReconState, xy, kind: str) -> bool:
     field has an extremum inside the circle. A ring of the ascent law on a slope, or a ridge of
     the mean along a path whose sides the robot never read, has no such circle. The bounds are
     those of the map's kernel conditioned on every reading near ``xy`` (`Posterior.near`)."""
-    S, b, z = st.scout, st.box, st.settings.z_miss
+    b, z = st.box, st.settings.z_miss
     sgn = 1.0 if kind == "max" else -1.0
     a = 2.0 * np.pi * np.arange(CIRCLE_POINTS) / CIRCLE_POINTS
     circ = np.column_stack([np.cos(a), np.sin(a)])
-    radii = sorted({max(f * length_scale(st), 2.0 * S.rho) for f in CERTIFY_RADII})
+    radii = certify_radii(st)
     pts = np.vstack([np.asarray(xy, dtype=float)[None, :]] + [np.asarray(xy) + R * circ for R in radii])
     # every reading near it (the map conditions on a thinned few): the circles and a correlation
     # length around them

@@ -52,12 +52,12 @@ from ..mapping.posterior import Posterior
 from ..mapping.reconstruct import GridMap, Samples
 from ._boundary import arc_of, inside_at
 from ._recon_map import (
-    CERTIFY_RADII,
     CIRCLE_POINTS,
     Candidate,
     best_of_map,
     candidates,
     certified,
+    certify_radii,
     leads,
     length_scale,
     read_map,
@@ -274,15 +274,14 @@ def _vet(st: ReconState, f: Found, kind: str) -> None:
 
 def _read_around(st: ReconState, xy) -> bool:
     """Read the circle on which `certified` asks the map to fall away from a claim: out from the
-    ring to the largest circle of `CERTIFY_RADII` (at least 2 rho from its centre) that lies in
+    ring to the largest circle of `certify_radii` (at least 2 rho from its centre) that lies in
     the domain, then one lap round it (a turn at the steady rate that keeps that radius). The
     largest, since a broad top or a ridge falls by less than the proof's margin on the smaller
     ones. Nothing when no circle lies in the domain. Returns whether the lap was run."""
     S, b = st.scout, st.box
     a = 2.0 * np.pi * np.arange(CIRCLE_POINTS) / CIRCLE_POINTS
     circ = np.column_stack([np.cos(a), np.sin(a)])
-    fits = [R for R in sorted({max(f * length_scale(st), 2.0 * S.rho) for f in CERTIFY_RADII})
-            if b.contains(np.asarray(xy) + R * circ).all()]  # fmt: skip
+    fits = [R for R in certify_radii(st) if b.contains(np.asarray(xy) + R * circ).all()]
     if not fits:
         return False
     R = fits[-1]
